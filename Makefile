@@ -1,0 +1,39 @@
+# One command sets a fresh machine up and runs the main job (`make demo`), one the tests
+# (`make test`). Everything goes into .venv; nothing relies on packages installed by hand.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+export PYOPENGL_PLATFORM ?= egl
+
+.PHONY: setup test lint demo reproduce bench clean
+
+# torch==2.13.0 first: on these machines it is a local CPU build; the project's `torch>=2.3`
+# range is then already satisfied and pip pulls no multi-GB CUDA build.
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -m pip install --quiet -e '.[dev,physics]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+lint: setup
+	$(PY) -m ruff check .
+
+test: setup lint
+	$(PY) -m pytest -q
+
+demo: setup
+	$(PY) -m learning.experiments --demo
+
+reproduce: setup
+	$(PY) -m doors.generate --n 8000 --n-test 200 --out data/doors --resume
+	$(PY) -m learning.experiments --data data/doors --out reports/paper
+
+bench: setup
+	$(PY) -m bench
+
+clean:
+	rm -rf $(VENV) build dist *.egg-info .pytest_cache .ruff_cache

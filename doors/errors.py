@@ -1,0 +1,37 @@
+"""One error hierarchy for the door package.
+
+Callers catch :class:`DoorError` for anything this package raises on purpose, or a specific
+subclass for what they can handle. :class:`InvalidDoorParams` is also a ``ValueError`` so that code
+written against plain Python conventions keeps working.
+"""
+
+
+class DoorError(Exception):
+    """Base class of every error raised on purpose by :mod:`doors`."""
+
+
+class InvalidDoorParams(DoorError, ValueError):
+    """A door parameter is missing, non-finite, out of range or inconsistent with another.
+
+    ``field`` names the offending parameter (or ``"preset"``), ``reason`` says what is wrong.
+    """
+
+    def __init__(self, field: str, reason: str):
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{field}: {reason}")
+
+
+class UnknownPreset(InvalidDoorParams):
+    """The preset name is not one of :data:`doors.PRESETS`."""
+
+    def __init__(self, name: str, known: tuple[str, ...]):
+        super().__init__("preset", f"unknown preset {name!r} (known: {', '.join(known)})")
+
+
+class URDFGenerationError(DoorError):
+    """The URDF template could not be found or rendered."""
+
+
+class KinematicsError(DoorError):
+    """Pinocchio could not build the door model, or a query was malformed."""

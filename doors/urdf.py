@@ -1,0 +1,257 @@
+"""DoorParams -> URDF text, rendered from the Jinja2 templates in ``urdf_templates/``.
+
+The URDF uses primitives only (boxes and cylinders), so it loads anywhere with no mesh paths:
+Pinocchio, yourdfpy, PyBullet, MuJoCo's URDF importer, ROS tools. Names are stable (``base``,
+``hinge``, ``door``, ``handle_mount``, ``handle``; see ``docs/conventions.md``).
+
+Command line::
+
+    python -m doors.urdf --preset busybox --seed 3 -o door.urdf
+    python -m doors.urdf --params params.json            # a door from a JSON parameter file
+    python -m doors.urdf --seed 3 --print-params         # the sampled parameters as JSON
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import jinja2
+import numpy as np
+
+from doors.errors import DoorError, URDFGenerationError
+from doors.params import PRESETS, DoorParams
+
+TEMPLATE_PACKAGE = "urdf_templates"
+DOOR_TEMPLATE = "door.urdf.j2"
+HINGE_EFFORT = 100.0  # [N·m] generous: the limit is for simulators, the door is driven by the gripper
+HINGE_VELOCITY = 10.0  # [rad/s]
+
+
+@dataclass(frozen=True)
+class Inertial:
+    """Mass [kg], centre of mass [m] and principal moments of inertia [kg·m²] about it."""
+
+    mass: float
+    com: tuple[float, float, float]
+    ixx: float
+    iyy: float
+    izz: float
+
+
+def box_inertial(mass: float, size: tuple[float, float, float], center) -> Inertial:
+    """Solid box of side lengths ``size`` (x, y, z) centred at ``center``."""
+    sx, sy, sz = size
+    return Inertial(
+        mass,
+        tuple(center),
+        mass / 12 * (sy**2 + sz**2),
+        mass / 12 * (sx**2 + sz**2),
+        mass / 12 * (sx**2 + sy**2),
+    )
+
+
+def cylinder_inertial(mass: float, radius: float, length: float, center) -> Inertial:
+    """Solid cylinder with its axis along ``z``, centred at ``center``."""
+    side = mass / 12 * (3 * radius**2 + length**2)
+    return Inertial(mass, tuple(center), side, side, mass * radius**2 / 2)
+
+
+def combine(parts: list[Inertial]) -> Inertial:
+    """Rigid union of axis-aligned parts whose products of inertia cancel (parallel-axis theorem).
+
+    The parts used here are symmetric about the union's ``x = 0`` and ``z = 0`` planes, so the
+    combined tensor stays diagonal.
+    """
+    mass = sum(p.mass for p in parts)
+    com = np.sum([p.mass * np.asarray(p.com) for p in parts], axis=0) / mass
+    moments = np.zeros(3)
+    for p in parts:
+        dx, dy, dz = np.asarray(p.com) - com
+        moments += [p.ixx + p.mass * (dy**2 + dz**2), p.iyy + p.mass * (dx**2 + dz**2),
+                    p.izz + p.mass * (dx**2 + dy**2)]
+    return Inertial(mass, tuple(com), *moments)
+
+
+def handle_inertial(params: DoorParams) -> Inertial:
+    """The bar plus its two posts, in the handle frame (origin at the grasp point)."""
+    radius, length, standoff = params.handle_radius, params.handle_length, params.handle_standoff
+    bar_mass = params.handle_density * math.pi * radius**2 * length
+    post_mass = params.handle_density * radius**2 * standoff
+    parts = [cylinder_inertial(bar_mass, radius, length, (0.0, 0.0, 0.0))]
+    parts += [
+        box_inertial(post_mass, (radius, standoff, radius), center)
+        for center in handle_post_centers(params)
+    ]
+    return combine(parts)
+
+
+def handle_post_centers(params: DoorParams) -> list[tuple[float, float, float]]:
+    """Centres of the two posts joining the bar to the door surface, in the handle frame."""
+    z = params.handle_length / 2 - params.handle_radius
+    return [(0.0, params.handle_standoff / 2, z), (0.0, params.handle_standoff / 2, -z)]
+
+
+def _vec(values) -> str:
+    return " ".join(f"{float(v):.12g}" for v in values)
+
+
+def _rgba(color) -> str:
+    return _vec((*color, 1.0))
+
+
+def _inertial_fields(inertial: Inertial) -> dict[str, str]:
+    return {
+        "mass": f"{inertial.mass:.12g}",
+        "com": _vec(inertial.com),
+        "ixx": f"{inertial.ixx:.12g}",
+        "iyy": f"{inertial.iyy:.12g}",
+        "izz": f"{inertial.izz:.12g}",
+    }
+
+
+def template_context(params: DoorParams, name: str = "door") -> dict:
+    """Every number the template needs, computed from the parameters (SI units)."""
+    p = params
+    board_size = (p.board_width, p.board_thickness, p.board_height)
+    board_center = (0.0, p.board_thickness / 2, p.board_height / 2)
+    board = box_inertial(p.density * math.prod(board_size), board_size, board_center)
+    leaf_size = (p.width, p.thickness, p.height)
+    leaf_center = (p.hinge_sign * p.width / 2, p.thickness / 2, p.height / 2)
+    leaf = box_inertial(p.door_mass, leaf_size, leaf_center)
+    handle = handle_inertial(p)
+    barrel_radius = max(0.4 * p.thickness, 0.5 * p.handle_radius)
+    return {
+        "name": name,
+        "frame_rgba": _rgba(p.frame_color),
+        "door_rgba": _rgba(p.door_color),
+        "handle_rgba": _rgba(p.handle_color),
+        "board": {"size": _vec(board_size), "center": _vec(board_center),
+                  **_inertial_fields(board)},
+        "barrel": {
+            "center": _vec((p.hinge_x, -p.thickness, p.door_z + p.height / 2)),
+            "radius": f"{barrel_radius:.12g}",
+            "length": f"{p.height:.12g}",
+        },
+        "hinge": {
+            "origin": _vec((p.hinge_x, -p.thickness, p.door_z)),
+            "axis": _vec((0.0, 0.0, -p.hinge_sign)),
+            "upper": f"{p.opening_limit:.12g}",
+            "effort": f"{HINGE_EFFORT:.12g}",
+            "velocity": f"{HINGE_VELOCITY:.12g}",
+            "damping": f"{p.damping:.12g}",
+            "friction": f"{p.friction:.12g}",
+        },
+        "leaf": {"size": _vec(leaf_size), "center": _vec(leaf_center), **_inertial_fields(leaf)},
+        "handle": {
+            "origin": _vec((p.hinge_sign * p.handle_offset, -p.handle_standoff, p.handle_height)),
+            "radius": f"{p.handle_radius:.12g}",
+            "length": f"{p.handle_length:.12g}",
+            "posts": [
+                {"center": _vec(c), "size": _vec((p.handle_radius, p.handle_standoff,
+                                                  p.handle_radius))}
+                for c in handle_post_centers(p)
+            ],
+            **_inertial_fields(handle),
+        },
+    }
+
+
+@lru_cache(maxsize=None)
+def _template(name: str) -> jinja2.Template:
+    try:
+        source = resources.files(TEMPLATE_PACKAGE).joinpath(name).read_text(encoding="utf-8")
+    except (FileNotFoundError, ModuleNotFoundError) as error:
+        raise URDFGenerationError(f"URDF template {name!r} not found: {error}") from error
+    env = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
+    return env.from_string(source)
+
+
+def door_urdf(params: DoorParams, name: str = "door") -> str:
+    """The URDF text of the door described by ``params``."""
+    if not isinstance(params, DoorParams):
+        raise TypeError(f"door_urdf expects DoorParams, got {type(params).__name__}")
+    try:
+        return _template(DOOR_TEMPLATE).render(**template_context(params, name))
+    except jinja2.TemplateError as error:
+        raise URDFGenerationError(f"could not render {DOOR_TEMPLATE}: {error}") from error
+
+
+def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file, so no partial file is ever left."""
+    path = Path(path)
+    handle, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_urdf(params: DoorParams, path: str | os.PathLike, name: str = "door") -> Path:
+    """Write the door's URDF to ``path`` atomically and return the path."""
+    write_text_atomic(path, door_urdf(params, name))
+    return Path(path)
+
+
+def load_params_file(path: str | os.PathLike) -> DoorParams:
+    """Read a JSON parameter file written by ``--print-params`` or ``DoorParams.to_dict``."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as error:
+        raise DoorError(f"cannot read parameter file {path}: {error.strerror}") from error
+    except json.JSONDecodeError as error:
+        raise DoorError(f"parameter file {path} is not valid JSON: {error}") from error
+    return DoorParams.from_dict(data)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m doors.urdf",
+        description="Generate the URDF of a procedural door: sampled from a preset and a seed, "
+        "or read from a JSON parameter file. Writes to stdout unless -o is given.",
+    )
+    parser.add_argument("--preset", default="busybox", help=f"one of {', '.join(PRESETS)} "
+                        "(default: busybox)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed of the door (default 0)")
+    parser.add_argument("--params", metavar="JSON", help="build this door instead of sampling")
+    parser.add_argument("-o", "--output", metavar="FILE", help="write the URDF here (atomically)")
+    parser.add_argument("--print-params", action="store_true",
+                        help="print the door's parameters as JSON on stdout (the URDF then goes "
+                        "only to -o, if given)")
+    parser.add_argument("--name", default="door", help="the URDF robot name (default: door)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.params:
+            params = load_params_file(args.params)
+        else:
+            params = DoorParams.sample(np.random.default_rng(args.seed), args.preset)
+        text = door_urdf(params, args.name)
+        if args.output:
+            write_text_atomic(args.output, text)
+    except (DoorError, OSError) as error:
+        parser.exit(2, f"{parser.prog}: error: {error}\n")
+    if args.print_params:
+        print(json.dumps(params.to_dict(), indent=2))
+    elif not args.output:
+        sys.stdout.write(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
