@@ -38,7 +38,7 @@ class DoorParams:
     thickness: float
     """Door leaf thickness along ``y`` [m]; the closed leaf occupies ``y ∈ [-thickness, 0]``."""
     hinge_side: str
-    """``"left"`` or ``"right"``: the edge of the leaf, as seen by the robot, that carries the hinge."""
+    """``"left"`` or ``"right"``: the leaf edge, as seen by the robot, that carries the hinge."""
     handle_offset: float
     """Distance from the hinge axis to the handle, measured along the door [m]."""
     handle_height: float
@@ -123,7 +123,7 @@ class DoorParams:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> DoorParams:
-        """Build from :meth:`to_dict` output; unknown or missing keys raise ``InvalidDoorParams``."""
+        """Build from :meth:`to_dict` output; unknown or missing keys raise InvalidDoorParams."""
         if not isinstance(data, dict):
             raise InvalidDoorParams("params", f"expected a JSON object, got {type(data).__name__}")
         names = {f.name for f in dataclasses.fields(cls)}
@@ -262,9 +262,7 @@ class Preset:
         width = uniform(self.width)
         height = uniform(self.height)
         handle_radius = uniform(self.handle_radius)
-        handle_offset = min(
-            uniform(self.handle_offset_fraction) * width, width - handle_radius
-        )
+        handle_offset = min(uniform(self.handle_offset_fraction) * width, width - handle_radius)
         handle_length = min(uniform(self.handle_length), 0.6 * height)
         half_bar = handle_length / 2
         if self.handle_height is None:
@@ -307,8 +305,9 @@ def _sample_colors(rng: np.random.Generator) -> tuple[Color, Color, Color]:
     hue = rng.random()
     door = colorsys.hsv_to_rgb(hue, rng.uniform(0.3, 0.8), rng.uniform(0.55, 0.9))
     # The handle is dark or bright against the door, on a hue a third of the circle away.
-    handle = colorsys.hsv_to_rgb((hue + rng.uniform(0.3, 0.7)) % 1.0, rng.uniform(0.6, 1.0),
-                                 rng.uniform(0.15, 0.35))
+    handle = colorsys.hsv_to_rgb(
+        (hue + rng.uniform(0.3, 0.7)) % 1.0, rng.uniform(0.6, 1.0), rng.uniform(0.15, 0.35)
+    )
     frame = colorsys.hsv_to_rgb(rng.random(), rng.uniform(0.0, 0.25), rng.uniform(0.85, 1.0))
     return tuple(door), tuple(handle), tuple(frame)  # type: ignore[return-value]
 

@@ -4,23 +4,17 @@ The URDF uses primitives only (boxes and cylinders), so it loads anywhere with n
 Pinocchio, yourdfpy, PyBullet, MuJoCo's URDF importer, ROS tools. Names are stable (``base``,
 ``hinge``, ``door``, ``handle_mount``, ``handle``; see ``docs/conventions.md``).
 
-Command line::
-
-    python -m doors.urdf --preset busybox --seed 3 -o door.urdf
-    python -m doors.urdf --params params.json            # a door from a JSON parameter file
-    python -m doors.urdf --seed 3 --print-params         # the sampled parameters as JSON
+The command line (``python -m doors.urdf``) is in ``doors/urdf/__main__.py``.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
-import sys
 import tempfile
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 from pathlib import Path
 
@@ -28,11 +22,13 @@ import jinja2
 import numpy as np
 
 from doors.errors import DoorError, URDFGenerationError
-from doors.params import PRESETS, DoorParams
+from doors.params import DoorParams
 
 TEMPLATE_PACKAGE = "urdf_templates"
 DOOR_TEMPLATE = "door.urdf.j2"
-HINGE_EFFORT = 100.0  # [N·m] generous: the limit is for simulators, the door is driven by the gripper
+HINGE_EFFORT = (
+    100.0  # [N·m] generous: the limit is for simulators, the door is driven by the gripper
+)
 HINGE_VELOCITY = 10.0  # [rad/s]
 
 
@@ -76,8 +72,11 @@ def combine(parts: list[Inertial]) -> Inertial:
     moments = np.zeros(3)
     for p in parts:
         dx, dy, dz = np.asarray(p.com) - com
-        moments += [p.ixx + p.mass * (dy**2 + dz**2), p.iyy + p.mass * (dx**2 + dz**2),
-                    p.izz + p.mass * (dx**2 + dy**2)]
+        moments += [
+            p.ixx + p.mass * (dy**2 + dz**2),
+            p.iyy + p.mass * (dx**2 + dz**2),
+            p.izz + p.mass * (dx**2 + dy**2),
+        ]
     return Inertial(mass, tuple(com), *moments)
 
 
@@ -134,8 +133,11 @@ def template_context(params: DoorParams, name: str = "door") -> dict:
         "frame_rgba": _rgba(p.frame_color),
         "door_rgba": _rgba(p.door_color),
         "handle_rgba": _rgba(p.handle_color),
-        "board": {"size": _vec(board_size), "center": _vec(board_center),
-                  **_inertial_fields(board)},
+        "board": {
+            "size": _vec(board_size),
+            "center": _vec(board_center),
+            **_inertial_fields(board),
+        },
         "barrel": {
             "center": _vec((p.hinge_x, -p.thickness, p.door_z + p.height / 2)),
             "radius": f"{barrel_radius:.12g}",
@@ -156,8 +158,10 @@ def template_context(params: DoorParams, name: str = "door") -> dict:
             "radius": f"{p.handle_radius:.12g}",
             "length": f"{p.handle_length:.12g}",
             "posts": [
-                {"center": _vec(c), "size": _vec((p.handle_radius, p.handle_standoff,
-                                                  p.handle_radius))}
+                {
+                    "center": _vec(c),
+                    "size": _vec((p.handle_radius, p.handle_standoff, p.handle_radius)),
+                }
                 for c in handle_post_centers(p)
             ],
             **_inertial_fields(handle),
@@ -165,7 +169,7 @@ def template_context(params: DoorParams, name: str = "door") -> dict:
     }
 
 
-@lru_cache(maxsize=None)
+@cache
 def _template(name: str) -> jinja2.Template:
     try:
         source = resources.files(TEMPLATE_PACKAGE).joinpath(name).read_text(encoding="utf-8")
@@ -213,45 +217,3 @@ def load_params_file(path: str | os.PathLike) -> DoorParams:
     except json.JSONDecodeError as error:
         raise DoorError(f"parameter file {path} is not valid JSON: {error}") from error
     return DoorParams.from_dict(data)
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="python -m doors.urdf",
-        description="Generate the URDF of a procedural door: sampled from a preset and a seed, "
-        "or read from a JSON parameter file. Writes to stdout unless -o is given.",
-    )
-    parser.add_argument("--preset", default="busybox", help=f"one of {', '.join(PRESETS)} "
-                        "(default: busybox)")
-    parser.add_argument("--seed", type=int, default=0, help="random seed of the door (default 0)")
-    parser.add_argument("--params", metavar="JSON", help="build this door instead of sampling")
-    parser.add_argument("-o", "--output", metavar="FILE", help="write the URDF here (atomically)")
-    parser.add_argument("--print-params", action="store_true",
-                        help="print the door's parameters as JSON on stdout (the URDF then goes "
-                        "only to -o, if given)")
-    parser.add_argument("--name", default="door", help="the URDF robot name (default: door)")
-    return parser
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        if args.params:
-            params = load_params_file(args.params)
-        else:
-            params = DoorParams.sample(np.random.default_rng(args.seed), args.preset)
-        text = door_urdf(params, args.name)
-        if args.output:
-            write_text_atomic(args.output, text)
-    except (DoorError, OSError) as error:
-        parser.exit(2, f"{parser.prog}: error: {error}\n")
-    if args.print_params:
-        print(json.dumps(params.to_dict(), indent=2))
-    elif not args.output:
-        sys.stdout.write(text)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
