@@ -1,0 +1,199 @@
+"""The analytic quasi-static slip/jam contact model: how far the door follows the gripper.
+
+The grasp is a compliant hook: it transmits pulls, and the door is dragged, never pushed
+backwards. Along the sampled gripper path ``x_0 .. x_{T-1}`` (``x_0`` = the grasp point):
+
+- **Follow.** The door takes the configuration whose grasp point is closest to the gripper,
+  clamped to ``[previous q, upper limit]``: ``q_k = clip(cummax_k q_free(x_k), lower, upper)``,
+  with ``q_free = atan2(w, u)`` from the gripper's coordinates ``(u, w)`` in the circle's plane.
+- **Slip.** Once the gripper-handle separation exceeds ``grasp_tolerance`` the gripper has lost
+  the handle; the door stays where it was left.
+- **Jam.** When a step's direction makes an angle with the handle's feasible direction (the unit
+  Jacobian of the grasp point at the door's current q) larger than ``atan(1 / friction)``, the
+  force lies outside the friction cone and cannot drag the handle: the door stops. Steps shorter
+  than a nanometre (the padding after a trajectory's end) are not tested.
+- **Limit.** The door stops at its upper joint limit.
+
+The first event ends the motion; the outcome is ``completed`` when there is none. Each event is
+located inside its step by linear interpolation (of the separation for a slip, of the direction
+cosine for a jam, of the unclamped angle for the limit), so the final angle, and the reward, is a
+continuous function of the action rather than one that jumps by whole control steps.
+
+The door's grasp point moves on a circle about the hinge; :class:`HandleCircle` gives it in closed
+form from :class:`doors.DoorKinematics` (tests hold it against Pinocchio).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import doors
+from planning.errors import ContactError
+from planning.presets import length_scale
+
+OUTCOMES = ("completed", "slipped", "jammed", "limit")
+"""Outcome names, indexed by the integer codes of :class:`Contact`."""
+COMPLETED, SLIPPED, JAMMED, LIMIT = range(4)
+
+_MIN_STEP = 1e-9
+"""Steps shorter than this [m] carry no direction and are not tested for a jam."""
+_LIMIT_SLACK = 1e-9
+"""The limit event needs the gripper to demand more than this [rad] past the limit, so that an
+action whose goal is exactly the limit completes."""
+
+
+GRASP_TOLERANCE = {"busybox": 0.012, "cabinet": 0.03, "room": 0.05}
+"""Default grasp tolerance per preset [m]: 12 mm on ~0.1 m BusyBox doors, 3 cm on cabinets,
+5 cm on room doors (a gripper's compliance grows more slowly than the door). They put the fraction
+of random actions earning over half the optimum at 15-25 % on every preset (docs/planning.md);
+a preset without an entry gets a tenth of its length scale."""
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """Parameters of the slip/jam model; ``for_preset`` gives the defaults of a preset."""
+
+    grasp_tolerance: float = 0.012
+    """Largest gripper-handle separation the compliant grasp holds [m]."""
+    friction: float = 0.5
+    """Friction coefficient of the friction cone; half-angle ``atan(1 / friction)``, 63.4 deg."""
+
+    def __post_init__(self) -> None:
+        for name in ("grasp_tolerance", "friction"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ContactError(f"ContactModel.{name} must be positive and finite, got {value}")
+
+    @classmethod
+    def for_preset(cls, preset: str) -> ContactModel:
+        """The default model of ``preset`` (:data:`GRASP_TOLERANCE`, friction 0.5)."""
+        tolerance = GRASP_TOLERANCE.get(preset)
+        return cls(grasp_tolerance=0.1 * length_scale(preset) if tolerance is None else tolerance)
+
+    @property
+    def jam_cosine(self) -> float:
+        """Cosine of the friction cone's half-angle: steps below it jam."""
+        return self.friction / np.hypot(1.0, self.friction)
+
+
+@dataclass(frozen=True)
+class HandleCircle:
+    """The grasp point's circle about the hinge, in closed form.
+
+    ``position(q) = centre + radius (cos q e1 + sin q e2)``, with ``e1`` towards the closed grasp
+    point and ``e2 = axis x e1`` (the direction it opens in).
+    """
+
+    centre: np.ndarray
+    """(3,) the circle's centre, on the hinge axis at the grasp point's height [m]."""
+    e1: np.ndarray
+    """(3,) unit vector from the centre to the grasp point at q = 0."""
+    e2: np.ndarray
+    """(3,) unit vector ``axis x e1``."""
+    axis: np.ndarray
+    """(3,) unit hinge axis (positive rotation opens)."""
+    radius: float
+    """Distance of the grasp point from the hinge axis [m]."""
+    lower: float
+    """Lower joint limit [rad]."""
+    upper: float
+    """Upper joint limit [rad]."""
+
+    @classmethod
+    def from_kinematics(cls, kinematics: doors.DoorKinematics) -> HandleCircle:
+        """Read the hinge and the closed grasp point off a door's Pinocchio model."""
+        axis = kinematics.hinge_axis / np.linalg.norm(kinematics.hinge_axis)
+        offset = kinematics.handle_position(0.0) - kinematics.hinge_point
+        centre = kinematics.hinge_point + np.dot(offset, axis) * axis
+        radial = offset - np.dot(offset, axis) * axis
+        radius = float(np.linalg.norm(radial))
+        e1 = radial / radius
+        lower, upper = kinematics.q_limits
+        return cls(centre, e1, np.cross(axis, e1), axis, radius, lower, upper)
+
+    @property
+    def frame(self) -> np.ndarray:
+        """(3, 3) rows ``e1, e2, axis``: world vectors to circle coordinates."""
+        return np.stack([self.e1, self.e2, self.axis])
+
+    def position(self, q: np.ndarray) -> np.ndarray:
+        """Grasp point at ``q``, shape ``q.shape + (3,)`` [m]."""
+        q = np.asarray(q, dtype=np.float64)[..., None]
+        return self.centre + self.radius * (np.cos(q) * self.e1 + np.sin(q) * self.e2)
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """d position / dq, shape ``q.shape + (3,)`` [m/rad]."""
+        q = np.asarray(q, dtype=np.float64)[..., None]
+        return self.radius * (np.cos(q) * self.e2 - np.sin(q) * self.e1)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """What the door did under N gripper paths of T samples."""
+
+    q: np.ndarray
+    """(N, T) door angle at each sample [rad]; held at ``q_final`` from the event on."""
+    q_final: np.ndarray
+    """(N,) angle the door is left at [rad]."""
+    outcome: np.ndarray
+    """(N,) integer codes into :data:`OUTCOMES`."""
+    event: np.ndarray
+    """(N,) fractional sample index of the event (e.g. 41.3: 30 % into step 41 -> 42);
+    ``inf`` when completed."""
+
+
+def simulate(circle: HandleCircle, gripper: np.ndarray, model: ContactModel) -> Contact:
+    """Run the model on gripper paths (N, T, 3) [m] (world frame) that start at the grasp point."""
+    local = (gripper - circle.centre) @ circle.frame.T
+    return simulate_local(circle, local[..., 0], local[..., 1], local[..., 2], model)
+
+
+def simulate_local(
+    circle: HandleCircle, u: np.ndarray, w: np.ndarray, z: np.ndarray, model: ContactModel
+) -> Contact:
+    """:func:`simulate` on gripper paths given in the circle's frame: coordinates along ``e1``,
+    ``e2`` and ``axis`` from its centre, each (N, T) [m]."""
+    n, steps = u.shape
+    demanded = np.arctan2(w, u)
+    demanded[:, 0] = circle.lower  # the door starts closed
+    demanded = np.maximum.accumulate(demanded, axis=1)
+    q = np.clip(demanded, circle.lower, circle.upper)
+    cos_q, sin_q = np.cos(q), np.sin(q)
+    separation = np.sqrt((u - circle.radius * cos_q) ** 2 + (w - circle.radius * sin_q) ** 2 + z**2)
+    # Direction cosine of step k (sample k-1 -> k) with the feasible direction at q_{k-1}.
+    du, dw = np.diff(u, axis=1), np.diff(w, axis=1)
+    length = np.sqrt(du**2 + dw**2 + np.diff(z, axis=1) ** 2)
+    moving = length > _MIN_STEP
+    along = -sin_q[:, :-1] * du + cos_q[:, :-1] * dw
+    cosine = np.ones((n, steps))
+    np.divide(along, length, out=cosine[:, 1:], where=moving)
+
+    kinds = (SLIPPED, JAMMED, LIMIT)
+    tests = (
+        (separation > model.grasp_tolerance, separation, model.grasp_tolerance),
+        (cosine < model.jam_cosine, cosine, model.jam_cosine),
+        (demanded > circle.upper + _LIMIT_SLACK, demanded, circle.upper),
+    )
+    rows = np.arange(n)
+    events, stops = np.full((n, 3), np.inf), np.empty((n, 3))
+    for column, (flags, value, threshold) in enumerate(tests):
+        # Sample 0 never raises a flag, so argmax = 0 means "none"; keep k - 1 a valid index.
+        k = np.argmax(flags, axis=1)
+        hit = flags[rows, k]
+        k = np.maximum(k, 1)
+        before, after = value[rows, k - 1], value[rows, k]
+        change = np.where(hit, after - before, 1.0)
+        fraction = np.clip((threshold - before) / change, 0.0, 1.0)
+        events[hit, column] = (k - 1 + fraction)[hit]
+        stops[:, column] = q[rows, k - 1] + fraction * (q[rows, k] - q[rows, k - 1])
+    stops[:, 2] = circle.upper  # q itself is clipped there, so interpolating it would undershoot
+    first = np.argmin(events, axis=1)
+    event = events[rows, first]
+    happened = np.isfinite(event)
+    outcome = np.where(happened, np.asarray(kinds)[first], COMPLETED)
+    q_final = np.where(happened, stops[rows, first], q[:, -1])
+    after_event = np.arange(steps)[None, :] > event[:, None]
+    q = np.where(after_event, q_final[:, None], q)
+    return Contact(q=q, q_final=q_final, outcome=outcome, event=event)

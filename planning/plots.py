@@ -1,0 +1,91 @@
+"""Matplotlib figures of rollouts (the door from above) and of the reward landscape."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; never needs a display
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+import doors  # noqa: E402
+from planning.rollout import Rollout  # noqa: E402
+
+_MARKERS = {"slipped": "x", "jammed": "s", "limit": "|"}
+
+
+def _save(fig: plt.Figure, path: str) -> None:
+    """Write the figure to ``path`` via a temporary file, so a killed run leaves no broken PNG."""
+    target = Path(path)
+    temporary = target.with_name(f".{target.name}.tmp")
+    fig.savefig(temporary, dpi=120, format=target.suffix.lstrip(".") or "png")
+    plt.close(fig)
+    os.replace(temporary, target)
+
+
+def _leaf(params: doors.DoorParams, kinematics: doors.DoorKinematics, q: float) -> np.ndarray:
+    """(2, 2) top-view segment (x, y) of the door's front surface at angle ``q``."""
+    axis = kinematics.hinge_axis
+    along = np.array([params.hinge_sign, 0.0, 0.0])  # closed leaf, from the hinge
+    turned = (
+        along * np.cos(q)
+        + np.cross(axis, along) * np.sin(q)
+        + axis * (axis @ along) * (1 - np.cos(q))
+    )
+    hinge = kinematics.hinge_point
+    return np.stack([hinge, hinge + params.width * turned])[:, :2]
+
+
+def plot_rollouts(
+    params: doors.DoorParams,
+    rollouts: list[tuple[str, Rollout]],
+    path: str,
+) -> None:
+    """Save a figure of labelled rollouts: the door from above (``x`` right, ``y`` away from the
+    robot, which stands below the figure) with each planned arc (dashed), the grasp point's true
+    path (solid) and where it slipped (x), jammed (square) or hit the limit (bar); and q(t)."""
+    kinematics = doors.DoorKinematics(params)
+    fig, (top, angle) = plt.subplots(1, 2, figsize=(11, 5))
+    half = params.board_width / 2
+    top.fill_between([-half, half], 0, params.board_thickness, color="0.8", label="board")
+    closed = _leaf(params, kinematics, 0.0)
+    top.plot(closed[:, 0], closed[:, 1], color="0.5", lw=3, ls=":", label="door, closed")
+    for index, (label, run) in enumerate(rollouts):
+        colour = f"C{index}"
+        text = f"{label}: {run.outcome}, {1000 * run.displacement:.1f} mm"
+        top.plot(run.gripper[:, 0], run.gripper[:, 1], ls="--", color=colour, lw=1)
+        top.plot(run.handle[:, 0], run.handle[:, 1], color=colour, lw=2, label=text)
+        leaf = _leaf(params, kinematics, float(run.q[-1]))
+        top.plot(leaf[:, 0], leaf[:, 1], color=colour, lw=3, alpha=0.4)
+        if run.event_point is not None:
+            top.plot(*run.event_point[:2], _MARKERS[run.outcome], color=colour, ms=9, mew=2)
+        angle.plot(run.times, np.degrees(run.q), color=colour, label=label)
+    top.plot(*kinematics.hinge_point[:2], "ko", label="hinge")
+    top.set(xlabel="x [m]", ylabel="y [m] (robot below)", title="door from above")
+    top.set_aspect("equal")
+    top.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+    angle.axhline(np.degrees(params.opening_limit), color="0.5", ls=":", label="limit")
+    angle.set(xlabel="time [s]", ylabel="door angle q [deg]", title="door angle")
+    angle.legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, path)
+
+
+def plot_landscape(ratios: dict[str, np.ndarray], path: str) -> None:
+    """Save histograms of reward / optimum of random actions, one panel per preset."""
+    fig, axes = plt.subplots(1, len(ratios), figsize=(4 * len(ratios), 3.2), squeeze=False)
+    for ax, (preset, values) in zip(axes[0], ratios.items(), strict=True):
+        good = float(np.mean(values > 0.5))
+        ax.hist(values.ravel(), bins=np.linspace(0, 1.05, 43), color="C0")
+        ax.axvline(0.5, color="C3", ls="--")
+        ax.set(
+            title=f"{preset}: {100 * good:.1f} % above half",
+            xlabel="reward / optimal reward",
+            ylabel="actions",
+        )
+    fig.tight_layout()
+    _save(fig, path)
