@@ -10,29 +10,21 @@ Quick start::
     planning.rewards(params, actions)                              # (100,) [m]
     planning.rollout(params, planning.optimal_action(params)).outcome  # "completed"
 
-Note that ``planning.rollout`` is the function; the module of the same name (and of the
-``python -m planning.rollout`` CLI) is ``sys.modules["planning.rollout"]``.
+Note that ``planning.rollout`` is the function; the package of the same name (whose
+``__main__.py`` is the ``python -m planning.rollout`` CLI) is ``sys.modules["planning.rollout"]``.
 """
 
-import warnings
-
-# ``python -m planning.rollout`` runs the module as __main__ after this package has imported it
-# (to export the ``rollout`` function under the same name); runpy warns about that, harmlessly.
-warnings.filterwarnings(
-    "ignore", message="'planning.rollout' found in sys.modules", category=RuntimeWarning
-)
-
-from planning.actions import ActionSpace, optimal_action  # noqa: E402
-from planning.contact import OUTCOMES, ContactModel  # noqa: E402
-from planning.errors import (  # noqa: E402
+from planning.actions import ActionSpace, optimal_action
+from planning.contact import OUTCOMES, ContactModel
+from planning.errors import (
     ActionError,
     ContactError,
     PlannerError,
     PlanningError,
     PresetError,
 )
-from planning.planner import GripperLimits  # noqa: E402
-from planning.rollout import Rollout, rewards, rollout  # noqa: E402
+from planning.planner import GripperLimits
+from planning.rollout import Rollout, rewards, rollout
 
 __all__ = [
     "OUTCOMES",

@@ -10,7 +10,8 @@ import doors
 from planning import ActionError, ActionSpace, ContactModel, PresetError, optimal_action
 from planning.landscape import reward_ratios
 from planning.presets import infer_preset
-from planning.rollout import main, rewards, rollout
+from planning.rollout import rewards, rollout
+from planning.rollout.__main__ import main
 
 PRESETS = sorted(doors.PRESETS)
 rollout_module = importlib.import_module("planning.rollout")  # planning.rollout is the function

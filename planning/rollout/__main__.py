@@ -1,0 +1,126 @@
+"""``python -m planning.rollout``: execute actions on a sampled door, print and plot them."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+import doors
+from doors.cli import ArgumentParser
+from planning.actions import ActionSpace, optimal_action
+from planning.errors import PlanningError
+from planning.rollout import Rollout, rollout
+
+ACTION_FIELDS = ("psi", "radius", "goal")
+"""The names of the raw action's entries, in order."""
+
+
+def parse_action(text: str) -> np.ndarray:
+    """``"psi=3.14,radius=0.07,goal=2.2"`` -> array (3,); PlanningError names what is wrong."""
+    values: dict[str, float] = {}
+    for item in text.split(","):
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or key not in ACTION_FIELDS:
+            expected = ", ".join(f"{name}=..." for name in ACTION_FIELDS)
+            raise PlanningError(f"--action items must be {expected}; got {item!r}")
+        try:
+            values[key] = float(value)
+        except ValueError:
+            raise PlanningError(f"--action {key} must be a number, got {value!r}") from None
+    missing = [key for key in ACTION_FIELDS if key not in values]
+    if missing:
+        raise PlanningError(f"--action lacks {', '.join(missing)}")
+    return np.array([values[key] for key in ACTION_FIELDS])
+
+
+def _describe(label: str, run: Rollout, optimum: float) -> str:
+    psi, radius, goal = run.action
+    return (
+        f"{label:<9} psi={psi:.4f} radius={radius:.4f} goal={goal:.4f}  {run.outcome:<9} "
+        f"reward {run.displacement:.4f} m ({100 * run.displacement / optimum:.0f} % of optimum)"
+    )
+
+
+def _run(args: argparse.Namespace) -> None:
+    from planning.plots import plot_landscape, plot_rollouts  # matplotlib only for the CLI
+
+    if args.histogram:
+        from planning.landscape import reward_ratios
+
+        ratios = {}
+        for preset in tqdm(sorted(doors.PRESETS), desc="presets"):
+            ratios[preset] = reward_ratios(preset, args.doors, args.actions, args.seed)
+            good = np.mean(ratios[preset] > 0.5)
+            tqdm.write(f"{preset}: {100 * good:.1f} % of random actions earn over half the optimum")
+        plot_landscape(ratios, args.histogram)
+        print(f"wrote {args.histogram}")
+        return
+    rng = np.random.default_rng(args.seed)
+    params = doors.DoorParams.sample(rng, args.preset)
+    space = ActionSpace(args.preset)
+    if args.action is not None:
+        runs = [("action", space.validate(parse_action(args.action), ndim=1))]
+    else:
+        runs = [("optimal", optimal_action(params))]
+        runs += [(f"random {i}", a) for i, a in enumerate(space.sample(rng, args.random))]
+    print(
+        f"door ({args.preset}, seed {args.seed}): hinge {params.hinge_side}, "
+        f"offset {params.handle_offset:.4f} m, standoff {params.handle_standoff:.4f} m, "
+        f"limit {params.opening_limit:.4f} rad"
+    )
+    options = {"preset": args.preset, "kinematics": doors.DoorKinematics(params)}
+    optimum = rollout(params, optimal_action(params), **options).displacement
+    rollouts = [(label, rollout(params, action, **options)) for label, action in runs]
+    for label, run in rollouts:
+        print(_describe(label, run, optimum))
+    if args.plot:
+        plot_rollouts(params, rollouts, args.plot)
+        print(f"wrote {args.plot}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m planning.rollout``: execute actions on a sampled door, print, plot."""
+    parser = ArgumentParser(
+        prog="python -m planning.rollout",
+        description="Execute opening actions on a sampled door with the slip/jam model: print "
+        "the outcome and reward of each, optionally plot them. Without --action, runs the "
+        "door's optimal action and a few random ones.",
+    )
+    parser.add_argument("--preset", default="busybox", choices=sorted(doors.PRESETS))
+    parser.add_argument("--seed", type=int, default=0, help="seed of the door (and actions)")
+    parser.add_argument(
+        "--action", metavar="psi=..,radius=..,goal=..", help="one action [rad, m, rad]"
+    )
+    parser.add_argument(
+        "--random", type=int, default=4, help="random actions to run without --action"
+    )
+    parser.add_argument("--plot", metavar="PNG", help="save a top view of the rollouts")
+    parser.add_argument(
+        "--histogram",
+        metavar="PNG",
+        help="instead: measure the reward landscape of every preset (--doors doors, --actions "
+        "random actions each, from --seed), print the fraction of actions above half the "
+        "optimum and save a histogram",
+    )
+    parser.add_argument("--doors", type=int, default=50, help="doors per preset (--histogram)")
+    parser.add_argument("--actions", type=int, default=400, help="actions per door (--histogram)")
+    args = parser.parse_args(argv)
+    if args.random < 0 or args.doors < 1 or args.actions < 1:
+        parser.error("--random must be >= 0, --doors and --actions >= 1")
+    for path in (args.plot, args.histogram):
+        if path and not Path(path).resolve().parent.is_dir():
+            parser.error(f"the folder of {path} does not exist")
+    try:
+        _run(args)
+    except (PlanningError, doors.DoorError, OSError) as error:
+        parser.error(str(error))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
