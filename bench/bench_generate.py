@@ -1,0 +1,284 @@
+"""Benchmark of dataset generation: doors/s and images/s, pyrender (EGL) beside PyBullet.
+
+    .venv/bin/python -m bench.bench_generate                       # full default dataset
+    .venv/bin/python -m bench.bench_generate --n 800 --n-test 20   # a quicker, extrapolated look
+
+Two parts, each with 1 and 2 worker processes (``--workers``):
+
+1. **Rendering only**, on the same doors (the generator's first ``--doors`` training doors: same
+   URDFs, same angles, same cameras): a door's scene built once, then its 10 images. pyrender
+   through EGL as ``doors.render`` does it (flat shading with baked light, and pyrender's lit
+   shader), beside PyBullet's TinyRenderer (``p.DIRECT``, ``p.loadURDF`` of the same URDF written
+   to a temporary file, ``p.getCameraImage(..., renderer=ER_TINY_RENDERER)`` with the same view
+   and projection).
+2. **The whole generator** (``doors.generate.generate``: sampling, rendering, rewards of the
+   actions and candidates, compression, zarr writes) for ``--n`` + ``--n-test`` doors, with the
+   time extrapolated linearly to the default 8000 + 200 doors when fewer are run.
+
+Wall-clock rates depend on what else runs on the machine; the CPU-time rates (the workers' own
+CPU seconds) do not, and are printed beside them. Also writes a side-by-side picture of both
+renderers' images of the same doors (``--picture``).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy loads its BLAS
+
+import argparse  # noqa: E402
+import concurrent.futures  # noqa: E402
+import math  # noqa: E402
+import multiprocessing  # noqa: E402
+import platform  # noqa: E402
+import shutil  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from doors.generate import GenerateConfig, door_streams, generate  # noqa: E402
+from doors.params import get_preset  # noqa: E402
+from doors.urdf import door_urdf  # noqa: E402
+
+FULL_DOORS = GenerateConfig().n + GenerateConfig().n_test
+
+
+def door_views(config: GenerateConfig, index: int):
+    """The generator's training door ``index``: its parameters, image angles and cameras."""
+    from doors.render import sample_views
+
+    streams = door_streams(config.seed, "train", index)
+    params = get_preset(config.preset).sample(streams["params"])
+    angles, cameras = sample_views(streams["views"], params, config.images, config.preset)
+    return params, angles, cameras
+
+
+# Renderers -------------------------------------------------------------------------------------
+def render_pyrender(config: GenerateConfig, indices: list[int], lit: bool) -> np.ndarray:
+    from doors.render import shared_renderer
+
+    renderer = shared_renderer(config.resolution, config.resolution, lit)
+    out = []
+    for index in indices:
+        out.append(renderer.render_views(*door_views(config, index)))
+    return np.stack(out)
+
+
+def render_pybullet(config: GenerateConfig, indices: list[int]) -> np.ndarray:
+    import pybullet as p
+
+    global _BULLET_CLIENT
+    if _BULLET_CLIENT is None:  # one physics server per process, like one GL context
+        _BULLET_CLIENT = p.connect(p.DIRECT)
+    client, res = _BULLET_CLIENT, config.resolution
+    out = np.empty((len(indices), config.images, res, res, 3), dtype=np.uint8)
+    with tempfile.TemporaryDirectory() as tmp:
+        for row, index in enumerate(indices):
+            params, angles, cameras = door_views(config, index)
+            urdf = Path(tmp) / f"door{index}.urdf"
+            urdf.write_text(door_urdf(params), encoding="utf-8")
+            body = p.loadURDF(str(urdf), useFixedBase=True, physicsClientId=client)
+            for k, (angle, camera) in enumerate(zip(angles, cameras, strict=True)):
+                p.resetJointState(body, 0, float(angle), physicsClientId=client)
+                distance = float(np.linalg.norm(np.subtract(camera.eye, camera.target)))
+                view = p.computeViewMatrix(camera.eye, camera.target, (0, 0, 1))
+                projection = p.computeProjectionMatrixFOV(
+                    np.degrees(camera.yfov), 1.0, 0.02 * distance, 20.0 * distance
+                )
+                _, _, rgba, _, _ = p.getCameraImage(
+                    res,
+                    res,
+                    view,
+                    projection,
+                    renderer=p.ER_TINY_RENDERER,
+                    flags=p.ER_NO_SEGMENTATION_MASK,
+                    physicsClientId=client,
+                )
+                out[row, k] = np.reshape(rgba, (res, res, 4))[..., :3]
+            p.removeBody(body, physicsClientId=client)
+    return out
+
+
+_BULLET_CLIENT = None
+BACKENDS = {
+    "pyrender flat (doors.render)": lambda c, i: render_pyrender(c, i, lit=False),
+    "pyrender lit": lambda c, i: render_pyrender(c, i, lit=True),
+    "PyBullet TinyRenderer": render_pybullet,
+}
+
+
+def bench_flags(config: GenerateConfig, frames: int = 2000) -> dict[str, float]:
+    """CPU ms per frame of one door scene, reused, with pyrender's defaults and with ours."""
+    import pyrender
+
+    from doors.render import DoorRenderer, DoorScene
+
+    params, angles, cameras = door_views(config, 0)
+    res = config.resolution
+    stock = pyrender.OffscreenRenderer(res, res)  # reads back and linearises depth too
+    ours = DoorRenderer(res, res)
+    variants = {
+        "pyrender lit shader, colour + depth read-back (pyrender's defaults)": (
+            DoorScene(params, lit=True),
+            lambda s: stock.render(s, pyrender.RenderFlags.NONE),
+        ),
+        "flat shader, colour + depth read-back": (
+            DoorScene(params),
+            lambda s: stock.render(s, pyrender.RenderFlags.FLAT),
+        ),
+        "flat shader, colour only (doors.render)": (
+            DoorScene(params),
+            lambda s: ours._offscreen.render(s, ours.flags),
+        ),
+    }
+    out = {}
+    for name, (scene, draw) in variants.items():
+        best = math.inf
+        for _ in range(3):
+            start = time.process_time()
+            for i in range(frames):
+                scene.set_angle(angles[i % len(angles)])
+                scene.set_camera(cameras[i % len(cameras)])
+                draw(scene.scene)
+            best = min(best, time.process_time() - start)
+        out[name] = 1000 * best / frames
+    ours.close()
+    stock.delete()  # last: pyrender's EGL delete terminates the display for every context
+    return out
+
+
+def _timed(backend: str, config: GenerateConfig, indices: list[int]) -> float:
+    """CPU seconds this process spent rendering ``indices`` (after a warm-up door)."""
+    BACKENDS[backend](config, indices[:1])  # context creation and first-use costs
+    start = time.process_time()
+    BACKENDS[backend](config, indices)
+    return time.process_time() - start
+
+
+def bench_rendering(config: GenerateConfig, n_doors: int, workers: int, backend: str):
+    """(wall seconds, CPU seconds) to render ``n_doors`` doors split over ``workers``."""
+    chunks = [list(c) for c in np.array_split(np.arange(n_doors), workers)]
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
+        # Warm the workers up (imports, contexts) before the clock starts.
+        list(pool.map(_timed, [backend] * workers, [config] * workers, [[0]] * workers))
+        start = time.perf_counter()
+        cpu = sum(pool.map(_timed, [backend] * workers, [config] * workers, chunks))
+        wall = time.perf_counter() - start
+    return wall, cpu
+
+
+# End to end ------------------------------------------------------------------------------------
+def bench_generator(config: GenerateConfig, workers: int) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of this process and its workers) of a whole generator run."""
+    tmp = Path(tempfile.mkdtemp(prefix="bench_generate_"))
+    try:
+        before = os.times()
+        start = time.perf_counter()
+        generate(tmp / "doors", config, workers=workers, progress=False)
+        wall = time.perf_counter() - start
+        after = os.times()
+        cpu = sum(
+            getattr(after, f) - getattr(before, f)
+            for f in ("user", "system", "children_user", "children_system")
+        )
+        return wall, cpu
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def write_picture(config: GenerateConfig, path: Path, n_doors: int = 4) -> None:
+    """Rows of doors: pyrender's images above PyBullet's, same doors, angles and cameras."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    indices = list(range(n_doors))
+    ours = render_pyrender(config, indices, lit=False)
+    theirs = render_pybullet(config, indices)
+    rows = [
+        np.concatenate(list(images), axis=1)
+        for pair in zip(ours, theirs, strict=True)
+        for images in pair
+    ]
+    sheet = np.concatenate(rows, axis=0)
+    fig, ax = plt.subplots(figsize=(sheet.shape[1] / 64, sheet.shape[0] / 64), dpi=100)
+    ax.imshow(sheet, interpolation="nearest")
+    ax.set_yticks([config.resolution * (k + 0.5) for k in range(2 * n_doors)])
+    ax.set_yticklabels(["pyrender", "PyBullet"] * n_doors, fontsize=7)
+    ax.set_xticks([])
+    fig.tight_layout(pad=0.2)
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--doors", type=int, default=300, help="doors in the rendering part")
+    parser.add_argument("--n", type=int, default=8000, help="training doors, generator part")
+    parser.add_argument("--n-test", type=int, default=200, help="test doors, generator part")
+    parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
+    parser.add_argument("--skip-generator", action="store_true")
+    parser.add_argument("--picture", default="docs/render_comparison.png")
+    args = parser.parse_args()
+    config = GenerateConfig(n=args.n, n_test=args.n_test)
+    counts = [int(w) for w in args.workers.split(",")]
+    images = config.images
+
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+        f"load average {os.getloadavg()[0]:.2f} at start; {config.resolution}x"
+        f"{config.resolution}, {images} images per door"
+    )
+    print()
+    print(
+        f"Render options (one door scene reused, {config.resolution}x{config.resolution}, "
+        "best of 3 x 2000 frames, one process)"
+    )
+    print()
+    print("| rendering | CPU ms per frame | frames per CPU-second |")
+    print("|---|---|---|")
+    for name, ms in bench_flags(config).items():
+        print(f"| {name} | {ms:.3f} | {1000 / ms:.0f} |")
+    print()
+    print(f"Rendering only ({args.doors} doors, scene built once per door, {images} images each)")
+    print()
+    print("| renderer | workers | doors/s | images/s | images/s per CPU-second |")
+    print("|---|---|---|---|---|")
+    for backend in BACKENDS:
+        for workers in counts:
+            wall, cpu = bench_rendering(config, args.doors, workers, backend)
+            print(
+                f"| {backend} | {workers} | {args.doors / wall:.1f} | "
+                f"{args.doors * images / wall:.0f} | {args.doors * images / cpu:.0f} |"
+            )
+    if args.picture:
+        write_picture(config, Path(args.picture))
+        print(f"\n(pictures of both renderers' images: {args.picture})")
+    if args.skip_generator:
+        return
+    n = config.n + config.n_test
+    print()
+    print(
+        f"Whole generator ({config.n} + {config.n_test} doors; the 8000 + 200 time "
+        "extrapolated linearly where fewer)"
+    )
+    print()
+    print(
+        "| workers | wall [s] | doors/s | images/s | doors per CPU-second | 8000 + 200 doors [s] |"
+    )
+    print("|---|---|---|---|---|---|")
+    for workers in counts:
+        wall, cpu = bench_generator(config, workers)
+        print(
+            f"| {workers} | {wall:.1f} | {n / wall:.1f} | {n * images / wall:.0f} | "
+            f"{n / cpu:.1f} | {wall * FULL_DOORS / n:.0f} |"
+        )
+    print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,244 @@
+"""``python -m doors.inspect DIR [--json]``: what a door store holds, and whether it is whole.
+
+Prints the counts and shapes of each split, reward statistics (mean, fraction of zero rewards,
+the distribution of the optimal action's reward and of the best of the actions stored), the
+range of every door parameter, and an integrity check that names every missing array and every
+incomplete block. Exit status 0 when the store is complete, 1 when it is not, 2 when ``DIR`` is
+not a door store. Statistics cover the complete blocks only. Images are not decoded.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import zarr
+
+from doors.cli import ArgumentParser
+from doors.generate import (
+    PARAM_FIELDS,
+    SPLITS,
+    GenerateConfig,
+    GenerateError,
+    array_specs,
+    open_store,
+)
+
+QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
+ZERO_REWARD = 1e-6
+"""Rewards at or below this [m] count as zero (the door did not move)."""
+
+
+def _stats(values: np.ndarray) -> dict[str, Any]:
+    values = np.asarray(values, dtype=np.float64).ravel()
+    if values.size == 0:
+        return {"count": 0}
+    return {
+        "count": int(values.size),
+        "mean": float(values.mean()),
+        "std": float(values.std()),
+        "min": float(values.min()),
+        "max": float(values.max()),
+        "quantiles": {
+            str(q): float(v) for q, v in zip(QUANTILES, np.quantile(values, QUANTILES), strict=True)
+        },
+    }
+
+
+def _reward_stats(rewards: np.ndarray) -> dict[str, Any]:
+    stats = _stats(rewards)
+    if rewards.size:
+        stats["zero_fraction"] = float((rewards <= ZERO_REWARD).mean())
+    return stats
+
+
+def _split_report(root: zarr.Group, config: GenerateConfig, split: str) -> dict[str, Any]:
+    n = config.n_doors(split)
+    expected = {name: (n, *shape) for name, (shape, _) in array_specs(config, split).items()}
+    expected["block_complete"] = (config.n_blocks(split),)
+    missing = [name for name in expected if f"{split}/{name}" not in root]
+    wrong_shape = {
+        name: list(root[f"{split}/{name}"].shape)
+        for name in expected
+        if name not in missing and tuple(root[f"{split}/{name}"].shape) != expected[name]
+    }
+    report: dict[str, Any] = {
+        "doors": n,
+        "images_per_door": config.images,
+        "actions_per_door": config.actions,
+        "resolution": config.resolution,
+        "shapes": {name: list(shape) for name, shape in expected.items()},
+        "missing_arrays": missing,
+        "wrong_shapes": wrong_shape,
+    }
+    if "block_complete" in missing or "block_complete" in wrong_shape:
+        report["incomplete_blocks"] = list(range(config.n_blocks(split)))
+        return report
+    complete = np.asarray(root[f"{split}/block_complete"][:], dtype=bool)
+    report["incomplete_blocks"] = np.flatnonzero(~complete).tolist()
+    rows = np.zeros(n, dtype=bool)
+    for block in np.flatnonzero(complete):
+        start, stop = config.block_range(split, int(block))
+        rows[start:stop] = True
+    report["complete_doors"] = int(rows.sum())
+
+    def read(name: str) -> np.ndarray | None:
+        if name in missing or name in wrong_shape:
+            return None
+        return np.asarray(root[f"{split}/{name}"][:])[rows]
+
+    rewards = read("rewards")
+    if rewards is not None:
+        report["rewards"] = _reward_stats(rewards)
+    optimal = read("optimal_reward")
+    if optimal is not None:
+        report["optimal_reward"] = _stats(optimal)
+        if rewards is not None and rewards.size:
+            # How close the best of a door's stored actions comes to its optimum.
+            report["best_action_over_optimal"] = _stats(
+                rewards.max(axis=1) / np.maximum(optimal, ZERO_REWARD)
+            )
+    optimal_action = read("optimal_action")
+    if optimal_action is not None:
+        report["optimal_action"] = {
+            name: _stats(optimal_action[:, k]) for k, name in enumerate(("psi", "radius", "goal"))
+        }
+    if split == "test":
+        candidate_rewards = read("candidate_rewards")
+        if candidate_rewards is not None:
+            report["candidate_rewards"] = _reward_stats(candidate_rewards)
+    ranges = {}
+    for name in PARAM_FIELDS:
+        values = read(f"params/{name}")
+        if values is None or not values.size:
+            continue
+        if name == "hinge_side":
+            ranges[name] = {"right_fraction": float(values.mean())}
+        else:
+            ranges[name] = [values.min(axis=0).tolist(), values.max(axis=0).tolist()]
+    report["params"] = ranges
+    return report
+
+
+def inspect_store(path: str | Path) -> dict[str, Any]:
+    """The report of the store at ``path`` (JSON-safe). ``report["complete"]`` says if it is
+    whole; ``report["problems"]`` lists what is not."""
+    path = Path(path)
+    root, config = open_store(path)
+    report: dict[str, Any] = {
+        "path": str(path),
+        "schema_version": root.attrs["schema_version"],
+        "package_version": root.attrs.get("package_version"),
+        "seed": root.attrs.get("seed"),
+        "block_size": root.attrs.get("block_size"),
+        "config": config.to_dict(),
+        "splits": {split: _split_report(root, config, split) for split in SPLITS},
+    }
+    problems = []
+    for split, part in report["splits"].items():
+        problems += [f"{split}/{name} is missing" for name in part["missing_arrays"]]
+        problems += [
+            f"{split}/{name} has shape {tuple(shape)}, expected {tuple(part['shapes'][name])}"
+            for name, shape in part["wrong_shapes"].items()
+        ]
+        if part["incomplete_blocks"]:
+            blocks = part["incomplete_blocks"]
+            problems.append(
+                f"{split}: {len(blocks)} of {config.n_blocks(split)} blocks incomplete: {blocks}"
+            )
+    report["problems"] = problems
+    report["complete"] = not problems
+    return report
+
+
+def _fmt(stats: dict[str, Any]) -> str:
+    if not stats.get("count"):
+        return "none (no complete block)"
+    q = stats["quantiles"]
+    text = (
+        f"mean {stats['mean']:.4g}, std {stats['std']:.3g}, min {stats['min']:.4g}, "
+        f"median {q['0.5']:.4g}, 5–95% [{q['0.05']:.4g}, {q['0.95']:.4g}], max {stats['max']:.4g}"
+    )
+    if "zero_fraction" in stats:
+        text += f"; zero: {stats['zero_fraction']:.1%}"
+    return text
+
+
+def format_report(report: dict[str, Any]) -> str:
+    """The human-readable report."""
+    config = report["config"]
+    lines = [
+        f"{report['path']}: door store, schema {report['schema_version']}, package "
+        f"{report['package_version']}, preset {config['preset']}, seed {report['seed']}, "
+        f"block size {report['block_size']}",
+    ]
+    for split, part in report["splits"].items():
+        lines.append(
+            f"[{split}] {part['doors']} doors ({part.get('complete_doors', 0)} in complete "
+            f"blocks), {part['images_per_door']} images of {part['resolution']}x"
+            f"{part['resolution']}, {part['actions_per_door']} actions per door"
+        )
+        lines.append(
+            "  shapes: "
+            + ", ".join(
+                f"{name} {tuple(shape)}"
+                for name, shape in part["shapes"].items()
+                if not name.startswith("params/")
+            )
+        )
+        if "rewards" in part:
+            lines.append(f"  rewards [m]: {_fmt(part['rewards'])}")
+        if "optimal_reward" in part:
+            lines.append(f"  optimal reward [m]: {_fmt(part['optimal_reward'])}")
+        if "best_action_over_optimal" in part:
+            lines.append(
+                f"  best stored action / optimum: {_fmt(part['best_action_over_optimal'])}"
+            )
+        if "optimal_action" in part:
+            for name, stats in part["optimal_action"].items():
+                lines.append(f"  optimal {name}: {_fmt(stats)}")
+        if "candidate_rewards" in part:
+            lines.append(f"  candidate rewards [m]: {_fmt(part['candidate_rewards'])}")
+        if part.get("params"):
+            lines.append("  parameters (min .. max):")
+            for name, span in part["params"].items():
+                if name == "hinge_side":
+                    lines.append(f"    hinge_side: {span['right_fraction']:.1%} right")
+                else:
+                    low, high = (np.round(np.asarray(v, dtype=float), 4).tolist() for v in span)
+                    lines.append(f"    {name}: {low} .. {high}")
+    if report["complete"]:
+        lines.append("integrity: complete")
+    else:
+        lines.append("integrity: INCOMPLETE")
+        lines += [f"  - {problem}" for problem in report["problems"]]
+        lines.append("  (complete it with python -m doors.generate ... --resume)")
+    return "\n".join(lines)
+
+
+def build_parser() -> ArgumentParser:
+    parser = ArgumentParser(
+        prog="python -m doors.inspect",
+        description="Summarise a door store and check that it is complete (exit 1 if not).",
+    )
+    parser.add_argument("path", metavar="DIR", help="the store written by python -m doors.generate")
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        report = inspect_store(args.path)
+    except GenerateError as error:
+        parser.fail(str(error))
+    print(json.dumps(report, indent=2) if args.json else format_report(report))
+    return 0 if report["complete"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,146 @@
+"""``python -m doors.show DIR [--split train] [--doors 8] --out sheet.png``: a contact sheet.
+
+One row per door: its images side by side (each labelled with its door angle), and above them
+the door's parameters and the rewards of its stored actions next to the optimum's. Only doors of
+complete blocks are shown.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, never a window
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import zarr  # noqa: E402
+
+from doors.cli import ArgumentParser  # noqa: E402
+from doors.generate import SPLITS, GenerateConfig, GenerateError, open_store  # noqa: E402
+
+IMAGE_INCHES = 1.1
+"""Size of one image on the sheet [inches]."""
+
+
+def door_caption(params: dict, rewards: np.ndarray, optimal_reward: float) -> str:
+    """Two lines: the door's kinematics and size, then its actions' rewards [cm]."""
+    kinematics = (
+        f"{params['hinge_side']} hinge, handle {100 * params['handle_offset']:.1f} cm from it, "
+        f"limit {math.degrees(params['opening_limit']):.0f}°, door "
+        f"{100 * params['width']:.1f}×{100 * params['height']:.1f} cm"
+    )
+    shown = " ".join(f"{100 * r:.1f}" for r in rewards)
+    return f"{kinematics}\nrewards [cm]: {shown}  (optimum {100 * optimal_reward:.1f})"
+
+
+def select_doors(
+    root: zarr.Group, config: GenerateConfig, split: str, n_doors: int, start: int = 0
+) -> list[int]:
+    """The first ``n_doors`` door indices ``>= start`` of ``split`` that lie in complete blocks."""
+    complete = np.asarray(root[f"{split}/block_complete"][:], dtype=bool)
+    doors = [
+        index
+        for block in np.flatnonzero(complete)
+        for index in range(*config.block_range(split, int(block)))
+        if index >= start
+    ][:n_doors]
+    if not doors:
+        raise GenerateError(f"no door at or after {start} in a complete {split} block")
+    return doors
+
+
+def contact_sheet(
+    path: str | os.PathLike, split: str, n_doors: int, out: str | os.PathLike, start: int = 0
+) -> Path:
+    """Write the sheet of doors ``start ..`` of ``split`` (complete blocks only) to ``out``."""
+    if split not in SPLITS:
+        raise GenerateError(f"split must be one of {SPLITS}, got {split!r}")
+    root, config = open_store(path)
+    doors = select_doors(root, config, split, n_doors, start)
+    images = root[f"{split}/images"].get_orthogonal_selection((doors,))
+    angles = root[f"{split}/image_angles"].get_orthogonal_selection((doors,))
+    rewards = root[f"{split}/rewards"].get_orthogonal_selection((doors,))
+    optimal = root[f"{split}/optimal_reward"].get_orthogonal_selection((doors,))
+    texts = root[f"{split}/params/json"].get_orthogonal_selection((doors,))
+
+    m = images.shape[1]
+    # Laid out by hand, in inches: per row a caption band, then the images with their labels.
+    caption, label, gap = 0.32, 0.14, 0.06
+    row_height = caption + IMAGE_INCHES + label + gap
+    width = max(m * (IMAGE_INCHES + gap), 6.0) + gap
+    height = len(doors) * row_height + gap
+    fig = plt.figure(figsize=(width, height))
+    for row, index in enumerate(doors):
+        top = height - gap - row * row_height
+        params = json.loads(str(texts[row]))
+        fig.text(
+            gap / width,
+            (top - 0.02) / height,
+            f"{split} door {index}: " + door_caption(params, rewards[row], float(optimal[row])),
+            fontsize=7,
+            va="top",
+            ha="left",
+        )
+        for k in range(m):
+            left = gap + k * (IMAGE_INCHES + gap)
+            bottom = top - caption - IMAGE_INCHES
+            ax = fig.add_axes(
+                (left / width, bottom / height, IMAGE_INCHES / width, IMAGE_INCHES / height)
+            )
+            ax.imshow(images[row, k], interpolation="nearest")
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_xlabel(f"q = {math.degrees(angles[row, k]):.0f}°", fontsize=6, labelpad=1)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    handle, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=out.suffix)
+    os.close(handle)
+    try:
+        fig.savefig(tmp, dpi=150)
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        plt.close(fig)
+    return out
+
+
+def build_parser() -> ArgumentParser:
+    parser = ArgumentParser(
+        prog="python -m doors.show",
+        description="Draw a contact sheet of a door store: one row of images per door, "
+        "annotated with its parameters and its actions' rewards.",
+    )
+    parser.add_argument("path", metavar="DIR", help="the store written by python -m doors.generate")
+    parser.add_argument("--split", choices=SPLITS, default="train")
+    parser.add_argument("--doors", type=int, default=8, help="how many doors (rows)")
+    parser.add_argument("--start", type=int, default=0, help="first door index")
+    parser.add_argument("--out", required=True, help="the image file to write (PNG, PDF, ...)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.doors < 1:
+        parser.fail(f"--doors must be at least 1, got {args.doors}")
+    if args.start < 0:
+        parser.fail(f"--start must be non-negative, got {args.start}")
+    try:
+        out = contact_sheet(args.path, args.split, args.doors, args.out, start=args.start)
+    except (GenerateError, OSError, ValueError) as error:
+        parser.fail(str(error))
+    print(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,314 @@
+"""The generator: schema, labels that agree with the simulator, determinism, safe resumption."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import zarr
+
+import doors.generate as gen
+import planning
+from doors import DoorParams, __version__
+from doors.generate import (
+    PARAM_FIELDS,
+    GenerateConfig,
+    GenerateError,
+    generate,
+    generate_block,
+    main,
+)
+
+TINY = GenerateConfig(
+    n=5, n_test=2, images=2, actions=3, candidates=4, resolution=32, block_size=2, seed=7
+)
+
+
+def arrays_of(path: Path) -> dict[str, np.ndarray]:
+    root = zarr.open_group(str(path), mode="r")
+    return {
+        f"{split}/{name}": np.asarray(root[f"{split}/{name}"][:])
+        for split in ("train", "test")
+        for name in [*gen.array_specs(TINY, split), "block_complete"]
+    }
+
+
+def assert_same_store(a: Path, b: Path) -> None:
+    left, right = arrays_of(a), arrays_of(b)
+    assert left.keys() == right.keys()
+    for name in left:
+        np.testing.assert_array_equal(left[name], right[name], err_msg=name)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("ref") / "doors"
+    summary = generate(path, TINY, workers=1, progress=False)
+    assert summary.doors == 7 and summary.remaining_blocks == 0
+    return path
+
+
+def test_schema_and_attributes(reference):
+    root = zarr.open_group(str(reference), mode="r")
+    assert root.attrs["schema_version"] == 1
+    assert root.attrs["config"] == TINY.to_dict()
+    assert GenerateConfig.from_dict(root.attrs["config"]) == TINY
+    assert root.attrs["seed"] == 7 and root.attrs["block_size"] == 2
+    assert root.attrs["package_version"] == __version__
+    for split, n in (("train", 5), ("test", 2)):
+        expected = {
+            "images": ((n, 2, 32, 32, 3), np.uint8),
+            "image_angles": ((n, 2), np.float32),
+            "actions": ((n, 3, 3), np.float32),
+            "rewards": ((n, 3), np.float32),
+            "optimal_action": ((n, 3), np.float32),
+            "optimal_reward": ((n,), np.float32),
+            "params/hinge_side": ((n,), np.float64),
+            "params/width": ((n,), np.float64),
+            "params/door_color": ((n, 3), np.float64),
+        }
+        if split == "test":
+            expected["candidates"] = ((n, 4, 3), np.float32)
+            expected["candidate_rewards"] = ((n, 4), np.float32)
+        for name, (shape, dtype) in expected.items():
+            array = root[f"{split}/{name}"]
+            assert array.shape == shape and array.dtype == dtype, name
+            assert array.chunks[0] == 2, name
+            assert array.compressors, f"{name} is not compressed"
+        assert root[f"{split}/params/json"].shape == (n,)
+        assert np.asarray(root[f"{split}/block_complete"][:]).tolist() == [True] * (-(-n // 2))
+    assert "candidates" not in root["train"]
+
+
+def test_labels_are_the_simulators(reference):
+    root = zarr.open_group(str(reference), mode="r")
+    for split in ("train", "test"):
+        texts = root[f"{split}/params/json"][:]
+        for i, text in enumerate(texts):
+            params = DoorParams.from_dict(json.loads(str(text)))
+            for field in PARAM_FIELDS:
+                stored = root[f"{split}/params/{field}"][i]
+                value = getattr(params, field)
+                if field == "hinge_side":
+                    assert stored == (value == "right")
+                else:
+                    np.testing.assert_array_equal(stored, value)
+            actions = root[f"{split}/actions"][i].astype(np.float64)
+            np.testing.assert_allclose(
+                root[f"{split}/rewards"][i], planning.rewards(params, actions), atol=1e-6
+            )
+            optimal = planning.optimal_action(params)
+            np.testing.assert_allclose(root[f"{split}/optimal_action"][i], optimal, rtol=1e-6)
+            np.testing.assert_allclose(
+                root[f"{split}/optimal_reward"][i],
+                planning.rewards(params, optimal[None].astype(np.float32).astype(float))[0],
+                atol=1e-6,
+            )
+            angles = root[f"{split}/image_angles"][i]
+            assert ((angles >= 0) & (angles <= params.opening_limit)).all()
+            if split == "test":
+                candidates = root["test/candidates"][i].astype(np.float64)
+                np.testing.assert_allclose(
+                    root["test/candidate_rewards"][i],
+                    planning.rewards(params, candidates),
+                    atol=1e-6,
+                )
+    images = np.asarray(root["train/images"][:])
+    assert images.std() > 10  # doors, not empty frames
+    assert not (images[:, 0] == images[:, 1]).all()
+
+
+def test_a_door_depends_only_on_seed_split_and_index():
+    whole = generate_block(TINY, "train", 0, 4)
+    part = generate_block(TINY, "train", 1, 3)
+    for name, value in part.items():
+        np.testing.assert_array_equal(value, whole[name][1:3], err_msg=name)
+    test_split = generate_block(TINY, "test", 0, 2)
+    assert (test_split["params/json"] != whole["params/json"][:2]).all()
+    reseeded = generate_block(GenerateConfig(**{**TINY.to_dict(), "seed": 8}), "train", 0, 1)
+    assert reseeded["params/json"][0] != whole["params/json"][0]
+
+
+def test_more_images_leave_the_doors_and_actions_unchanged():
+    more = GenerateConfig(**{**TINY.to_dict(), "images": 3})
+    a, b = generate_block(TINY, "train", 0, 2), generate_block(more, "train", 0, 2)
+    for name in ("params/json", "actions", "rewards", "optimal_reward"):
+        np.testing.assert_array_equal(a[name], b[name])
+
+
+def test_same_arrays_with_one_and_two_workers(reference, tmp_path):
+    summary = generate(tmp_path / "doors", TINY, workers=2, progress=False)
+    assert summary.doors == 7
+    assert_same_store(reference, tmp_path / "doors")
+
+
+def test_resume_completes_an_interrupted_run_without_redoing_blocks(
+    reference, tmp_path, monkeypatch
+):
+    path = tmp_path / "doors"
+    first = generate(path, TINY, workers=1, max_blocks=2, progress=False)
+    assert first.blocks == 2 and first.remaining_blocks == 2
+    flags = zarr.open_group(str(path), mode="r")["train/block_complete"][:]
+    assert flags.tolist() == [True, True, False]
+
+    computed = []
+    run_block = gen.run_block
+    monkeypatch.setattr(
+        gen, "run_block", lambda c, s, b: computed.append((s, b)) or run_block(c, s, b)
+    )
+    second = generate(path, TINY, workers=1, resume=True, progress=False)
+    assert computed == [("train", 2), ("test", 0)]
+    assert second.remaining_blocks == 0
+    assert_same_store(reference, path)
+
+
+def test_resume_redoes_a_block_written_but_not_marked(reference, tmp_path):
+    """A kill between a block's data and its flag: the block is redone whole."""
+    path = tmp_path / "doors"
+    generate(path, TINY, workers=1, progress=False)
+    root = zarr.open_group(str(path), mode="r+")
+    root["train/images"][2:4] = 0  # half-written data ...
+    root["train/block_complete"][1] = False  # ... of a block not yet marked
+    (path / "train" / "images" / "c" / "x.partial").write_bytes(b"torn")
+    summary = generate(path, TINY, workers=1, resume=True, progress=False)
+    assert summary.blocks == 1
+    assert not list(path.rglob("*.partial"))
+    assert_same_store(reference, path)
+
+
+@pytest.mark.slow  # a subprocess that imports the whole stack: ~5 s
+def test_resume_of_a_killed_process(tmp_path):
+    """SIGKILL the CLI as soon as its first block is marked; --resume gives the same store as
+    an uninterrupted run."""
+    config = GenerateConfig(
+        n=12, n_test=1, images=2, actions=2, candidates=2, resolution=16, block_size=1
+    )
+    args = [
+        "--n",
+        "12",
+        "--n-test",
+        "1",
+        "--images",
+        "2",
+        "--actions",
+        "2",
+        "--candidates",
+        "2",
+        "--resolution",
+        "16",
+        "--block-size",
+        "1",
+        "--workers",
+        "1",
+        "--no-progress",
+    ]
+    path = tmp_path / "killed"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "doors.generate", *args, "--out", str(path)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    flag = path / "train" / "block_complete" / "c" / "0"
+    deadline = time.monotonic() + 60
+    while not flag.exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.002)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    flags = zarr.open_group(str(path), mode="r")["train/block_complete"][:]
+    assert flags[0] and not flags.all(), "the kill came too late to test anything"
+    assert main([*args, "--out", str(path), "--resume"]) == 0
+    generate(tmp_path / "whole", config, workers=1, progress=False)
+    root_a = zarr.open_group(str(path), mode="r")
+    root_b = zarr.open_group(str(tmp_path / "whole"), mode="r")
+    for split in ("train", "test"):
+        for name in [*gen.array_specs(config, split), "block_complete"]:
+            np.testing.assert_array_equal(
+                root_a[f"{split}/{name}"][:], root_b[f"{split}/{name}"][:], err_msg=name
+            )
+
+
+def test_existing_output_is_refused_and_kept(reference, tmp_path, capsys):
+    before = sorted(p.relative_to(reference) for p in reference.rglob("*"))
+    with pytest.raises(GenerateError, match="--resume"):
+        generate(reference, TINY, workers=1, progress=False)
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--n", "5", "--out", str(reference), "--no-progress"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "exists" in err
+    assert sorted(p.relative_to(reference) for p in reference.rglob("*")) == before
+
+    other = tmp_path / "notes"
+    other.mkdir()
+    (other / "keep.txt").write_text("mine")
+    with pytest.raises(GenerateError, match="not a door store"):
+        generate(other, TINY, workers=1, overwrite=True, progress=False)
+    assert (other / "keep.txt").read_text() == "mine"
+
+
+def test_overwrite_replaces_and_resume_checks_the_config(reference, tmp_path):
+    path = tmp_path / "doors"
+    generate(path, TINY, workers=1, progress=False)
+    reseeded = GenerateConfig(**{**TINY.to_dict(), "seed": 8})
+    with pytest.raises(GenerateError, match="seed: stored 7, asked 8"):
+        generate(path, reseeded, workers=1, resume=True, progress=False)
+    generate(path, reseeded, workers=1, overwrite=True, progress=False)
+    root = zarr.open_group(str(path), mode="r")
+    assert root.attrs["seed"] == 8
+    assert root["train/params/json"][0] != zarr.open_group(str(reference))["train/params/json"][0]
+    assert not [p for p in path.parent.iterdir() if p.name.startswith(".")]  # no staging left
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"),
+    [
+        (["--n", "0"], "--n"),
+        (["--n-test", "-1"], "--n-test"),
+        (["--resolution", "4"], "--resolution"),
+        (["--preset", "castle"], "--preset"),
+        (["--workers", "0"], "--workers"),
+        (["--workers", "many"], "--workers"),
+        (["--block-size", "0"], "--block-size"),
+        (["--resume", "--overwrite"], "--overwrite"),
+    ],
+)
+def test_bad_arguments_are_one_line_errors(args, flag, tmp_path, capsys):
+    out = tmp_path / "doors"
+    with pytest.raises(SystemExit) as exit_info:
+        main([*args, "--out", str(out)])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and flag in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_cli_prints_a_one_line_summary(tmp_path, capsys):
+    out = tmp_path / "doors"
+    code = main(
+        [
+            "--n",
+            "2",
+            "--n-test",
+            "1",
+            "--images",
+            "1",
+            "--actions",
+            "2",
+            "--candidates",
+            "2",
+            "--resolution",
+            "16",
+            "--out",
+            str(out),
+            "--workers",
+            "1",
+        ]
+    )
+    assert code == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 1 and "3 doors" in lines[0] and "doors/s" in lines[0]
+    assert "complete" in lines[0]

@@ -1,0 +1,89 @@
+"""doors.inspect: the numbers it reports are the store's, and it names what is incomplete."""
+
+import json
+import shutil
+
+import numpy as np
+import pytest
+import zarr
+
+from doors.generate import GenerateConfig, generate
+from doors.inspect import inspect_store, main
+
+TINY = GenerateConfig(
+    n=5, n_test=2, images=2, actions=4, candidates=3, resolution=16, block_size=2, seed=3
+)
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    path = tmp_path_factory.mktemp("inspect") / "doors"
+    generate(path, TINY, workers=1, progress=False)
+    return path
+
+
+@pytest.fixture
+def copy(store, tmp_path):
+    path = tmp_path / "doors"
+    shutil.copytree(store, path)
+    return path
+
+
+def test_report_of_a_complete_store(store):
+    report = inspect_store(store)
+    assert report["complete"] and report["problems"] == []
+    assert report["config"] == TINY.to_dict()
+    root = zarr.open_group(str(store), mode="r")
+    train = report["splits"]["train"]
+    assert train["doors"] == 5 and train["complete_doors"] == 5
+    assert train["shapes"]["images"] == [5, 2, 16, 16, 3]
+    assert report["splits"]["test"]["shapes"]["candidates"] == [2, 3, 3]
+    rewards = root["train/rewards"][:]
+    assert train["rewards"]["mean"] == pytest.approx(rewards.mean())
+    assert train["rewards"]["zero_fraction"] == pytest.approx((rewards <= 1e-6).mean())
+    optimal = root["train/optimal_reward"][:]
+    assert train["optimal_reward"]["max"] == pytest.approx(optimal.max())
+    assert train["optimal_reward"]["quantiles"]["0.5"] == pytest.approx(np.median(optimal))
+    widths = root["train/params/width"][:]
+    assert train["params"]["width"] == [widths.min(), widths.max()]
+    sides = root["train/params/hinge_side"][:]
+    assert train["params"]["hinge_side"]["right_fraction"] == pytest.approx(sides.mean())
+
+
+def test_cli_text_and_json(store, capsys):
+    assert main([str(store)]) == 0
+    text = capsys.readouterr().out
+    assert "[train] 5 doors" in text and "integrity: complete" in text and "zero:" in text
+    assert main([str(store), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["complete"] is True and report["splits"]["test"]["doors"] == 2
+
+
+def test_incomplete_blocks_are_named_and_left_out_of_the_statistics(copy, capsys):
+    root = zarr.open_group(str(copy), mode="r+")
+    root["train/block_complete"][1] = False
+    report = inspect_store(copy)
+    assert not report["complete"]
+    assert report["problems"] == ["train: 1 of 3 blocks incomplete: [1]"]
+    train = report["splits"]["train"]
+    assert train["complete_doors"] == 3
+    kept = np.asarray(root["train/rewards"][:])[[0, 1, 4]]
+    assert train["rewards"]["mean"] == pytest.approx(kept.mean())
+    assert main([str(copy)]) == 1
+    out = capsys.readouterr().out
+    assert "INCOMPLETE" in out and "blocks incomplete: [1]" in out
+
+
+def test_missing_arrays_are_named(copy):
+    shutil.rmtree(copy / "test" / "candidate_rewards")
+    report = inspect_store(copy)
+    assert "test/candidate_rewards is missing" in report["problems"]
+    assert main([str(copy)]) == 1
+
+
+def test_not_a_store_is_a_one_line_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main([str(tmp_path)])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not a door store" in err

@@ -1,0 +1,184 @@
+"""Rendering: the images show the door that Pinocchio and the simulator use, seen as documented."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pyrender
+import pytest
+
+from doors import DoorKinematics, DoorParams
+from doors.render import (
+    BAKED_AMBIENT,
+    Camera,
+    DoorRenderer,
+    ViewDistribution,
+    preset_scale,
+    sample_views,
+    shared_renderer,
+)
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    # Module-wide: one GL context for every test here, as in a generator worker.
+    with DoorRenderer(256, 256) as r:
+        yield r
+
+
+def door(seed: int, preset: str = "busybox") -> DoorParams:
+    return DoorParams.sample(np.random.default_rng(seed), preset)
+
+
+def shade_of(pixel: np.ndarray, color) -> tuple[float, float]:
+    """Fit ``pixel ≈ k · color``: the brightness ``k`` and the largest residual [0–255]."""
+    color = np.round(255 * np.asarray(color))  # yourdfpy paints faces in 8-bit colour
+    k = float(pixel @ color / (color @ color))
+    return k, float(np.abs(pixel - k * color).max())
+
+
+@pytest.mark.parametrize("size", [(256, 256), (320, 240)])
+def test_pixel_of_pinocchio_handle_position_shows_the_handle(size):
+    """Project the grasp point (the middle of the handle bar) computed by Pinocchio; the pixel
+    there must be handle-coloured (some face brightness times the handle's RGB)."""
+    width, height = size
+    with DoorRenderer(width, height) as r:
+        for seed in range(6):
+            params = door(seed)
+            kinematics = DoorKinematics(params)
+            rng = np.random.default_rng(100 + seed)
+            # Angles at which the leaf's front faces every camera of the distribution.
+            angles = rng.uniform(0.0, math.radians(40.0), size=4)
+            cameras = [ViewDistribution().sample(rng, params, q) for q in angles]
+            images = r.render_views(params, angles, cameras)
+            for q, camera, image in zip(angles, cameras, images, strict=True):
+                column, row = camera.project(kinematics.handle_position(q), width, height)
+                assert 0 <= column < width and 0 <= row < height, "handle outside the image"
+                pixel = image[int(row), int(column)].astype(float)
+                k, residual = shade_of(pixel, params.handle_color)
+                assert BAKED_AMBIENT - 0.02 <= k <= 1.02 and residual <= 3.0, (
+                    f"door {seed} at q={q:.2f}: pixel {pixel} is not the handle colour "
+                    f"{params.handle_color}"
+                )
+                # And it is not the door leaf's colour at any brightness.
+                assert shade_of(pixel, params.door_color)[1] > 6.0
+
+
+def test_the_handle_is_in_view_in_most_images(renderer):
+    """Over the full distribution (angles up to the limit): the grasp point is in the frame in
+    almost every image, unhidden in most, and every door shows its handle at least once."""
+    in_frame = visible = total = 0
+    for seed in range(20):
+        params = door(seed)
+        kinematics = DoorKinematics(params)
+        angles, cameras = sample_views(np.random.default_rng(seed), params, 10)
+        shown = False
+        for q, camera, image in zip(
+            angles, cameras, renderer.render_views(params, angles, cameras), strict=True
+        ):
+            total += 1
+            column, row = camera.project(kinematics.handle_position(q), 256, 256)
+            if not (0 <= column < 256 and 0 <= row < 256):
+                continue
+            in_frame += 1
+            k, residual = shade_of(image[int(row), int(column)].astype(float), params.handle_color)
+            if BAKED_AMBIENT - 0.02 <= k <= 1.02 and residual <= 3.0:
+                visible += 1
+                shown = True
+        assert shown, f"door {seed} never shows its handle"
+    assert in_frame / total > 0.9 and visible / total > 0.75
+
+
+def test_projection_agrees_with_pyrenders_projection_matrix():
+    camera = Camera(eye=(0.1, -0.3, 0.2), target=(0.0, 0.0, 0.05), yfov=0.9)
+    points = np.random.default_rng(0).uniform(-0.1, 0.1, size=(20, 3))
+    width, height = 80, 60
+    P = pyrender.PerspectiveCamera(yfov=0.9).get_projection_matrix(width, height)
+    homogeneous = np.c_[points, np.ones(len(points))] @ np.linalg.inv(camera.pose()).T @ P.T
+    ndc = homogeneous[:, :2] / homogeneous[:, 3:]
+    expected = np.c_[(ndc[:, 0] + 1) / 2 * width, (1 - ndc[:, 1]) / 2 * height]
+    np.testing.assert_allclose(camera.project(points, width, height), expected, atol=1e-9)
+
+
+def test_camera_pose_is_a_right_handed_look_at():
+    camera = Camera(eye=(0.1, -0.3, 0.2), target=(0.0, 0.0, 0.05), yfov=0.9)
+    pose = camera.pose()
+    rotation = pose[:3, :3]
+    np.testing.assert_allclose(rotation.T @ rotation, np.eye(3), atol=1e-12)
+    assert np.linalg.det(rotation) == pytest.approx(1.0)
+    forward = np.subtract(camera.target, camera.eye)
+    np.testing.assert_allclose(-rotation[:, 2], forward / np.linalg.norm(forward))
+    assert rotation[2, 1] > 0  # image up has a positive world z
+    assert rotation[2, 0] == pytest.approx(0.0)  # no roll: image right is horizontal
+
+
+def test_rendering_is_repeatable_and_the_scene_is_reused(renderer):
+    params = door(1)
+    angles, cameras = sample_views(np.random.default_rng(0), params, 3)
+    scene = renderer.scene(params)
+    first = [renderer.render(scene, q, c) for q, c in zip(angles, cameras, strict=True)]
+    renderer.render_views(door(2), angles, cameras)  # another door in between
+    again = [renderer.render(scene, q, c) for q, c in zip(angles, cameras, strict=True)]
+    for a, b in zip(first, again, strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(renderer.render_views(params, angles, cameras), first)
+
+
+def test_images_depend_on_angle_and_camera(renderer):
+    params = door(3)
+    camera = ViewDistribution().sample(np.random.default_rng(0), params, 0.0)
+    scene = renderer.scene(params)
+    closed = renderer.render(scene, 0.0, camera)
+    opened = renderer.render(scene, params.opening_limit / 2, camera)
+    assert (closed != opened).any(axis=-1).mean() > 0.02
+    moved = Camera(tuple(np.add(camera.eye, (0.05, 0.0, 0.0))), camera.target, camera.yfov)
+    assert (renderer.render(scene, 0.0, moved) != closed).any(axis=-1).mean() > 0.02
+
+
+def test_image_shape_dtype_and_lit_shading():
+    params = door(4)
+    angles, cameras = sample_views(np.random.default_rng(1), params, 2)
+    with DoorRenderer(40, 24) as flat, DoorRenderer(40, 24, lit=True) as lit:
+        images = flat.render_views(params, angles, cameras)
+        assert images.shape == (2, 24, 40, 3) and images.dtype == np.uint8
+        lit_images = lit.render_views(params, angles, cameras)
+        assert lit_images.shape == images.shape
+        assert (lit_images != images).any()
+
+
+def test_views_follow_the_documented_distribution():
+    params = door(5)
+    views = ViewDistribution()
+    for preset, scale in (("busybox", 1.0), ("room", preset_scale("room"))):
+        angles, cameras = sample_views(np.random.default_rng(2), params, 300, preset)
+        assert ((angles >= 0) & (angles <= params.opening_limit)).all()
+        distances = np.array([math.dist(c.eye, c.target) for c in cameras])
+        low, high = np.multiply(views.distance, scale)
+        assert (distances >= low - 1e-12).all() and (distances <= high + 1e-12).all()
+        assert distances.min() < low + 0.1 * (high - low) and distances.max() > high - 0.1 * (
+            high - low
+        )
+        # The camera stands in front of the door (-y), mostly towards the hinge side.
+        offsets = np.array([np.subtract(c.eye, c.target) for c in cameras])
+        assert (offsets[:, 1] < 0).all() and (offsets[:, 2] >= 0).all()
+        hinge_side = -params.hinge_sign * offsets[:, 0] > 0
+        assert 0.6 < hinge_side.mean() < 0.9
+
+
+def test_preset_scale():
+    assert preset_scale("busybox") == 1.0
+    assert 1.0 < preset_scale("cabinet") < preset_scale("room")
+
+
+def test_shared_renderer_is_reused_per_settings():
+    a = shared_renderer(16, 16)
+    assert shared_renderer(16, 16) is a
+    b = shared_renderer(24, 24)
+    assert b is not a and b.width == 24
+    assert shared_renderer(24, 24) is b
+
+
+def test_import_doors_does_not_import_the_renderer():
+    code = "import sys, doors; assert not {'pyrender', 'doors.render'} & set(sys.modules)"
+    subprocess.run([sys.executable, "-c", code], check=True)

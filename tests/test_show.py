@@ -1,0 +1,68 @@
+"""doors.show: a contact sheet of the doors of complete blocks, one row per door."""
+
+import matplotlib.image
+import pytest
+import zarr
+
+from doors.generate import GenerateConfig, generate, open_store
+from doors.show import contact_sheet, door_caption, main, select_doors
+
+TINY = GenerateConfig(
+    n=5, n_test=2, images=3, actions=2, candidates=2, resolution=16, block_size=2, seed=4
+)
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    path = tmp_path_factory.mktemp("show") / "doors"
+    generate(path, TINY, workers=1, progress=False)
+    return path
+
+
+def test_sheet_has_one_row_per_door(store, tmp_path):
+    heights = []
+    for n in (1, 3):
+        out = contact_sheet(store, "train", n, tmp_path / f"sheet{n}.png")
+        image = matplotlib.image.imread(out)
+        assert image.ndim == 3 and image.std() > 0.05  # drawn, not blank
+        heights.append(image.shape[0])
+    assert heights[1] > 2.5 * heights[0]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
+
+
+def test_only_doors_of_complete_blocks_are_shown(store, tmp_path):
+    root, config = open_store(store)
+    assert select_doors(root, config, "train", 8) == [0, 1, 2, 3, 4]
+    assert select_doors(root, config, "train", 2, start=3) == [3, 4]
+    writable = zarr.open_group(str(store), mode="r+")
+    writable["train/block_complete"][0] = False
+    try:
+        assert select_doors(root, config, "train", 2) == [2, 3]
+    finally:
+        writable["train/block_complete"][0] = True
+
+
+def test_caption_names_the_kinematics_and_rewards():
+    params = {
+        "hinge_side": "left",
+        "handle_offset": 0.081,
+        "opening_limit": 2.0,
+        "width": 0.12,
+        "height": 0.1,
+    }
+    text = door_caption(params, [0.012, 0.0], 0.15)
+    assert "left hinge" in text and "8.1 cm" in text and "115°" in text
+    assert "rewards [cm]: 1.2 0.0" in text and "optimum 15.0" in text
+
+
+def test_cli(store, tmp_path, capsys):
+    out = tmp_path / "test.png"
+    assert main([str(store), "--split", "test", "--doors", "2", "--out", str(out)]) == 0
+    assert out.exists() and str(out) in capsys.readouterr().out
+    for args in (["--doors", "0"], ["--split", "valid"], ["--start", "9"]):
+        with pytest.raises(SystemExit) as exit_info:
+            main([str(store), *args, "--out", str(out)])
+        assert exit_info.value.code == 2
+        assert capsys.readouterr().err.count("\n") == 1
+    with pytest.raises(SystemExit):
+        main([str(tmp_path), "--out", str(out)])
