@@ -1,0 +1,502 @@
+"""Adaptive deployment: choose actions on new doors one interaction at a time, with the model.
+
+``python -m learning.adapt --run RUN --data DIR [--strategy greedy ucb thompson random]``.
+
+For each test door the robot first sees only the door's images. At every step it draws fresh
+candidate actions (``planning.ActionSpace(preset).sample``), picks one with a strategy, executes
+it in the simulator (``planning.rewards``) and adds (action, reward) to the model's context:
+
+* ``greedy``: the highest predicted mean;
+* ``ucb``: the highest ``mean + beta * std`` (``std`` as ``predict`` returns it);
+* ``thompson``: the highest reward of one sample of the model's predictive distribution
+  (``sample``, which draws the action latent ``c_a`` of the latent NP);
+* ``random``: a uniformly random candidate, the model-free reference.
+
+Per step we report the regret of the executed action against the door's true optimum,
+``(r_opt - r) / r_opt`` with ``r_opt`` from ``test/optimal_reward`` (the "simple regret" of the
+step), the best regret so far, and the cumulative reward [m]. As in Moses et al., "Visual
+Prediction of Priors for Articulated Object Interaction" (ICRA 2020), we also report the number
+of interactions until an executed action first has regret below ``threshold`` (0.05): median and
+quartiles over doors, a door that never gets there within ``cap`` (100) attempts counting as
+``cap``. Doors keep interacting past ``--steps`` until they succeed or reach the cap, so the
+median is not cut short by the length of the reported curves. Candidates are drawn from a
+random stream that depends only on the seed and the step, so every strategy faces the same
+candidate sets (common random numbers). Contexts grow past the 10 actions of training when a
+door needs more than 10 interactions; the set encoders' mean-pooling accepts any size.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+import planning
+from doors import DoorParams
+from learning.errors import LearningError
+from learning.evaluate import (
+    DEFAULT_BATCH_DOORS,
+    EvaluationError,
+    RewardModel,
+    ci95,
+    configured_images_per_door,
+    open_test_split,
+    save_figure,
+    write_json,
+)
+from planning.presets import infer_preset
+
+STRATEGIES = ("greedy", "ucb", "thompson", "random")
+THRESHOLD = 0.05
+"""Regret below which an interaction counts as a success (Moses et al. 2020)."""
+CAP = 100
+"""Attempts after which a door counts as unsolved, at this value (Moses et al. 2020)."""
+DEFAULT_BETA = 1.0
+"""UCB's weight on the predicted standard deviation."""
+MOSES_REFERENCE = (
+    ("GP-UCB without a learned prior", "≈ 67"),
+    ("random search", "100 (the cap)"),
+    ("learned prior, 10 labeled mechanisms", "≈ 8"),
+    ("learned prior, 40–50 labeled mechanisms", "≈ 2–3"),
+)
+"""Median interactions to regret < 0.05 on doors reported by Moses et al. (ICRA 2020)."""
+
+Simulator = Callable[[Any, np.ndarray], np.ndarray]
+"""``simulate(params, actions (k, 3)) -> rewards (k,)`` [m] of one door."""
+Sampler = Callable[[np.random.Generator, int], np.ndarray]
+"""``sample(rng, n) -> actions (n, 3)``: fresh candidate actions."""
+
+
+@dataclass(frozen=True)
+class Doors:
+    """The test doors the robot meets: images (N, m, H, W, 3), simulator params, optimum [m]."""
+
+    images: np.ndarray
+    params: Sequence[Any]
+    optimal_reward: np.ndarray
+
+
+@dataclass(frozen=True)
+class Episodes:
+    """What one strategy did on every door.
+
+    ``rewards`` and ``regret`` are (N, steps) for the reported steps; ``interactions`` (N,) is
+    the 1-based step of the first executed action with regret below the threshold, or ``cap``.
+    """
+
+    strategy: str
+    rewards: np.ndarray
+    regret: np.ndarray
+    interactions: np.ndarray
+    solved: np.ndarray
+
+
+def choose(
+    strategy: str,
+    model: RewardModel,
+    images: np.ndarray,
+    ctx_actions: np.ndarray,
+    ctx_rewards: np.ndarray,
+    candidates: np.ndarray,
+    rng: np.random.Generator,
+    beta: float = DEFAULT_BETA,
+    seed: int = 0,
+) -> np.ndarray:
+    """Index (B,) of the candidate (B, C, 3) each door executes next under ``strategy``."""
+    if strategy not in STRATEGIES:
+        raise EvaluationError(f"unknown strategy {strategy!r}; expected one of {STRATEGIES}")
+    if strategy == "random":
+        return rng.integers(0, candidates.shape[1], size=len(candidates))
+    if strategy == "thompson":
+        score = model.sample(images, ctx_actions, ctx_rewards, candidates, 1, seed=seed)[0]
+    else:
+        mean, std = model.predict(images, ctx_actions, ctx_rewards, candidates)
+        score = mean + beta * std if strategy == "ucb" else mean
+    return np.argmax(np.asarray(score), axis=1)
+
+
+def run_episodes(
+    model: RewardModel,
+    doors: Doors,
+    strategy: str,
+    simulate: Simulator,
+    sample_candidates: Sampler,
+    *,
+    steps: int = 10,
+    cap: int = CAP,
+    n_candidates: int = 100,
+    threshold: float = THRESHOLD,
+    beta: float = DEFAULT_BETA,
+    seed: int = 0,
+    batch_doors: int = DEFAULT_BATCH_DOORS,
+    progress: bool = False,
+) -> Episodes:
+    """Interact with every door, ``steps`` times and then on until success or ``cap``."""
+    n = len(doors.params)
+    optimum = np.asarray(doors.optimal_reward, dtype=np.float64)
+    ctx_actions = np.zeros((n, 0, 3), np.float32)
+    ctx_rewards = np.zeros((n, 0), np.float32)
+    rewards = np.full((n, steps), np.nan)
+    regrets = np.full((n, steps), np.nan)
+    interactions = np.full(n, cap)
+    solved = np.zeros(n, dtype=bool)
+    pick_rng = np.random.default_rng([seed, 1])
+    horizon = max(steps, cap)
+    for t in tqdm(range(horizon), desc=strategy, unit="step", disable=not progress, leave=False):
+        active = np.flatnonzero(~solved) if t >= steps else np.arange(n)
+        if len(active) == 0:
+            break
+        # Drawn for every door whatever is active, so all strategies see the same candidates.
+        candidates = sample_candidates(np.random.default_rng([seed, 0, t]), n * n_candidates)
+        candidates = np.asarray(candidates, np.float32).reshape(n, n_candidates, 3)
+        choice = np.concatenate(
+            [
+                choose(
+                    strategy,
+                    model,
+                    doors.images[idx],
+                    ctx_actions[idx],
+                    ctx_rewards[idx],
+                    candidates[idx],
+                    pick_rng,
+                    beta,
+                    seed=seed * 1_000_003 + t,
+                )
+                for idx in np.array_split(active, -(-len(active) // batch_doors))
+            ]
+        )
+        executed = candidates[active, choice]
+        reward = np.array(
+            [float(simulate(doors.params[i], executed[j : j + 1])[0]) for j, i in enumerate(active)]
+        )
+        ref = optimum[active]
+        regret = np.where(ref > 0, (ref - reward) / np.where(ref > 0, ref, 1.0), 0.0)
+        # Doors that are no longer active keep NaN entries they never read again.
+        new_actions = np.full((n, 1, 3), np.nan, np.float32)
+        new_actions[active, 0] = executed
+        new_rewards = np.full((n, 1), np.nan, np.float32)
+        new_rewards[active, 0] = reward
+        ctx_actions = np.concatenate([ctx_actions, new_actions], axis=1)
+        ctx_rewards = np.concatenate([ctx_rewards, new_rewards], axis=1)
+        if t < steps:
+            rewards[active, t], regrets[active, t] = reward, regret
+        success = active[(regret < threshold) & ~solved[active]]
+        if t < cap:
+            interactions[success] = t + 1
+            solved[success] = True
+    return Episodes(strategy, rewards, regrets, interactions, solved)
+
+
+def summarise(episodes: Episodes, cap: int = CAP) -> dict[str, Any]:
+    """Per-step means with 95 % half-widths over doors, and the interactions' quartiles."""
+    best = np.minimum.accumulate(episodes.regret, axis=1)
+    cumulative = np.cumsum(episodes.rewards, axis=1)
+    q25, median, q75 = np.percentile(episodes.interactions, [25, 50, 75])
+    out: dict[str, Any] = {"step": list(range(1, episodes.regret.shape[1] + 1))}
+    for name, values in (
+        ("regret", episodes.regret),
+        ("best_regret", best),
+        ("cumulative_reward", cumulative),
+    ):
+        out[name] = values.mean(axis=0).tolist()
+        out[f"{name}_ci"] = np.atleast_1d(ci95(values, axis=0)).tolist()
+    out.update(
+        interactions_median=float(median),
+        interactions_q25=float(q25),
+        interactions_q75=float(q75),
+        solved_fraction=float(episodes.solved.mean()),
+        cap=cap,
+    )
+    return out
+
+
+def plot_strategies(result: dict[str, Any], path: str | Path) -> None:
+    """All strategies together: regret, best regret, cumulative reward, and success curves."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
+    axes = axes.ravel()
+    panels = (
+        ("regret", "regret of the executed action"),
+        ("best_regret", "best regret so far"),
+        ("cumulative_reward", "cumulative reward [m]"),
+    )
+    cap = result["cap"]
+    attempts = np.arange(1, cap + 1)
+    for i, (name, s) in enumerate(result["strategies"].items()):
+        color = f"C{i}"
+        step = np.asarray(s["step"])
+        for ax, (field, ylabel) in zip(axes, panels, strict=False):
+            mean, ci = np.asarray(s[field]), np.asarray(s[f"{field}_ci"])
+            ax.plot(step, mean, marker="o", ms=3, color=color, label=name)
+            ax.fill_between(step, mean - ci, mean + ci, color=color, alpha=0.2)
+            ax.set(xlabel="interaction", ylabel=ylabel)
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        # Share of doors that have succeeded by each attempt; at the cap, the solved share
+        # (a door that never succeeds is also recorded as ``cap``).
+        counts = np.asarray(s["interactions"])
+        share = (counts[None, :] <= attempts[:, None]).mean(axis=1)
+        share[-1] = s["solved_fraction"]
+        axes[3].step(
+            attempts,
+            share,
+            where="post",
+            color=color,
+            label=f"{name} (median {s['interactions_median']:g})",
+        )
+    for ax in axes[:2]:
+        ax.axhline(result["threshold"], color="k", lw=0.8, ls=":")
+    axes[3].axhline(0.5, color="k", lw=0.8, ls=":")
+    axes[3].set(
+        xscale="log",
+        xlim=(1, cap),
+        ylim=(0, 1),
+        xlabel="interactions (log scale)",
+        ylabel=f"share of doors with regret < {result['threshold']:g}",
+    )
+    axes[0].legend()
+    axes[3].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle(
+        f"Adaptive deployment: {result['model']} at {100 * result['labeled']:g} % labeled, "
+        f"seed {result['seed']}, {result['n_doors']} test doors,\n"
+        f"{result['n_candidates']} fresh candidates per step, regret against the true optimum"
+    )
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def adapt_table(result: dict[str, Any]) -> str:
+    """Markdown table of the strategies next to the Moses et al. (2020) reference numbers."""
+    last = len(next(iter(result["strategies"].values()))["step"])
+    lines = [
+        f"| strategy | median interactions to regret < {result['threshold']:g} [q25, q75] "
+        f"| solved within {result['cap']} | regret step 1 | regret step {last} "
+        f"| best regret by step {last} | cumulative reward [m] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, s in result["strategies"].items():
+        lines.append(
+            f"| {name} | {s['interactions_median']:g} [{s['interactions_q25']:g}, "
+            f"{s['interactions_q75']:g}] | {100 * s['solved_fraction']:.0f} % "
+            f"| {s['regret'][0]:.3f} | {s['regret'][-1]:.3f} | {s['best_regret'][-1]:.3f} "
+            f"| {s['cumulative_reward'][-1]:.3f} |"
+        )
+    for name, median in MOSES_REFERENCE:
+        lines.append(f"| Moses et al. 2020: {name} | {median} | | | | | |")
+    return "\n".join(lines)
+
+
+def adapt_markdown(result: dict[str, Any], image: str) -> str:
+    return "\n".join(
+        [
+            f"### {result['model']} at {100 * result['labeled']:g} % labeled, "
+            f"seed {result['seed']}",
+            "",
+            adapt_table(result),
+            "",
+            f"![adaptive deployment]({image})",
+        ]
+    )
+
+
+def load_adapt_section(adapt_dir: Path, report_dir: Path) -> tuple[str, list[dict[str, Any]]]:
+    """The report's adaptive-deployment section from ``adapt_dir/*/adapt.json``, and numbers."""
+    import os
+
+    paths = sorted(Path(adapt_dir).glob("*/adapt.json"))
+    results = [json.loads(p.read_text()) for p in paths]
+    if not results:
+        return "", []
+    parts = [
+        "## Adaptive deployment (beyond the paper)",
+        "",
+        f"Interactions until an executed action has regret < {results[0]['threshold']:g} "
+        f"against the door's true optimum (capped at {results[0]['cap']}), as Moses et al. "
+        "(ICRA 2020) count them; their numbers are for their BusyBox doors and models.",
+    ]
+    for p, result in zip(paths, results, strict=True):
+        image = os.path.relpath(p.parent / "adapt.png", report_dir)
+        parts += ["", adapt_markdown(result, image)]
+    numbers = [
+        {k: result[k] for k in ("run", "model", "labeled", "seed", "threshold", "cap")}
+        | {
+            "strategies": {
+                name: {k: v for k, v in s.items() if k != "interactions"}
+                for name, s in result["strategies"].items()
+            }
+        }
+        for result in results
+    ]
+    return "\n".join(parts), numbers
+
+
+def load_doors(split: Any, images_per_door: int, max_doors: int | None = None) -> Doors:
+    """The first ``max_doors`` test doors with ``doors.DoorParams`` for the simulator."""
+    n = split["images"].shape[0] if max_doors is None else min(max_doors, split["images"].shape[0])
+    texts = np.asarray(split["params/json"][:n])
+    return Doors(
+        images=np.asarray(split["images"][:n, :images_per_door]),
+        params=[DoorParams.from_dict(json.loads(str(t))) for t in texts],
+        optimal_reward=np.asarray(split["optimal_reward"][:n], dtype=np.float64),
+    )
+
+
+def adapt_run(
+    model: RewardModel,
+    doors: Doors,
+    strategies: Sequence[str],
+    simulate: Simulator,
+    sample_candidates: Sampler,
+    **options: Any,
+) -> dict[str, Any]:
+    """Run every strategy on the doors; returns the ``adapt.json`` dictionary.
+
+    ``options`` are :func:`run_episodes`'s keywords.
+    """
+    start = time.perf_counter()
+    cap = options.get("cap", CAP)
+    strategies_out = {}
+    for strategy in strategies:
+        episodes = run_episodes(model, doors, strategy, simulate, sample_candidates, **options)
+        strategies_out[strategy] = summarise(episodes, cap) | {
+            "interactions": episodes.interactions.tolist()
+        }
+    return {
+        "model": model.model_name,
+        "labeled": float(model.labeled),
+        "seed": int(model.seed),
+        "images_per_door": int(doors.images.shape[1]),
+        "n_doors": len(doors.params),
+        "steps": options.get("steps", 10),
+        "cap": cap,
+        "threshold": options.get("threshold", THRESHOLD),
+        "n_candidates": options.get("n_candidates", 100),
+        "beta": options.get("beta", DEFAULT_BETA),
+        "strategies": strategies_out,
+        "reference_moses_2020": dict(MOSES_REFERENCE),
+        "seconds": time.perf_counter() - start,
+    }
+
+
+def doors_preset(params: Sequence[DoorParams]) -> str:
+    """The preset of the doors (as ``planning.rewards`` infers it), which must be shared."""
+    presets = sorted({infer_preset(p) for p in params})
+    if len(presets) != 1:
+        raise EvaluationError(f"the test doors mix presets {presets}; pass --preset")
+    return presets[0]
+
+
+def adapt_run_dir(
+    run_dir: str | Path,
+    data_dir: str | Path,
+    out: str | Path,
+    strategies: Sequence[str] = STRATEGIES,
+    *,
+    preset: str | None = None,
+    max_doors: int | None = None,
+    images_per_door: int | None = None,
+    **options: Any,
+) -> dict[str, Any]:
+    """Load a run, adapt on the dataset's test doors in the simulator, write JSON, PNG, MD."""
+    import learning
+
+    run = Path(run_dir)
+    if not (run / "summary.json").exists():
+        raise EvaluationError(f"{run} is not a complete run (no summary.json); train it first")
+    split = open_test_split(data_dir)
+    model = learning.load(run)
+    stored = split["images"].shape[1]
+    m = images_per_door or configured_images_per_door(model, stored)
+    if not 1 <= m <= stored:
+        raise EvaluationError(f"images per door must lie in [1, {stored}], got {m}")
+    doors = load_doors(split, m, max_doors)
+    space = planning.ActionSpace(preset or doors_preset(doors.params))
+    result = adapt_run(model, doors, strategies, planning.rewards, space.sample, **options)
+    result = {"run": str(run), "data": str(Path(data_dir).resolve()), **result}
+    out = Path(out)
+    write_json(out / "adapt.json", result)
+    plot_strategies(result, out / "adapt.png")
+    (out / "adapt.md").write_text(adapt_markdown(result, "adapt.png") + "\n")
+    return result
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m learning.adapt",
+        description="Adaptive deployment on the test doors: choose, execute in the simulator, "
+        "add to the context; per-step regret, cumulative reward and the median interactions "
+        f"to regret < {THRESHOLD} (capped at {CAP}) of each strategy, plotted together.",
+    )
+    parser.add_argument("--run", required=True, help="run directory written by learning.train")
+    parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
+    parser.add_argument(
+        "--strategy",
+        nargs="+",
+        choices=STRATEGIES,
+        default=list(STRATEGIES),
+        help="one or more strategies (default: all)",
+    )
+    parser.add_argument("--steps", type=int, default=10, help="reported interactions per door")
+    parser.add_argument("--cap", type=int, default=CAP, help="attempts counted before giving up")
+    parser.add_argument("--threshold", type=float, default=THRESHOLD, help="success regret")
+    parser.add_argument("--candidates", type=int, default=100, help="fresh candidates per step")
+    parser.add_argument("--beta", type=float, default=DEFAULT_BETA, help="UCB's weight on std")
+    parser.add_argument("--seed", type=int, default=0, help="candidate and choice streams")
+    parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
+    parser.add_argument("--images-per-door", type=int, help="default: the run's")
+    parser.add_argument("--preset", help="action-space preset (default: the doors')")
+    parser.add_argument("--out", help="output directory (default: RUN/adapt)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    for flag in ("steps", "cap", "candidates", "max_doors", "images_per_door"):
+        value = getattr(args, flag)
+        if value is not None and value < 1:
+            parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
+    if not 0 < args.threshold < 1:
+        parser.error(f"--threshold must lie in (0, 1), got {args.threshold}")
+    out = Path(args.out) if args.out else Path(args.run) / "adapt"
+    try:
+        result = adapt_run_dir(
+            args.run,
+            args.data,
+            out,
+            args.strategy,
+            preset=args.preset,
+            max_doors=args.max_doors,
+            images_per_door=args.images_per_door,
+            steps=args.steps,
+            cap=args.cap,
+            n_candidates=args.candidates,
+            threshold=args.threshold,
+            beta=args.beta,
+            seed=args.seed,
+            progress=True,
+        )
+    except (LearningError, planning.PlanningError) as exc:  # also learning.load's errors
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(adapt_table(result))
+    print(f"-> {out / 'adapt.json'}, {out / 'adapt.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

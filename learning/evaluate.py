@@ -1,0 +1,447 @@
+"""Score a trained run on the test doors: regret and RMSE against the number of context actions.
+
+``python -m learning.evaluate --run RUN --data DIR`` writes ``RUN/metrics.json`` and a plot.
+
+For each test door and each ``x = 0 .. max_context`` the model sees the door's images and the
+first ``x`` of its stored labeled actions (in stored order) with their rewards, and predicts the
+rewards of the door's remaining stored actions and of its ``C`` stored candidate actions
+(``test/candidates``, the same for every model). Three numbers per door and ``x``:
+
+* ``regret`` (the paper's): ``(r* - r(a_hat)) / r*`` with ``a_hat`` the candidate of highest
+  predicted mean and ``r*`` the best candidate's reward. Ties in the predicted mean are broken
+  uniformly at random *in expectation*: ``r(a_hat)`` is the mean reward of the tied candidates,
+  so a constant predictor scores exactly the mean regret of a uniformly random candidate.
+  A door whose candidates all have reward ``r* <= 0`` scores 0 (every choice is optimal).
+* ``regret_optimum``: the same with ``r*`` replaced by the reward of the door's true optimal action
+  (``test/optimal_reward``). It can be negative where a candidate beats the nominal optimum.
+* ``rmse`` [m]: the root mean squared error of the predicted mean over the door's actions that are
+  not in its context: its stored actions ``x ..`` and all its candidates.
+
+``metrics.json`` holds the means over test doors as lists indexed by ``x`` and their 95 %
+confidence half-widths ``1.96 * std / sqrt(n_doors)`` (sample std, ``ddof=1``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+import zarr
+from tqdm import tqdm
+
+from learning.errors import LearningError
+
+CI_Z = 1.96
+"""Normal quantile of a two-sided 95 % confidence interval."""
+DEFAULT_MAX_CONTEXT = 10
+"""The paper caps the number of context actions at 10."""
+DEFAULT_BATCH_DOORS = 50
+"""Test doors per ``predict`` call: bounds memory (images are the bulk) without many calls."""
+TEST_ARRAYS = (
+    "images",
+    "actions",
+    "rewards",
+    "candidates",
+    "candidate_rewards",
+    "optimal_reward",
+    "params/json",
+)
+"""The arrays of the store's ``test`` split that evaluation and adaptation read."""
+
+
+class EvaluationError(LearningError):
+    """A run or a dataset cannot be evaluated; the message says which and why."""
+
+
+class RewardModel(Protocol):
+    """What evaluation needs of a trained model (``learning.load(run_dir)`` returns one)."""
+
+    model_name: str
+    labeled: float
+    seed: int
+    config: Any
+
+    def predict(
+        self,
+        images: np.ndarray,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def sample(
+        self,
+        images: np.ndarray,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+        n_samples: int,
+        seed: int = 0,
+    ) -> np.ndarray: ...
+
+
+# --------------------------------------------------------------------------- pure metrics
+
+
+def regret(
+    predicted: np.ndarray, rewards: np.ndarray, reference: np.ndarray | None = None
+) -> np.ndarray:
+    """Per-door regret of choosing the candidate of highest predicted reward, shape (N,).
+
+    ``predicted`` and ``rewards`` are (N, C) [m]; ``reference`` (N,) [m] is the reward to compare
+    against (default: the best candidate's, ``rewards.max(axis=1)``). Ties in ``predicted`` score
+    the mean reward of the tied candidates; doors with ``reference <= 0`` score 0.
+    """
+    predicted = np.asarray(predicted, dtype=np.float64)
+    rewards = np.asarray(rewards, dtype=np.float64)
+    if predicted.shape != rewards.shape or predicted.ndim != 2:
+        raise EvaluationError(
+            f"predicted {predicted.shape} and rewards {rewards.shape} must be equal (N, C) shapes"
+        )
+    if not np.all(np.isfinite(predicted)):
+        raise EvaluationError("the model predicted NaN or infinite rewards")
+    tied = predicted == predicted.max(axis=1, keepdims=True)
+    chosen = (rewards * tied).sum(axis=1) / tied.sum(axis=1)
+    ref = rewards.max(axis=1) if reference is None else np.asarray(reference, dtype=np.float64)
+    out = np.zeros(len(ref))
+    positive = ref > 0
+    out[positive] = (ref[positive] - chosen[positive]) / ref[positive]
+    return out
+
+
+def rmse(predicted: np.ndarray, truth: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Per-door root mean squared error over the entries where ``mask`` is true, shape (N,) [m].
+
+    All three arrays are (N, Q); every door needs at least one masked-in entry.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    counts = mask.sum(axis=1)
+    if np.any(counts == 0):
+        raise EvaluationError("a door has no held-out actions to compute the RMSE on")
+    sq = np.where(mask, (np.asarray(predicted, np.float64) - np.asarray(truth, np.float64)) ** 2, 0)
+    return np.sqrt(sq.sum(axis=1) / counts)
+
+
+def ci95(values: np.ndarray, axis: int = 0) -> np.ndarray:
+    """95 % confidence half-width of the mean, ``1.96 * std(ddof=1) / sqrt(n)``, along ``axis``.
+
+    With fewer than two values the half-width is 0 (no spread can be estimated).
+    """
+    values = np.asarray(values, dtype=np.float64)
+    n = values.shape[axis]
+    if n < 2:
+        return np.zeros_like(values.mean(axis=axis))
+    return CI_Z * values.std(axis=axis, ddof=1) / np.sqrt(n)
+
+
+# --------------------------------------------------------------------------- data access
+
+
+def open_test_split(data_dir: str | os.PathLike) -> zarr.Group:
+    """The ``test`` group of a dataset store, checked for the arrays evaluation reads."""
+    path = Path(data_dir)
+    if not path.exists():
+        raise EvaluationError(f"dataset {path} does not exist (make one with doors.generate)")
+    try:
+        root = zarr.open_group(str(path), mode="r")
+    except Exception as exc:  # zarr raises several unrelated types for "not a store"
+        raise EvaluationError(f"{path} is not a zarr dataset store: {exc}") from exc
+    missing = [name for name in TEST_ARRAYS if f"test/{name}" not in root]
+    if missing:
+        raise EvaluationError(f"dataset {path} lacks test arrays {', '.join(missing)}")
+    return root["test"]
+
+
+def configured_images_per_door(model: RewardModel, stored: int) -> int:
+    """The number of images per door the run was trained with (its config), else ``stored``."""
+    config = model.config
+    if dataclasses.is_dataclass(config):
+        config = dataclasses.asdict(config)
+    value = config.get("images_per_door") if isinstance(config, dict) else None
+    return stored if value is None else int(value)
+
+
+@dataclasses.dataclass(frozen=True)
+class DoorBatch:
+    """Consecutive test doors as the store holds them (shapes in the conventions' schema)."""
+
+    images: np.ndarray  # (B, m, H, W, 3) uint8, the first m stored images
+    actions: np.ndarray  # (B, n, 3) raw actions
+    rewards: np.ndarray  # (B, n) [m]
+    candidates: np.ndarray  # (B, C, 3)
+    candidate_rewards: np.ndarray  # (B, C) [m]
+    optimal_reward: np.ndarray  # (B,) [m]
+
+
+def iter_batches(
+    split: zarr.Group, n_doors: int, images_per_door: int, batch_doors: int
+) -> Iterator[DoorBatch]:
+    """Yield the first ``n_doors`` test doors in batches of at most ``batch_doors``."""
+    for start in range(0, n_doors, batch_doors):
+        sl = slice(start, min(start + batch_doors, n_doors))
+        yield DoorBatch(
+            images=np.asarray(split["images"][sl, :images_per_door]),
+            actions=np.asarray(split["actions"][sl], dtype=np.float32),
+            rewards=np.asarray(split["rewards"][sl], dtype=np.float32),
+            candidates=np.asarray(split["candidates"][sl], dtype=np.float32),
+            candidate_rewards=np.asarray(split["candidate_rewards"][sl], dtype=np.float32),
+            optimal_reward=np.asarray(split["optimal_reward"][sl], dtype=np.float32),
+        )
+
+
+# --------------------------------------------------------------------------- scoring
+
+
+@dataclasses.dataclass(frozen=True)
+class DoorScores:
+    """Per-door metrics, each (N, max_context + 1), indexed by the number of context actions."""
+
+    regret: np.ndarray
+    regret_optimum: np.ndarray
+    rmse: np.ndarray
+
+
+def score_batch(model: RewardModel, batch: DoorBatch, max_context: int) -> DoorScores:
+    """Metrics of one batch of doors for ``x = 0 .. max_context`` context actions.
+
+    One ``predict`` call per ``x`` scores the stored actions and the candidates together; the
+    first ``x`` stored actions are the context and are left out of the RMSE.
+    """
+    n = batch.actions.shape[1]
+    queries = np.concatenate([batch.actions, batch.candidates], axis=1)
+    truth = np.concatenate([batch.rewards, batch.candidate_rewards], axis=1)
+    held_out = np.ones(truth.shape, dtype=bool)
+    columns: dict[str, list[np.ndarray]] = {"regret": [], "regret_optimum": [], "rmse": []}
+    for x in range(max_context + 1):
+        mean, _ = model.predict(batch.images, batch.actions[:, :x], batch.rewards[:, :x], queries)
+        mean = np.asarray(mean)
+        if mean.shape != truth.shape:
+            raise EvaluationError(f"predict returned shape {mean.shape}, expected {truth.shape}")
+        on_candidates = mean[:, n:]
+        held_out[:, :x] = False
+        columns["regret"].append(regret(on_candidates, batch.candidate_rewards))
+        columns["regret_optimum"].append(
+            regret(on_candidates, batch.candidate_rewards, batch.optimal_reward)
+        )
+        columns["rmse"].append(rmse(mean, truth, held_out))
+    return DoorScores(**{k: np.stack(v, axis=1) for k, v in columns.items()})
+
+
+def summarise(scores: DoorScores) -> dict[str, Any]:
+    """Means over doors and their 95 % half-widths, as JSON-ready lists indexed by ``x``."""
+    out: dict[str, Any] = {}
+    for name in ("regret", "regret_optimum", "rmse"):
+        values = getattr(scores, name)
+        out[name] = values.mean(axis=0).tolist()
+        out[f"{name}_ci"] = np.atleast_1d(ci95(values, axis=0)).tolist()
+    return out
+
+
+def evaluate(
+    model: RewardModel,
+    split: zarr.Group,
+    *,
+    images_per_door: int | None = None,
+    max_context: int = DEFAULT_MAX_CONTEXT,
+    max_doors: int | None = None,
+    batch_doors: int = DEFAULT_BATCH_DOORS,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Score ``model`` on the test split; returns the ``metrics.json`` dictionary.
+
+    ``images_per_door`` defaults to the run's training value; ``max_context`` is capped at the
+    number of stored actions per door.
+    """
+    n_total, stored_images = split["images"].shape[:2]
+    n_doors = n_total if max_doors is None else min(max_doors, n_total)
+    if n_doors < 1:
+        raise EvaluationError("the test split has no doors")
+    m = images_per_door
+    if m is None:
+        m = configured_images_per_door(model, stored_images)
+    if not 1 <= m <= stored_images:
+        raise EvaluationError(f"images per door must lie in [1, {stored_images}], got {m}")
+    max_context = min(max_context, split["actions"].shape[1])
+    start = time.perf_counter()
+    parts = []
+    batches = iter_batches(split, n_doors, m, batch_doors)
+    for batch in tqdm(
+        batches,
+        total=-(-n_doors // batch_doors),
+        desc="evaluate",
+        unit="batch",
+        disable=not progress,
+        leave=False,
+    ):
+        parts.append(score_batch(model, batch, max_context))
+    fields = [f.name for f in dataclasses.fields(DoorScores)]
+    scores = DoorScores(*(np.concatenate([getattr(p, name) for p in parts]) for name in fields))
+    seconds = time.perf_counter() - start
+    pooled = np.concatenate(
+        [
+            np.asarray(split["rewards"][:n_doors]).ravel(),
+            np.asarray(split["candidate_rewards"][:n_doors]).ravel(),
+        ]
+    )
+    return {
+        "model": model.model_name,
+        "labeled": float(model.labeled),
+        "seed": int(model.seed),
+        "images_per_door": int(m),
+        "n_test_doors": int(n_doors),
+        "n_candidates": int(split["candidates"].shape[1]),
+        "x": list(range(max_context + 1)),
+        **summarise(scores),
+        "reward_std": float(pooled.std()),
+        "eval_seconds": seconds,
+        "tie_rule": "mean reward of the candidates tied at the highest predicted mean",
+    }
+
+
+def evaluate_run(
+    run_dir: str | os.PathLike, data_dir: str | os.PathLike, **options: Any
+) -> dict[str, Any]:
+    """Load the run in ``run_dir`` (``learning.load``) and :func:`evaluate` it on ``data_dir``.
+
+    ``options`` are :func:`evaluate`'s keywords. The result also names the run and the dataset.
+    """
+    import learning
+
+    run = Path(run_dir)
+    if not (run / "summary.json").exists():
+        raise EvaluationError(f"{run} is not a complete run (no summary.json); train it first")
+    split = open_test_split(data_dir)
+    metrics = evaluate(learning.load(run), split, **options)
+    return {"run": str(run), "data": str(Path(data_dir).resolve()), **metrics}
+
+
+def write_json(path: str | os.PathLike, obj: Any) -> None:
+    """Write ``obj`` as indented JSON atomically (temp file, then ``os.replace``)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            json.dump(obj, fh, indent=2)
+            fh.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save_figure(fig: Any, path: str | os.PathLike) -> None:
+    """Save a matplotlib figure atomically as PNG and close it."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, path)
+
+
+def plot_curves(metrics: dict[str, Any], path: str | os.PathLike) -> None:
+    """Regret (both references) and RMSE against ``x`` with 95 % bands over test doors."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = np.asarray(metrics["x"])
+    fig, (ax_r, ax_e) = plt.subplots(1, 2, figsize=(9, 3.5))
+    for name, label in (("regret", "vs best candidate"), ("regret_optimum", "vs true optimum")):
+        mean, ci = np.asarray(metrics[name]), np.asarray(metrics[f"{name}_ci"])
+        ax_r.plot(x, mean, marker="o", ms=3, label=label)
+        ax_r.fill_between(x, mean - ci, mean + ci, alpha=0.25)
+    ax_r.set(xlabel="context actions x", ylabel="regret", title="Regret")
+    ax_r.legend()
+    mean, ci = np.asarray(metrics["rmse"]), np.asarray(metrics["rmse_ci"])
+    ax_e.plot(x, mean, marker="o", ms=3, color="C2")
+    ax_e.fill_between(x, mean - ci, mean + ci, alpha=0.25, color="C2")
+    ax_e.axhline(metrics["reward_std"], color="k", lw=1, ls="--", label="std of test rewards")
+    ax_e.set(xlabel="context actions x", ylabel="RMSE [m]", title="Reward RMSE")
+    ax_e.legend()
+    fig.suptitle(
+        f"{metrics['model']}, {100 * metrics['labeled']:g} % labeled, seed {metrics['seed']}, "
+        f"{metrics['images_per_door']} images/door, {metrics['n_test_doors']} test doors"
+    )
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m learning.evaluate",
+        description="Regret and reward RMSE of a trained run on the test doors, against the "
+        "number of context actions x = 0..10 (means, 95 %% confidence half-widths).",
+    )
+    parser.add_argument("--run", required=True, help="run directory written by learning.train")
+    parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
+    parser.add_argument("--out", help="metrics file (default: RUN/metrics.json)")
+    parser.add_argument("--plot", help="curves figure (default: RUN/curves.png)")
+    parser.add_argument("--no-plot", action="store_true", help="do not draw the figure")
+    parser.add_argument(
+        "--images-per-door", type=int, help="images shown per door (default: the run's)"
+    )
+    parser.add_argument(
+        "--max-context",
+        type=int,
+        default=DEFAULT_MAX_CONTEXT,
+        help="largest number of context actions x (default: %(default)s)",
+    )
+    parser.add_argument("--max-doors", type=int, help="evaluate only the first N test doors")
+    parser.add_argument(
+        "--batch-size",
+        type=int,
+        default=DEFAULT_BATCH_DOORS,
+        help="test doors per predict call (default: %(default)s)",
+    )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    for flag in ("max_context", "max_doors", "batch_size", "images_per_door"):
+        value = getattr(args, flag)
+        if value is not None and value < (0 if flag == "max_context" else 1):
+            parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
+    run = Path(args.run)
+    try:
+        metrics = evaluate_run(
+            run,
+            args.data,
+            images_per_door=args.images_per_door,
+            max_context=args.max_context,
+            max_doors=args.max_doors,
+            batch_doors=args.batch_size,
+            progress=True,
+        )
+    except LearningError as exc:  # EvaluationError and the errors of learning.load
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else run / "metrics.json"
+    write_json(out, metrics)
+    if not args.no_plot:
+        plot_curves(metrics, args.plot or run / "curves.png")
+    print(
+        f"{metrics['model']} {metrics['labeled']:g} seed {metrics['seed']}: regret x=0 "
+        f"{metrics['regret'][0]:.3f}, x={metrics['x'][-1]} {metrics['regret'][-1]:.3f}; "
+        f"rmse x=0 {metrics['rmse'][0]:.4f} m -> {out}"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,392 @@
+"""The paper's experiments end to end: train and evaluate the grid, then write the report.
+
+``python -m learning.experiments --data DIR --out reports/paper`` trains every
+(model, labeled fraction, seed) at the dataset's number of images per door (the *main* grid,
+Figure 4 and its RMSE version), and the SSNP at each ``--images-per-door`` value below that
+(the appendix's ablation), evaluates every run (``learning.evaluate``), runs the adaptive
+deployment loop (``learning.adapt``) on the lowest fraction's first seed, and writes
+``report.md``, ``summary.json`` and the figures (``learning.report``) into ``--out``.
+
+Runs live in ``--runs-dir`` (default ``OUT/runs``), one directory each, named
+``{model}_k{fraction}_s{seed}_m{images}``. The grid can be interrupted at any point and
+started again with the same command: a run with ``summary.json`` and ``metrics.json`` is not
+redone, a trained run without ``metrics.json`` is only evaluated, and a run interrupted during
+training (its directory but no ``summary.json``) is resumed with ``--resume``. ``RUNS/grid.json``
+records the dataset and the training options; a runs directory made with other ones is refused,
+so runs of different settings are never mixed in one report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from learning import adapt, evaluate, report
+from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS
+from learning.errors import LearningError
+
+MODELS = ("ssnp", "np", "ns")
+DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
+DEFAULT_SEEDS = (0, 1, 2)
+DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
+DEFAULT_ADAPT_MODELS = ("ssnp", "np")
+DEMO_GENERATE = "python -m doors.generate --n 400 --n-test 50 --resolution 32 --out data/demo"
+"""The demo's dataset (``make demo`` runs it first); 32 pixels is what the models see anyway."""
+DEMO = {
+    "data": "data/demo",
+    "out": "reports/demo",
+    "seeds": [0],
+    "images_per_door": [1, 10],
+    "epoch_scale": 0.25,
+    "adapt_doors": 20,
+}
+"""What ``--demo`` fills in: the whole pipeline in about 10 minutes on a 2-core CPU."""
+
+
+class ExperimentError(LearningError):
+    """The grid cannot start: its runs directory belongs to another dataset or other options."""
+
+
+class RunFailed(ExperimentError):
+    """A training run of the grid failed (``learning.train`` printed why)."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One training run of the grid."""
+
+    model: str
+    labeled: float
+    seed: int
+    images_per_door: int
+
+    @property
+    def name(self) -> str:
+        return f"{self.model}_k{self.labeled:g}_s{self.seed}_m{self.images_per_door}"
+
+
+def plan_grid(
+    models: Sequence[str],
+    fractions: Sequence[float],
+    seeds: Sequence[int],
+    images_per_door: Sequence[int],
+    stored_images: int,
+) -> list[RunSpec]:
+    """The main grid at ``stored_images``, then the SSNP ablation at the smaller values.
+
+    An ablation value equal to ``stored_images`` is the main SSNP run itself.
+    """
+    main = [
+        RunSpec(model, f, seed, stored_images)
+        for f in fractions
+        for seed in seeds
+        for model in models
+    ]
+    ablation = [
+        RunSpec("ssnp", f, seed, m)
+        for m in sorted(set(images_per_door) - {stored_images})
+        for f in fractions
+        for seed in seeds
+    ]
+    return main + ablation
+
+
+def run_status(run_dir: Path) -> str:
+    """``complete``, ``trained`` (needs evaluating), ``interrupted`` (resume) or ``new``.
+
+    Any started run without ``summary.json`` is resumed: ``learning.train --resume`` continues
+    from ``last.pt``, or starts afresh in the directory when it was killed before one.
+    """
+    if (run_dir / "summary.json").exists():
+        return "complete" if (run_dir / "metrics.json").exists() else "trained"
+    return "interrupted" if run_dir.exists() else "new"
+
+
+def train_argv(
+    spec: RunSpec, data: Path, run_dir: Path, options: Sequence[str], resume: bool
+) -> list[str]:
+    """The ``learning.train`` command line of one run."""
+    argv = [
+        "--data",
+        str(data),
+        "--model",
+        spec.model,
+        "--labeled",
+        f"{spec.labeled:g}",
+        "--seed",
+        str(spec.seed),
+        "--out",
+        str(run_dir),
+        "--images-per-door",
+        str(spec.images_per_door),
+        *options,
+    ]
+    return [*argv, "--resume"] if resume else argv
+
+
+def train_run(argv: list[str]) -> int:
+    """Train one run in this process (``learning.train.main``); its exit status."""
+    from learning import train
+
+    return train.main(argv)
+
+
+def check_runs_dir(runs_dir: Path, record: dict[str, Any]) -> None:
+    """Refuse a runs directory made for another dataset or other training options."""
+    path = runs_dir / "grid.json"
+    if path.exists():
+        previous = json.loads(path.read_text())
+        if previous != record:
+            raise ExperimentError(
+                f"{runs_dir} holds runs made with {previous}, not {record}; "
+                "choose another --out or --runs-dir"
+            )
+    else:
+        evaluate.write_json(path, record)
+
+
+def run_one(
+    spec: RunSpec,
+    data: Path,
+    runs_dir: Path,
+    options: dict[str, list[str]],
+    eval_options: dict[str, Any],
+) -> dict[str, Any]:
+    """Bring one run to ``complete`` (train or resume, then evaluate); returns its metrics."""
+    run_dir = runs_dir / spec.name
+    status = run_status(run_dir)
+    if status in ("new", "interrupted"):
+        argv = train_argv(
+            spec, data, run_dir, options.get(spec.model, []), resume=status == "interrupted"
+        )
+        try:
+            code = train_run(argv)
+        except SystemExit as exc:  # argparse inside learning.train rejecting an option
+            code = exc.code if isinstance(exc.code, int) else 2
+        if code != 0 or not (run_dir / "summary.json").exists():
+            raise RunFailed(
+                f"training {spec.name} failed (exit status {code}): "
+                f"python -m learning.train {shlex.join(argv)}"
+            )
+    if status != "complete":
+        metrics = evaluate.evaluate_run(
+            run_dir, data, images_per_door=spec.images_per_door, **eval_options
+        )
+        evaluate.write_json(run_dir / "metrics.json", metrics)
+        evaluate.plot_curves(metrics, run_dir / "curves.png")
+    return json.loads((run_dir / "metrics.json").read_text())
+
+
+def run_grid(
+    specs: Sequence[RunSpec],
+    data: Path,
+    runs_dir: Path,
+    options: dict[str, list[str]] | None = None,
+    eval_options: dict[str, Any] | None = None,
+    progress: bool = True,
+) -> list[report.RunResult]:
+    """Complete every run of ``specs`` (skipping complete ones); their results, in order.
+
+    ``options`` are each model's extra ``learning.train`` flags.
+    """
+    results = []
+    bar = tqdm(specs, desc="grid", unit="run", disable=not progress)
+    for spec in bar:
+        bar.set_postfix_str(f"{spec.name} ({run_status(runs_dir / spec.name)})")
+        metrics = run_one(spec, data, runs_dir, options or {}, eval_options or {})
+        summary = json.loads((runs_dir / spec.name / "summary.json").read_text())
+        results.append(report.RunResult(spec.name, metrics, summary))
+    return results
+
+
+def adapt_runs(
+    specs: Sequence[RunSpec], data: Path, runs_dir: Path, out: Path, options: dict[str, Any]
+) -> None:
+    """Run the adaptive deployment loop on each run of ``specs`` unless its outputs exist."""
+    for spec in specs:
+        target = out / "adapt" / spec.name
+        if not (target / "adapt.json").exists():
+            adapt.adapt_run_dir(runs_dir / spec.name, data, target, progress=True, **options)
+
+
+def _words(value: Any) -> str:
+    return " ".join(map(str, value)) if isinstance(value, list) else str(value)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m learning.experiments",
+        description="Train and evaluate the paper's grid (skipping complete runs), run the "
+        "adaptive deployment loop, and write report.md, summary.json and the figures.",
+    )
+    parser.add_argument(
+        "--demo",
+        action="store_true",
+        help="the demo's sizes (flags override): "
+        + ", ".join(f"--{k.replace('_', '-')} {_words(v)}" for k, v in DEMO.items())
+        + f", on the store of `{DEMO_GENERATE}`",
+    )
+    parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
+    parser.add_argument(
+        "--out", default="reports/paper", help="report directory (default: %(default)s)"
+    )
+    parser.add_argument("--runs-dir", help="where the runs live (default: OUT/runs)")
+    parser.add_argument("--models", nargs="+", choices=MODELS, default=list(MODELS))
+    parser.add_argument(
+        "--fractions",
+        nargs="+",
+        type=float,
+        default=list(DEFAULT_FRACTIONS),
+        help="labeled fractions of the training doors (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--seeds", nargs="+", type=int, default=list(DEFAULT_SEEDS), help="default: %(default)s"
+    )
+    parser.add_argument(
+        "--images-per-door",
+        nargs="+",
+        type=int,
+        default=list(DEFAULT_IMAGES_PER_DOOR),
+        help="SSNP ablation values; the largest the dataset stores is the main grid's",
+    )
+    train = parser.add_argument_group("passed to learning.train (quick runs)")
+    length = train.add_mutually_exclusive_group()
+    length.add_argument("--epochs", type=int, help="epochs of every model (default: the model's)")
+    length.add_argument(
+        "--epoch-scale",
+        type=float,
+        help="scale each model's default epochs (and the NS finetuning's) by S, keeping "
+        "their ratios: the quick-run knob",
+    )
+    train.add_argument("--max-doors", type=int, help="train on the first N training doors")
+    train.add_argument("--batch-size", type=int, help="doors per batch")
+    train.add_argument("--device", choices=("auto", "cpu", "cuda"), help="training device")
+    train.add_argument(
+        "--train-args", default="", help="further learning.train options, one quoted string"
+    )
+    ev = parser.add_argument_group("evaluation and adaptation")
+    ev.add_argument("--max-test-doors", type=int, help="evaluate on the first N test doors")
+    ev.add_argument(
+        "--adapt-models",
+        nargs="*",
+        choices=MODELS,
+        default=list(DEFAULT_ADAPT_MODELS),
+        help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip)",
+    )
+    ev.add_argument("--adapt-steps", type=int, default=10, help="reported interactions per door")
+    ev.add_argument("--adapt-cap", type=int, default=adapt.CAP, help="attempts before giving up")
+    ev.add_argument("--adapt-doors", type=int, help="adapt on the first N test doors")
+    return parser
+
+
+def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    for f in args.fractions:
+        if not 0.0 < f <= 1.0:
+            parser.error(f"--fractions must lie in (0, 1], got {f:g}")
+    if any(s < 0 for s in args.seeds):
+        parser.error("--seeds must be non-negative")
+    for flag in (
+        "epochs",
+        "max_doors",
+        "batch_size",
+        "max_test_doors",
+        "adapt_steps",
+        "adapt_cap",
+        "adapt_doors",
+    ):
+        value = getattr(args, flag)
+        if value is not None and value < 1:
+            parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
+    if args.epoch_scale is not None and args.epoch_scale <= 0:
+        parser.error(f"--epoch-scale must be positive, got {args.epoch_scale:g}")
+    if any(m < 1 for m in args.images_per_door):
+        parser.error("--images-per-door values must be positive")
+
+
+def train_options(args: argparse.Namespace) -> dict[str, list[str]]:
+    """Each model's pass-through ``learning.train`` options, in a stable order."""
+    shared = []
+    for flag in ("epochs", "max_doors", "batch_size", "device"):
+        value = getattr(args, flag)
+        if value is not None:
+            shared += [f"--{flag.replace('_', '-')}", str(value)]
+    shared += shlex.split(args.train_args)
+    options = {}
+    for model in MODELS:
+        scaled = []
+        if args.epoch_scale is not None:
+            scaled = ["--epochs", str(max(1, round(args.epoch_scale * DEFAULT_EPOCHS[model])))]
+            if model == "ns":
+                finetune = max(1, round(args.epoch_scale * DEFAULT_FINETUNE_EPOCHS))
+                scaled += ["--finetune-epochs", str(finetune)]
+        options[model] = scaled + shared
+    return options
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    args = parser.parse_args(argv)
+    if args.demo:  # the demo's values become the defaults; explicit flags still win
+        parser.set_defaults(**DEMO)
+        args = parser.parse_args(argv)
+        if args.epochs is not None:
+            args.epoch_scale = None
+    _validate(parser, args)
+    data = Path(args.data).resolve()
+    try:
+        stored = evaluate.open_test_split(data)["images"].shape[1]
+    except evaluate.EvaluationError as exc:
+        parser.error(f"{exc}; for the demo run `{DEMO_GENERATE}`" if args.demo else str(exc))
+    too_many = [m for m in args.images_per_door if m > stored]
+    if too_many:
+        parser.error(f"--images-per-door {too_many} exceed the {stored} images the dataset stores")
+    out = Path(args.out)
+    runs_dir = Path(args.runs_dir) if args.runs_dir else out / "runs"
+    options = train_options(args)
+    specs = plan_grid(args.models, args.fractions, args.seeds, args.images_per_door, stored)
+    eval_options = {"max_doors": args.max_test_doors}
+    adapt_specs = [
+        RunSpec(model, min(args.fractions), args.seeds[0], stored)
+        for model in args.adapt_models
+        if model in args.models
+    ]
+    try:
+        check_runs_dir(runs_dir, {"data": str(data), "train_options": options})
+        results = run_grid(specs, data, runs_dir, options, eval_options)
+        adapt_runs(
+            adapt_specs,
+            data,
+            runs_dir,
+            out,
+            {
+                "steps": args.adapt_steps,
+                "cap": args.adapt_cap,
+                "max_doors": args.adapt_doors,
+            },
+        )
+        section, numbers = adapt.load_adapt_section(out / "adapt", out)
+        report.write_report(
+            results,
+            out,
+            adapt_section=section,
+            adapt_summary=numbers,
+            command=f"python -m learning.experiments {shlex.join(argv)}",
+        )
+    except LearningError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1 if isinstance(exc, RunFailed) else 2
+    print(f"{len(results)} runs; report -> {out / 'report.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

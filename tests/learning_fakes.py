@@ -1,0 +1,169 @@
+"""Test doubles for the learning tests: a tiny fake dataset store and stub reward models.
+
+The fake doors have a closed-form reward, ``reward(params, actions)``, so a stub model that knows
+it is a perfect predictor. Each door's images are filled with its index, which is how the stub
+tells the doors of a batch apart without seeing their parameters.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import zarr
+
+
+def reward(params: dict, actions: np.ndarray) -> np.ndarray:
+    """Closed-form reward [m] of ``actions`` (N, 3) on a fake door: peaked at its best action."""
+    actions = np.asarray(actions, dtype=np.float64)
+    psi_term = 0.5 * (1.0 + np.cos(actions[:, 0] - params["psi"]))
+    radius_term = np.exp(-(((actions[:, 1] - params["radius"]) / 0.05) ** 2))
+    return params["scale"] * psi_term * radius_term
+
+
+def sample_actions(rng: np.random.Generator, n: int) -> np.ndarray:
+    """Uniform fake actions (psi, radius, goal), shape (n, 3)."""
+    return np.stack(
+        [rng.uniform(0, 2 * np.pi, n), rng.uniform(0.02, 0.3, n), rng.uniform(0.5, 1.5, n)], -1
+    )
+
+
+def door_params(n_doors: int, seed: int = 0) -> list[dict]:
+    rng = np.random.default_rng(seed)
+    return [
+        {
+            "psi": float(rng.choice([0.0, np.pi])),
+            "radius": float(rng.uniform(0.05, 0.25)),
+            "scale": float(rng.uniform(0.1, 0.3)),
+        }
+        for _ in range(n_doors)
+    ]
+
+
+def write_store(
+    path: Path,
+    n_doors: int = 7,
+    m: int = 3,
+    n: int = 5,
+    n_candidates: int = 12,
+    seed: int = 0,
+    real_doors: bool = False,
+) -> list:
+    """Write a ``test`` split in the conventions' schema (8x8 images); returns the params.
+
+    ``real_doors``: BusyBox ``doors.DoorParams`` labeled by ``planning.rewards`` (actions from
+    ``planning.ActionSpace``), instead of the closed-form fake doors.
+    """
+    rng = np.random.default_rng(seed)
+    if real_doors:
+        import doors
+        import planning
+
+        params = [doors.DoorParams.sample(rng, preset="busybox") for _ in range(n_doors)]
+        space = planning.ActionSpace("busybox")
+        draw, label, texts = space.sample, planning.rewards, [p.to_dict() for p in params]
+        optimum = [planning.rewards(p, planning.optimal_action(p)[None])[0] for p in params]
+    else:
+        params = door_params(n_doors, seed)
+        draw, label, texts = sample_actions, reward, params
+        optimum = [p["scale"] for p in params]
+    actions = np.stack([draw(rng, n) for _ in range(n_doors)])
+    candidates = np.stack([draw(rng, n_candidates) for _ in range(n_doors)])
+    root = zarr.open_group(str(path), mode="w")
+    test = root.create_group("test")
+    images = np.broadcast_to(
+        np.arange(n_doors, dtype=np.uint8)[:, None, None, None, None], (n_doors, m, 8, 8, 3)
+    )
+    test.create_array("images", data=np.ascontiguousarray(images))
+    test.create_array("actions", data=actions.astype(np.float32))
+    rewards = [label(p, a) for p, a in zip(params, actions, strict=True)]
+    test.create_array("rewards", data=np.stack(rewards).astype(np.float32))
+    test.create_array("candidates", data=candidates.astype(np.float32))
+    candidate_rewards = [label(p, c) for p, c in zip(params, candidates, strict=True)]
+    test.create_array("candidate_rewards", data=np.stack(candidate_rewards).astype(np.float32))
+    test.create_array("optimal_reward", data=np.array(optimum, np.float32))
+    text = test.create_group("params").create_array(
+        "json", shape=(n_doors,), dtype=zarr.dtype.VariableLengthUTF8()
+    )
+    text[:] = np.array([json.dumps(t) for t in texts], dtype=object)
+    return params
+
+
+class StubModel:
+    """A reward model with the ``learning.load`` interface whose prediction is a fixed rule.
+
+    ``kind="perfect"`` returns the true reward (std 0.01), ``"constant"`` returns 0.1 everywhere
+    (std 1), ``"context"`` is perfect once it has seen at least one context action and constant
+    before. Records the context sizes it was called with in ``calls``.
+    """
+
+    def __init__(self, params: list[dict], kind: str = "perfect", images_per_door=None):
+        self.params = params
+        self.kind = kind
+        self.model_name = "stub"
+        self.labeled = 0.5
+        self.seed = 3
+        self.config = {"images_per_door": images_per_door}
+        self.calls: list[int] = []
+
+    def predict(self, images, ctx_actions, ctx_rewards, query_actions):
+        assert images.dtype == np.uint8 and images.ndim == 5
+        assert ctx_actions.shape[:2] == ctx_rewards.shape and ctx_actions.shape[-1] == 3
+        k = ctx_actions.shape[1]
+        self.calls.append(k)
+        if self.kind == "perfect" or (self.kind == "context" and k > 0):
+            ids = images[:, 0, 0, 0, 0].astype(int)
+            pairs = zip(ids, query_actions, strict=True)
+            truth = np.stack([reward(self.params[i], q) for i, q in pairs])
+            return truth, np.full_like(truth, 0.01)
+        shape = query_actions.shape[:2]
+        return np.full(shape, 0.1), np.ones(shape)
+
+    def sample(self, images, ctx_actions, ctx_rewards, query_actions, n_samples, seed=0):
+        mean, std = self.predict(images, ctx_actions, ctx_rewards, query_actions)
+        rng = np.random.default_rng(seed)
+        return mean + std * rng.standard_normal((n_samples, *mean.shape))
+
+
+def fake_metrics(model: str, labeled: float, seed: int, images_per_door: int, n_x: int = 11):
+    """A ``metrics.json`` with the paper's shapes: SSNP adapts fast, NP slowly, NS not at all.
+
+    Fewer images per door raise the SSNP's RMSE; more labels lower every curve a little.
+    """
+    x = np.arange(n_x)
+    offset = 0.01 * seed - 0.05 * labeled
+    curves = {
+        "ssnp": 0.30 * np.exp(-x / 1.5) + 0.10,
+        "np": 0.50 * np.exp(-x / 6.0) + 0.05,
+        "ns": np.full(n_x, 0.38),
+    }
+    regret = curves[model] + offset
+    rmse = 0.5 * regret + 0.02 * (10 - images_per_door)
+    ci = np.full(n_x, 0.02)
+    return {
+        "model": model,
+        "labeled": labeled,
+        "seed": seed,
+        "images_per_door": images_per_door,
+        "n_test_doors": 20,
+        "n_candidates": 100,
+        "x": x.tolist(),
+        "regret": regret.tolist(),
+        "regret_ci": ci.tolist(),
+        "regret_optimum": (regret + 0.02).tolist(),
+        "regret_optimum_ci": ci.tolist(),
+        "rmse": rmse.tolist(),
+        "rmse_ci": ci.tolist(),
+        "reward_std": 0.4,
+        "eval_seconds": 1.0,
+        "data": "fake",
+    }
+
+
+def fake_summary(model: str, labeled: float, seed: int) -> dict:
+    """A ``summary.json``: the SSNP trains in 10 s, the NS in 6 + 8 s, the NP in 3 s."""
+    summary = {"model": model, "labeled": labeled, "seed": seed}
+    if model == "ns":
+        return summary | {"train_seconds": 14.0, "pretrain_seconds": 6.0, "finetune_seconds": 8.0}
+    return summary | {"train_seconds": {"ssnp": 10.0, "np": 3.0}[model]}

@@ -1,0 +1,192 @@
+"""The adaptive deployment loop: strategies, common random numbers, the capped success count."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from learning_fakes import StubModel, door_params, reward, sample_actions, write_store
+
+import learning
+from learning import adapt
+
+
+def fake_doors(n=6, m=2):
+    params = door_params(n)
+    images = np.broadcast_to(
+        np.arange(n, dtype=np.uint8)[:, None, None, None, None], (n, m, 8, 8, 3)
+    )
+    return adapt.Doors(images, params, np.array([p["scale"] for p in params]))
+
+
+def candidates_at(step, n_doors, n_candidates, seed=0):
+    """The candidates of one step, replayed from the documented stream [seed, 0, step]."""
+    drawn = sample_actions(np.random.default_rng([seed, 0, step]), n_doors * n_candidates)
+    return drawn.astype(np.float32).reshape(n_doors, n_candidates, 3)
+
+
+def test_greedy_with_a_perfect_model_executes_each_steps_best_candidate():
+    doors = fake_doors()
+    model = StubModel(doors.params, "perfect")
+    ep = adapt.run_episodes(
+        model, doors, "greedy", reward, sample_actions, steps=3, cap=3, n_candidates=20
+    )
+    for t in range(3):
+        cands = candidates_at(t, 6, 20)
+        best = np.array([reward(p, c).max() for p, c in zip(doors.params, cands, strict=True)])
+        assert ep.rewards[:, t] == pytest.approx(best, rel=1e-5)
+        assert ep.regret[:, t] == pytest.approx(
+            (doors.optimal_reward - best) / doors.optimal_reward, rel=1e-4
+        )
+    assert model.calls == [0, 1, 2]  # context grows by the executed action
+
+
+def test_greedy_beats_random_and_thompson_uses_samples():
+    doors = fake_doors(n=8)
+    out = {
+        s: adapt.run_episodes(
+            StubModel(doors.params, "perfect"),
+            doors,
+            s,
+            reward,
+            sample_actions,
+            steps=4,
+            cap=4,
+            n_candidates=30,
+        )
+        for s in adapt.STRATEGIES
+    }
+    assert out["greedy"].regret.mean() < out["random"].regret.mean()
+    # The stub's samples are the truth plus noise of std 0.01: nearly greedy, not identical.
+    assert out["thompson"].regret.mean() < out["random"].regret.mean()
+    assert not np.array_equal(out["thompson"].rewards, out["random"].rewards)
+
+
+class SpreadModel(StubModel):
+    """Same mean everywhere, std growing with the candidate's psi: UCB picks the largest psi."""
+
+    def predict(self, images, ctx_actions, ctx_rewards, query_actions):
+        return np.zeros(query_actions.shape[:2]), query_actions[..., 0].astype(np.float64)
+
+
+def test_ucb_follows_the_upper_bound_and_greedy_the_mean():
+    doors = fake_doors(n=3)
+    cands = candidates_at(0, 3, 10)
+    rng = np.random.default_rng(0)
+    pick = adapt.choose(
+        "ucb",
+        SpreadModel(doors.params),
+        doors.images,
+        np.zeros((3, 0, 3)),
+        np.zeros((3, 0)),
+        cands,
+        rng,
+        beta=2.0,
+    )
+    assert np.array_equal(pick, cands[..., 0].argmax(axis=1))
+    greedy = adapt.choose(
+        "greedy",
+        SpreadModel(doors.params),
+        doors.images,
+        np.zeros((3, 0, 3)),
+        np.zeros((3, 0)),
+        cands,
+        rng,
+    )
+    assert np.array_equal(greedy, np.zeros(3))  # all means tie: the first candidate
+    with pytest.raises(adapt.EvaluationError, match="unknown strategy"):
+        adapt.choose(
+            "bogus",
+            SpreadModel(doors.params),
+            doors.images,
+            np.zeros((3, 0, 3)),
+            np.zeros((3, 0)),
+            cands,
+            rng,
+        )
+
+
+def test_interactions_count_past_the_reported_steps_up_to_the_cap():
+    doors = fake_doors(n=10)
+
+    # One candidate per step; an attempt succeeds when its psi lies below 0.6 rad.
+    def simulate(params, actions):
+        return np.where(actions[:, 0] < 0.6, params["scale"], 0.0)
+
+    model = StubModel(doors.params, "constant")
+    ep = adapt.run_episodes(
+        model, doors, "greedy", simulate, sample_actions, steps=2, cap=15, n_candidates=1
+    )
+    psi = np.stack([candidates_at(t, 10, 1)[:, 0, 0] for t in range(15)], axis=1)
+    hit = psi < 0.6
+    expected = np.where(hit.any(axis=1), hit.argmax(axis=1) + 1, 15)
+    assert np.array_equal(ep.interactions, expected)
+    assert np.array_equal(ep.solved, hit.any(axis=1))
+    assert ep.rewards.shape == (10, 2) and (expected > 2).any() and (expected == 15).any()
+    # After the reported steps only the doors still trying are asked about.
+    assert len(model.calls) == 15 and model.calls[:3] == [0, 1, 2]
+    summary = adapt.summarise(ep, cap=15)
+    assert summary["interactions_median"] == pytest.approx(np.median(expected))
+    assert summary["interactions_q25"] == pytest.approx(np.percentile(expected, 25))
+    assert summary["solved_fraction"] == pytest.approx(hit.any(axis=1).mean())
+    assert summary["best_regret"] == pytest.approx(
+        np.minimum.accumulate(ep.regret, axis=1).mean(axis=0)
+    )
+
+
+def test_summary_of_the_cumulative_reward():
+    ep = adapt.Episodes(
+        "greedy",
+        np.array([[0.1, 0.2], [0.3, 0.0]]),
+        np.array([[0.5, 0.0], [0.2, 1.0]]),
+        np.array([2, 100]),
+        np.array([True, False]),
+    )
+    s = adapt.summarise(ep)
+    assert s["cumulative_reward"] == pytest.approx([0.2, 0.3])
+    assert s["best_regret"] == pytest.approx([0.35, 0.1])
+    assert s["regret"] == pytest.approx([0.35, 0.5])
+    assert (s["interactions_median"], s["solved_fraction"]) == (51.0, 0.5)
+
+
+def test_cli_runs_every_strategy_in_the_simulator(tmp_path, monkeypatch, capsys):
+    data = tmp_path / "data.zarr"
+    write_store(data, n_doors=3, m=2, n_candidates=6, real_doors=True)
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "summary.json").write_text("{}")
+    monkeypatch.setattr(learning, "load", lambda d: StubModel(None, "constant"), raising=False)
+    out = tmp_path / "adapt"
+    argv = [
+        "--run",
+        str(run),
+        "--data",
+        str(data),
+        "--steps",
+        "3",
+        "--cap",
+        "5",
+        "--candidates",
+        "8",
+        "--out",
+        str(out),
+    ]
+    assert adapt.main(argv) == 0
+    result = json.loads((out / "adapt.json").read_text())
+    assert list(result["strategies"]) == list(adapt.STRATEGIES)
+    assert result["n_doors"] == 3 and result["images_per_door"] == 2
+    for s in result["strategies"].values():
+        assert len(s["regret"]) == 3 and all(1 <= k <= 5 for k in s["interactions"])
+        assert np.all(np.diff(s["cumulative_reward"]) >= 0)
+    assert (out / "adapt.png").stat().st_size > 5000
+    assert "Moses et al. 2020" in (out / "adapt.md").read_text()
+    assert "random search" in capsys.readouterr().out
+
+
+def test_cli_errors(tmp_path, capsys):
+    assert adapt.main(["--run", str(tmp_path), "--data", str(tmp_path)]) == 2
+    assert "summary.json" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        adapt.main(["--run", str(tmp_path), "--threshold", "2"])
+    assert exc.value.code == 2

@@ -1,0 +1,152 @@
+"""Metric arithmetic of learning.evaluate on hand-made cases and on a fake store with stubs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from learning_fakes import StubModel, write_store
+
+import learning
+from learning import evaluate as ev
+
+
+def test_regret_of_a_perfect_choice_is_zero_and_of_the_worst_is_known():
+    rewards = np.array([[0.1, 0.4, 0.2], [0.3, 0.0, 0.6]])
+    assert np.allclose(ev.regret(rewards, rewards), 0.0)
+    worst = -rewards
+    assert np.allclose(ev.regret(worst, rewards), [(0.4 - 0.1) / 0.4, (0.6 - 0.0) / 0.6])
+
+
+def test_ties_score_the_mean_of_the_tied_candidates():
+    rewards = np.array([[0.1, 0.4, 0.2, 0.3]])
+    constant = np.zeros_like(rewards)
+    # Uniform choice among all four: mean reward 0.25, regret (0.4 - 0.25) / 0.4.
+    assert ev.regret(constant, rewards)[0] == pytest.approx(0.375)
+    partly_tied = np.array([[1.0, 0.0, 1.0, 0.5]])  # ties between rewards 0.1 and 0.2
+    assert ev.regret(partly_tied, rewards)[0] == pytest.approx((0.4 - 0.15) / 0.4)
+
+
+def test_regret_against_a_reference_and_doors_without_reward():
+    rewards = np.array([[0.1, 0.4], [0.0, 0.0]])
+    pred = np.array([[0.0, 1.0], [1.0, 0.0]])
+    out = ev.regret(pred, rewards, reference=np.array([0.5, 0.2]))
+    assert out == pytest.approx([0.2, 1.0])
+    # Best-candidate reference: the second door has r* = 0, every choice is optimal.
+    assert ev.regret(pred, rewards) == pytest.approx([0.0, 0.0])
+    # A candidate that beats the nominal optimum gives negative regret (not clipped).
+    assert ev.regret(pred, rewards, reference=np.array([0.2, 0.1]))[0] == pytest.approx(-1.0)
+
+
+def test_regret_rejects_bad_predictions():
+    with pytest.raises(ev.EvaluationError, match="NaN"):
+        ev.regret(np.array([[np.nan, 1.0]]), np.array([[0.1, 0.2]]))
+    with pytest.raises(ev.EvaluationError, match="shapes"):
+        ev.regret(np.zeros((2, 3)), np.zeros((2, 4)))
+
+
+def test_rmse_uses_only_the_masked_entries():
+    pred = np.array([[1.0, 2.0, 3.0], [0.0, 0.0, 0.0]])
+    truth = np.array([[1.0, 0.0, 0.0], [3.0, 4.0, 0.0]])
+    mask = np.array([[False, True, True], [True, True, False]])
+    assert ev.rmse(pred, truth, mask) == pytest.approx([np.sqrt(6.5), np.sqrt(12.5)])
+    with pytest.raises(ev.EvaluationError, match="held-out"):
+        ev.rmse(pred, truth, np.zeros_like(mask))
+
+
+def test_ci95_is_1_96_sample_std_over_sqrt_n():
+    assert ev.ci95(np.array([1.0, 2.0, 3.0])) == pytest.approx(1.96 / np.sqrt(3))
+    assert ev.ci95(np.array([5.0])) == 0.0
+    table = np.array([[0.0, 1.0], [2.0, 1.0]])
+    assert ev.ci95(table, axis=0) == pytest.approx([1.96 * np.sqrt(2) / np.sqrt(2), 0.0])
+
+
+@pytest.fixture()
+def store(tmp_path):
+    path = tmp_path / "data.zarr"
+    params = write_store(path, n_doors=7, m=3, n=5, n_candidates=12)
+    return path, params
+
+
+def test_perfect_predictor_scores_zero_regret_and_rmse(store):
+    path, params = store
+    metrics = ev.evaluate(StubModel(params, "perfect"), ev.open_test_split(path), batch_doors=3)
+    assert metrics["x"] == [0, 1, 2, 3, 4, 5]  # capped at the 5 stored actions
+    assert np.allclose(metrics["regret"], 0.0)
+    assert np.allclose(metrics["rmse"], 0.0, atol=1e-6)
+    assert metrics["n_test_doors"] == 7 and metrics["n_candidates"] == 12
+    assert (metrics["model"], metrics["labeled"], metrics["seed"]) == ("stub", 0.5, 3)
+    # Regret against the true optimum is what the best candidate misses of the optimum.
+    split = ev.open_test_split(path)
+    best = np.asarray(split["candidate_rewards"]).max(1)
+    opt = np.asarray(split["optimal_reward"])
+    assert metrics["regret_optimum"][0] == pytest.approx(np.mean((opt - best) / opt), rel=1e-5)
+
+
+def test_constant_predictor_scores_the_mean_regret_of_a_random_candidate(store):
+    path, params = store
+    split = ev.open_test_split(path)
+    metrics = ev.evaluate(StubModel(params, "constant"), split)
+    cand = np.asarray(split["candidate_rewards"], np.float64)
+    best = cand.max(1, keepdims=True)
+    expected = ((best - cand) / best).mean()
+    assert np.allclose(metrics["regret"], expected)
+    per_door = ((best - cand) / best).mean(1)
+    assert metrics["regret_ci"][0] == pytest.approx(1.96 * per_door.std(ddof=1) / np.sqrt(7))
+    # RMSE at x = 2: stored actions 2.. and all candidates, against the constant 0.1.
+    truth = np.concatenate([np.asarray(split["rewards"])[:, 2:], cand], axis=1)
+    door_rmse = np.sqrt(((truth - 0.1) ** 2).mean(1))
+    assert metrics["rmse"][2] == pytest.approx(door_rmse.mean(), rel=1e-5)
+    assert metrics["rmse"][0] != pytest.approx(metrics["rmse"][2])
+
+
+def test_adapting_predictor_improves_after_one_action(store):
+    path, params = store
+    model = StubModel(params, "context")
+    metrics = ev.evaluate(model, ev.open_test_split(path), max_context=3, batch_doors=4)
+    assert metrics["regret"][0] > 0.05 and np.allclose(metrics["regret"][1:], 0.0)
+    assert model.calls == [0, 1, 2, 3] * 2  # one predict call per x, per batch of doors
+
+
+def test_images_per_door_comes_from_the_run_config(store):
+    path, params = store
+    split = ev.open_test_split(path)
+    assert ev.evaluate(StubModel(params, images_per_door=2), split)["images_per_door"] == 2
+    assert ev.evaluate(StubModel(params), split)["images_per_door"] == 3
+    with pytest.raises(ev.EvaluationError, match="images per door"):
+        ev.evaluate(StubModel(params), split, images_per_door=4)
+
+
+def test_open_test_split_names_the_problem(tmp_path):
+    with pytest.raises(ev.EvaluationError, match="does not exist"):
+        ev.open_test_split(tmp_path / "nothing")
+    path = tmp_path / "partial.zarr"
+    write_store(path)
+    import zarr
+
+    del zarr.open_group(str(path), mode="a")["test/candidates"]
+    with pytest.raises(ev.EvaluationError, match="candidates"):
+        ev.open_test_split(path)
+
+
+def test_cli_writes_metrics_and_plot(store, tmp_path, monkeypatch, capsys):
+    path, params = store
+    run = tmp_path / "run"
+    run.mkdir()
+    assert ev.main(["--run", str(run), "--data", str(path)]) == 2
+    assert "summary.json" in capsys.readouterr().err
+    (run / "summary.json").write_text("{}")
+    monkeypatch.setattr(learning, "load", lambda d: StubModel(params, "context"), raising=False)
+    assert ev.main(["--run", str(run), "--data", str(path), "--max-doors", "4"]) == 0
+    metrics = json.loads((run / "metrics.json").read_text())
+    assert metrics["n_test_doors"] == 4 and len(metrics["regret_ci"]) == 6
+    assert metrics["data"] == str(path.resolve()) and metrics["eval_seconds"] >= 0
+    assert (run / "curves.png").stat().st_size > 1000
+
+
+def test_cli_rejects_bad_flags(capsys):
+    with pytest.raises(SystemExit) as exc:
+        ev.main(["--run", "x", "--batch-size", "0"])
+    assert exc.value.code == 2
+    assert "--batch-size" in capsys.readouterr().err

@@ -1,0 +1,255 @@
+"""The grid runner (skips complete runs, resumes interrupted ones) and the report generator."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from learning_fakes import fake_metrics, fake_summary, write_store
+
+from learning import experiments as ex
+from learning import report
+
+
+class FakeTraining:
+    """Stands in for learning.train and learning.evaluate; counts what the grid asks of them."""
+
+    def __init__(self, monkeypatch, fail: bool = False):
+        self.trained: list[list[str]] = []
+        self.evaluated: list[str] = []
+        self.fail = fail
+        monkeypatch.setattr(ex, "train_run", self.train)
+        monkeypatch.setattr(ex.evaluate, "evaluate_run", self.evaluate)
+        monkeypatch.setattr(ex.evaluate, "plot_curves", lambda metrics, path: None)
+        self.reported: list[int] = []  # the number of runs of each report
+        monkeypatch.setattr(
+            ex.report, "write_report", lambda results, out, **kw: self.reported.append(len(results))
+        )
+
+    def train(self, argv):
+        self.trained.append(argv)
+        if self.fail:
+            return 1
+        opts = dict(zip(argv[::2], argv[1::2], strict=False))
+        run = ex.Path(opts["--out"])
+        run.mkdir(parents=True, exist_ok=True)
+        (run / "last.pt").write_text("checkpoint")
+        summary = fake_summary(opts["--model"], float(opts["--labeled"]), int(opts["--seed"]))
+        (run / "summary.json").write_text(json.dumps(summary))
+        return 0
+
+    def evaluate(self, run_dir, data, images_per_door, **options):
+        self.evaluated.append(ex.Path(run_dir).name)
+        s = json.loads((ex.Path(run_dir) / "summary.json").read_text())
+        return fake_metrics(s["model"], s["labeled"], s["seed"], images_per_door)
+
+
+@pytest.fixture()
+def store(tmp_path):
+    path = tmp_path / "data.zarr"
+    write_store(path, m=3)
+    return path
+
+
+def grid_argv(store, out, *extra):
+    return [
+        "--data",
+        str(store),
+        "--out",
+        str(out),
+        "--fractions",
+        "0.1",
+        "0.5",
+        "--seeds",
+        "0",
+        "1",
+        "--images-per-door",
+        "1",
+        "3",
+        "--adapt-models",
+        *extra,
+    ]
+
+
+def test_plan_grid_main_runs_then_the_ssnp_ablation():
+    specs = ex.plan_grid(["ssnp", "np", "ns"], [0.1, 0.5], [0, 1], [1, 2, 10], stored_images=10)
+    assert len(specs) == 3 * 2 * 2 + 2 * 2 * 2
+    assert specs[0].name == "ssnp_k0.1_s0_m10"
+    ablation = specs[12:]
+    assert {s.model for s in ablation} == {"ssnp"}
+    assert {s.images_per_door for s in ablation} == {1, 2}
+    assert len({s.name for s in specs}) == len(specs)
+
+
+def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path, monkeypatch):
+    fake = FakeTraining(monkeypatch)
+    out = tmp_path / "report"
+    assert ex.main(grid_argv(store, out)) == 0
+    n_runs = 3 * 2 * 2 + 2 * 2  # main grid + SSNP at 1 image per door
+    assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
+    first = fake.trained[0]
+    assert first[first.index("--images-per-door") + 1] == "3" and "--resume" not in first
+
+    assert ex.main(grid_argv(store, out)) == 0  # nothing finished is redone
+    assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
+
+    runs = out / "runs"
+    (runs / "np_k0.5_s1_m3" / "summary.json").unlink()  # killed during training
+    (runs / "np_k0.5_s1_m3" / "metrics.json").unlink()
+    (runs / "ssnp_k0.1_s0_m1" / "metrics.json").unlink()  # killed during evaluation
+    assert ex.main(grid_argv(store, out)) == 0
+    assert len(fake.trained) == n_runs + 1 and fake.trained[-1][-1] == "--resume"
+    assert fake.trained[-1][fake.trained[-1].index("--out") + 1].endswith("np_k0.5_s1_m3")
+    assert fake.evaluated[n_runs:] == ["np_k0.5_s1_m3", "ssnp_k0.1_s0_m1"]
+    assert fake.reported == [n_runs] * 3
+
+
+def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp_path, monkeypatch):
+    fake = FakeTraining(monkeypatch)
+    argv = grid_argv(store, tmp_path / "r", "--epoch-scale", "0.25", "--max-doors", "40")
+    assert ex.main([*argv, "--models", "np", "ns", "--images-per-door", "3"]) == 0
+    flags = {a[a.index("--model") + 1]: a for a in fake.trained}
+    epochs = {m: int(a[a.index("--epochs") + 1]) for m, a in flags.items()}
+    assert epochs == {m: round(0.25 * ex.DEFAULT_EPOCHS[m]) for m in ("np", "ns")}
+    ns = flags["ns"]
+    assert ns[ns.index("--finetune-epochs") + 1] == str(round(0.25 * ex.DEFAULT_FINETUNE_EPOCHS))
+    assert all(a[a.index("--max-doors") + 1] == "40" for a in fake.trained)
+
+
+def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch, capsys):
+    fake = FakeTraining(monkeypatch)
+    argv = ["--demo", "--data", str(store), "--out", str(tmp_path / "d"), "--adapt-models"]
+    assert ex.main([*argv, "--images-per-door", "1", "3"]) == 0
+    assert len(fake.trained) == 3 * 3 + 3  # one seed; the SSNP also at 1 image per door
+    assert {a[a.index("--seed") + 1] for a in fake.trained} == {"0"}
+    ssnp = fake.trained[0]
+    assert ssnp[ssnp.index("--epochs") + 1] == str(round(0.25 * ex.DEFAULT_EPOCHS["ssnp"]))
+    monkeypatch.chdir(tmp_path)  # where there is no data/demo
+    with pytest.raises(SystemExit):
+        ex.main(["--demo"])
+    assert ex.DEMO_GENERATE in capsys.readouterr().err
+
+
+def test_grid_refuses_a_runs_dir_of_other_options(store, tmp_path, monkeypatch, capsys):
+    FakeTraining(monkeypatch)
+    out = tmp_path / "report"
+    assert ex.main(grid_argv(store, out, "--epochs", "2")) == 0
+    assert ex.main(grid_argv(store, out, "--epochs", "3")) == 2
+    assert "another --out" in capsys.readouterr().err
+
+
+def test_grid_stops_on_a_failed_run(store, tmp_path, monkeypatch, capsys):
+    fake = FakeTraining(monkeypatch, fail=True)
+    assert ex.main(grid_argv(store, tmp_path / "r")) == 1
+    assert len(fake.trained) == 1 and "training ssnp_k0.1_s0_m3 failed" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("flag", "value", "message"),
+    [
+        ("--fractions", "1.5", "(0, 1]"),
+        ("--images-per-door", "4", "exceed"),
+        ("--epochs", "0", "--epochs"),
+    ],
+)
+def test_bad_arguments_are_one_line_errors(store, tmp_path, flag, value, message, capsys):
+    with pytest.raises(SystemExit) as exc:
+        ex.main(["--data", str(store), "--out", str(tmp_path), flag, value])
+    assert exc.value.code == 2 and message in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        ex.main(["--data", str(tmp_path / "missing"), "--out", str(tmp_path)])
+
+
+def fake_grid(models=("ssnp", "np", "ns"), fractions=(0.1, 0.25), seeds=(0, 1), images=(1, 10)):
+    results = []
+    for spec in ex.plan_grid(models, fractions, seeds, images, max(images)):
+        metrics = fake_metrics(spec.model, spec.labeled, spec.seed, spec.images_per_door)
+        results.append(
+            report.RunResult(spec.name, metrics, fake_summary(spec.model, spec.labeled, spec.seed))
+        )
+    return results
+
+
+def fake_adapt(out):
+    strategy = {
+        "step": [1, 2],
+        "regret": [0.5, 0.2],
+        "regret_ci": [0.1, 0.1],
+        "best_regret": [0.5, 0.2],
+        "best_regret_ci": [0.1, 0.1],
+        "cumulative_reward": [0.1, 0.3],
+        "cumulative_reward_ci": [0.0, 0.0],
+        "interactions_median": 3.0,
+        "interactions_q25": 2.0,
+        "interactions_q75": 7.0,
+        "solved_fraction": 0.75,
+        "cap": 100,
+        "interactions": [2, 3, 7, 100],
+    }
+    result = {
+        "run": "r",
+        "model": "ssnp",
+        "labeled": 0.1,
+        "seed": 0,
+        "n_doors": 4,
+        "cap": 100,
+        "threshold": 0.05,
+        "n_candidates": 100,
+        "strategies": {"greedy": strategy, "ucb": strategy},
+    }
+    ex.evaluate.write_json(out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.json", result)
+    ex.adapt.plot_strategies(result, out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.png")
+
+
+def test_report_writes_every_figure_and_the_claims(tmp_path):
+    fake_adapt(tmp_path)
+    section, numbers = ex.adapt.load_adapt_section(tmp_path / "adapt", tmp_path)
+    summary = report.write_report(
+        fake_grid(), tmp_path, adapt_section=section, adapt_summary=numbers, command="make test"
+    )
+    for name in report.FIGURES:
+        assert (tmp_path / name).stat().st_size > 5000, name
+    verdicts = {c["number"]: c["verdict"] for c in summary["claims"]}
+    assert verdicts == {i: "holds" for i in range(1, 7)}
+    text = (tmp_path / "report.md").read_text()
+    for name in report.FIGURES:
+        assert f"({name})" in text
+    assert "(adapt/ssnp_k0.1_s0_m10/adapt.png)" in text and "Moses et al. 2020" in text
+    assert "3 [2, 7]" in text and "`make test`" in text
+    assert json.loads((tmp_path / "summary.json").read_text())["main_images_per_door"] == 10
+    assert len(summary["runs"]) == 3 * 2 * 2 + 2 * 2
+    ns = next(r for r in summary["train_time"] if r["model"] == "ns")
+    assert ns["total_seconds"] == 14.0 and ns["pretrain_seconds"] == 6.0
+
+
+def test_claims_fail_and_go_unmeasured_on_other_numbers():
+    results = fake_grid()
+    for r in results:
+        if r.metrics["model"] == "np":  # an NP that beats the SSNP from images alone
+            r.metrics["regret"] = [v - 0.3 for v in r.metrics["regret"]]
+    verdicts = {c.number: c.verdict for c in report.claims(report.Grid(results))}
+    assert verdicts[1] == "fails" and verdicts[3] == "holds"
+    only_ssnp = report.Grid(fake_grid(models=("ssnp",), images=(10,)))
+    verdicts = {c.number: c.verdict for c in report.claims(only_ssnp)}
+    assert set(verdicts.values()) == {"not measured"}
+
+
+def test_curves_band_over_seeds_or_over_doors():
+    grid = report.Grid(fake_grid(seeds=(0, 1, 2)))
+    curve = grid.curve("ssnp", 0.1, "regret")
+    assert curve.n_seeds == 3
+    # seeds shift the curve by 0.01 each: mean over seeds is the seed-1 curve
+    assert curve.mean[0] == pytest.approx(0.30 + 0.10 + 0.01 - 0.005)
+    assert curve.ci[0] == pytest.approx(1.96 * 0.01 / 3**0.5)
+    single = report.Grid(fake_grid(seeds=(0,))).curve("ssnp", 0.1, "regret")
+    assert single.ci[0] == pytest.approx(0.02)  # the run's own band over test doors
+
+
+def test_report_cli_regenerates_from_a_runs_dir(tmp_path, capsys):
+    for r in fake_grid(models=("ssnp",), fractions=(0.5,), seeds=(0,), images=(10,)):
+        ex.evaluate.write_json(tmp_path / "runs" / r.name / "metrics.json", r.metrics)
+        ex.evaluate.write_json(tmp_path / "runs" / r.name / "summary.json", r.summary)
+    assert report.main(["--runs-dir", str(tmp_path / "runs"), "--out", str(tmp_path / "rep")]) == 0
+    assert (tmp_path / "rep" / "fig4_regret.png").exists()
+    assert report.main(["--runs-dir", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
+    assert "no evaluated runs" in capsys.readouterr().err
