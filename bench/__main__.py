@@ -1,0 +1,119 @@
+"""``python -m bench``: run every stage's benchmark and rewrite the tables of docs/benchmarks.md.
+
+python -m bench --quick                      # a few minutes
+python -m bench                              # full sizes
+python -m bench --only rewards,render        # some stages; the others' figures are kept
+
+Writes the figures as JSON (``--out``) and regenerates the part of the Markdown file between
+``<!-- bench:begin -->`` and ``<!-- bench:end -->`` (``--markdown``), keeping the rest. With
+``--only``, the stages not run keep the figures of the previous JSON record. Stages and what they
+measure: bench/_stages.py; how: bench/_measure.py.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import shlex
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from bench._measure import machine, now
+from bench._report import load_record, write_markdown, write_record
+from bench._stages import FULL, QUICK, STAGES, Sizes, run_stage
+from doors.cli import ArgumentParser
+
+
+def run(
+    names: list[str],
+    sizes: Sizes,
+    mode: str,
+    out: str | Path,
+    markdown: str | Path,
+    command: str,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Run the stages ``names`` at ``sizes``, write the JSON record and the Markdown tables.
+
+    Stages not in ``names`` keep their entry of the previous record at ``out``, if any.
+    Returns the record.
+    """
+    previous = load_record(out) or {}
+    stages = dict(previous.get("stages", {}))
+    info = machine()
+    with tempfile.TemporaryDirectory(prefix="bench-") as workdir:
+        for name in tqdm(names, desc="stages", unit="stage", disable=not progress):
+            started = now()
+            result = run_stage(name, sizes, Path(workdir))
+            stages[name] = {
+                "title": result.title,
+                "skipped": result.skipped,
+                "seconds": result.seconds,
+                "load": list(result.load),
+                "mode": mode,
+                "command": command,
+                "date": started,
+                "figures": [dataclasses.asdict(f) for f in result.figures],
+            }
+    record = {
+        "command": command,
+        "mode": mode,
+        "machine": info,
+        "sizes": dataclasses.asdict(sizes),
+        "stages": {name: stages[name] for name in STAGES if name in stages},
+    }
+    write_record(out, record)
+    write_markdown(markdown, record)
+    return record
+
+
+def build_parser() -> ArgumentParser:
+    parser = ArgumentParser(
+        prog="python -m bench",
+        description="Benchmark every stage (URDF, kinematics, rewards vs PyBullet, rendering, "
+        "generation with 1 and 2 workers, training) and rewrite the generated tables of the "
+        "Markdown report.",
+    )
+    parser.add_argument("--quick", action="store_true", help="small sizes: a few minutes")
+    parser.add_argument("--out", default="docs/benchmarks.json", help="JSON record of the figures")
+    parser.add_argument("--markdown", default="docs/benchmarks.md", help="report to update")
+    parser.add_argument(
+        "--only", metavar="STAGES", help=f"comma-separated subset of: {', '.join(STAGES)}"
+    )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    names = list(STAGES)
+    if args.only is not None:
+        names = [n.strip() for n in args.only.split(",") if n.strip()]
+        unknown = [n for n in names if n not in STAGES]
+        if unknown or not names:
+            parser.error(f"--only: unknown stage {', '.join(unknown) or '(none given)'}; "
+                         f"expected some of {', '.join(STAGES)}")  # fmt: skip
+    for option, value in (("--out", args.out), ("--markdown", args.markdown)):
+        if not Path(value).resolve().parent.is_dir():
+            parser.error(f"{option}: the directory of {value} does not exist")
+    command = "python -m bench " + shlex.join(sys.argv[1:] if argv is None else argv)
+    record = run(
+        names, QUICK if args.quick else FULL, "quick" if args.quick else "full",
+        args.out, args.markdown, command.strip(), progress=True,
+    )  # fmt: skip
+    for name in names:
+        stage = record["stages"][name]
+        if stage["skipped"]:
+            print(f"{stage['title']}: skipped ({stage['skipped']})")
+            continue
+        for f in stage["figures"]:
+            print(f"{stage['title']}: {f['name']} = {f['value']:.4g} {f['unit']}")
+    print(f"wrote {args.out} and the generated tables of {args.markdown}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

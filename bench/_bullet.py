@@ -1,0 +1,241 @@
+"""A door opened in PyBullet by a compliant gripper that follows a planned path.
+
+This is the rigid-body reference against which ``bench.physics`` checks the analytic slip/jam
+model of ``planning.contact``. The door is the very URDF of :func:`doors.door_urdf`; the gripper is
+simulated, not modelled:
+
+- **Hand.** A free point mass with no collision shape, pulled along the planned gripper path by a
+  critically damped PD force (plus its own weight), like a stiff position-controlled arm.
+- **Grasp.** A ``JOINT_POINT2POINT`` constraint from the hand to the grasp point (the origin of the
+  ``handle`` link). Its ``maxForce`` is the grasp's strength: beyond it the constraint gives way
+  and the bar slides in the fingers, so a pull over the force limit is what separates hand and
+  handle. The gripper lets go (the constraint is removed) once the separation exceeds the grasp
+  tolerance, the same tolerance the analytic model uses.
+- **Door.** Fixed base, the hinge's default velocity motor replaced by a zero-velocity motor whose
+  force bound is the URDF's Coulomb friction; PyBullet applies the URDF's viscous damping itself;
+  the links' default air damping is switched off so that the URDF is the only source of loss.
+
+After the path ends the gripper still holds (or has let go) and the door is left to settle; the
+reward is the distance from the closed door's grasp point to where it comes to rest, the same
+``net_motion`` that the analytic model returns.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+import doors
+
+GRAVITY = 9.81
+"""[m/s²] along -z. The hinge is vertical, so gravity does no work on the door; it is kept so
+that the joint carries the leaf's weight as it would on a real board."""
+
+
+class PhysicsSetupError(RuntimeError):
+    """PyBullet's door disagrees with the planned path (the path must start at the grasp point)."""
+
+
+@dataclass(frozen=True)
+class GripperConstants:
+    """Every constant of the simulated gripper, with its unit and the reason for its value."""
+
+    time_step: float = 1.0 / 240.0
+    """Physics step [s]: PyBullet's default (BusyBox's simulator used it too), 2.4 steps per 100 Hz
+    control sample. The hand's PD loop (10 Hz) is resolved with ``omega * dt = 0.26``, inside the
+    explicit integrator's stability bound; 1 ms and 0.25 ms steps change the cross-check's figures
+    by less than 0.005 (docs/physics.md)."""
+    hand_mass_ratio: float = 10.0
+    """Hand mass / (door leaf + handle mass) [-]. A heavy hand is barely deflected by the door's
+    inertia, like a position-controlled arm; the ratio makes it scale-free across presets."""
+    hand_frequency: float = 10.0
+    """Natural frequency of the hand's PD loop [Hz]. Its stiffness is ``K = m (2 pi f)^2``; at
+    BusyBox scale (m ~ 1 kg) ~4 kN/m, so the door's loads (~0.1 N) deflect it by ~25 µm and a
+    0.5 m/s² path acceleration lags by ~0.1 mm, both far below the grasp tolerance."""
+    hand_damping_ratio: float = 1.0
+    """Damping ratio of the PD loop [-]: critically damped, no overshoot along the path."""
+    slide_fraction: float = 0.1
+    """Grasp strength as a fraction of the hand's pull at the grasp tolerance [-]:
+    ``maxForce = slide_fraction * K * grasp_tolerance``. The hand may be dragged off its path by a
+    tenth of the tolerance before the bar starts to slide in the fingers (~4 N at BusyBox
+    scale, ~40 times the door's loads, so a matching action never slides)."""
+    settle_time: float = 1.0
+    """Longest time the door is left to come to rest after the path ends [s]."""
+    rest_speed: float = 1e-3
+    """Door angular speed below which it counts as at rest [rad/s]."""
+
+
+@dataclass(frozen=True)
+class BulletResult:
+    """What the door did in PyBullet under one planned gripper path."""
+
+    displacement: float
+    """Distance of the grasp point at rest from where it was with the door closed [m]."""
+    displacement_at_release: float
+    """The same distance at the moment the gripper let go, or at the path's end if it held [m]:
+    the difference to ``displacement`` is the door coasting on its own momentum."""
+    q_final: float
+    """Hinge angle at rest [rad]."""
+    q: np.ndarray
+    """(steps,) hinge angle after each physics step [rad] (step k ends at ``(k + 1) * dt``)."""
+    release_time: float | None
+    """When the gripper let go [s from the start of the path]; None when it held throughout."""
+    release_step: int | None
+    """Index into ``q`` of the step at whose end it let go; None when it held throughout."""
+    steps: int
+    """Physics steps simulated."""
+    load_seconds: float
+    """Wall time spent writing and loading the URDF [s]."""
+    seconds: float
+    """Total wall time of the simulation, loading included [s]."""
+
+
+class BulletDoorSim:
+    """A PyBullet ``DIRECT`` world that opens one door at a time. Use as a context manager."""
+
+    def __init__(self, constants: GripperConstants | None = None):
+        self.constants = constants or GripperConstants()
+        self.client = p.connect(p.DIRECT)
+        self._tmp = tempfile.TemporaryDirectory(prefix="bench-physics-")
+        self._loads = 0
+
+    def close(self) -> None:
+        """Disconnect from PyBullet and remove the temporary URDF files."""
+        if p.isConnected(self.client):
+            p.disconnect(self.client)
+        self._tmp.cleanup()
+
+    def __enter__(self) -> BulletDoorSim:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # Setup -------------------------------------------------------------------------------------
+    def _load_door(self, params: doors.DoorParams) -> tuple[int, int, int]:
+        """Reset the world and load the door; returns (body, hinge joint, handle link) indices."""
+        c = self.client
+        p.resetSimulation(physicsClientId=c)
+        p.setTimeStep(self.constants.time_step, physicsClientId=c)
+        p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=c)
+        # PyBullet caches a URDF by file name for the life of a connection: a new name each time.
+        self._loads += 1
+        path = doors.write_urdf(params, Path(self._tmp.name) / f"door_{self._loads}.urdf")
+        body = p.loadURDF(str(path), useFixedBase=True, physicsClientId=c)
+        joints = [
+            p.getJointInfo(body, j, physicsClientId=c)
+            for j in range(p.getNumJoints(body, physicsClientId=c))
+        ]
+        hinge = next(j[0] for j in joints if j[1].decode() == "hinge")
+        handle = next(j[0] for j in joints if j[12].decode() == "handle")
+        for link in range(-1, len(joints)):
+            p.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        # PyBullet reads the URDF's <dynamics friction> but never applies it; a velocity motor
+        # that aims at zero speed with a force bound of `friction` is a Coulomb friction torque.
+        # It also replaces the default motor, which would hold the door shut.
+        p.setJointMotorControl2(
+            body, hinge, p.VELOCITY_CONTROL, targetVelocity=0.0, force=params.friction,
+            physicsClientId=c,
+        )  # fmt: skip
+        return body, hinge, handle
+
+    def _handle_state(self, body: int, handle: int) -> tuple[np.ndarray, list[float]]:
+        """World position of the handle frame's origin (the grasp point), and that point in the
+        link's centre-of-mass frame, where PyBullet's constraints take their pivots."""
+        state = p.getLinkState(
+            body, handle, computeForwardKinematics=1, physicsClientId=self.client
+        )
+        com, orientation, frame = state[0], state[1], state[4]
+        inv_pos, inv_orn = p.invertTransform(com, orientation)
+        pivot = p.multiplyTransforms(inv_pos, inv_orn, frame, (0, 0, 0, 1))[0]
+        return np.array(frame), list(pivot)
+
+    def _hand(self, hand: int) -> tuple[np.ndarray, np.ndarray]:
+        """Position [m] and velocity [m/s] of the hand."""
+        c = self.client
+        position = p.getBasePositionAndOrientation(hand, physicsClientId=c)[0]
+        return np.array(position), np.array(p.getBaseVelocity(hand, physicsClientId=c)[0])
+
+    # Simulation --------------------------------------------------------------------------------
+    def run(
+        self,
+        params: doors.DoorParams,
+        times: np.ndarray,
+        path: np.ndarray,
+        grasp_tolerance: float,
+    ) -> BulletResult:
+        """Drive the gripper along ``path`` (T, 3) [m] sampled at ``times`` (T,) [s].
+
+        ``grasp_tolerance`` [m] is the hand-handle separation at which the gripper lets go.
+        Raises PhysicsSetupError when the path does not start at PyBullet's grasp point.
+        """
+        k, c = self.constants, self.client
+        start = time.perf_counter()
+        body, hinge, handle = self._load_door(params)
+        load_seconds = time.perf_counter() - start
+
+        grasp0, pivot = self._handle_state(body, handle)
+        if np.linalg.norm(grasp0 - path[0]) > 1e-6 * max(1.0, params.width):
+            raise PhysicsSetupError(
+                f"the path starts at {path[0]}, but PyBullet's grasp point is at {grasp0}"
+            )
+        mass = k.hand_mass_ratio * (params.door_mass + params.handle_mass)
+        omega = 2 * np.pi * k.hand_frequency
+        stiffness, damping = mass * omega**2, 2 * k.hand_damping_ratio * mass * omega
+        weight = np.array([0.0, 0.0, mass * GRAVITY])
+        hand = p.createMultiBody(baseMass=mass, basePosition=path[0].tolist(), physicsClientId=c)
+        p.changeDynamics(hand, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        grasp = p.createConstraint(
+            hand, -1, body, handle, p.JOINT_POINT2POINT, (0, 0, 0), (0, 0, 0), pivot,
+            physicsClientId=c,
+        )  # fmt: skip
+        # PyBullet clamps each of the constraint's three rows at maxForce.
+        strength = k.slide_fraction * stiffness * grasp_tolerance
+        p.changeConstraint(grasp, maxForce=strength, physicsClientId=c)
+
+        # The path at every physics step: positions interpolated, velocities differenced; after
+        # its end the hand holds the last point at rest.
+        n_path = max(1, int(np.ceil(times[-1] / k.time_step)))
+        n_settle = int(np.ceil(k.settle_time / k.time_step))
+        step_times = np.minimum(np.arange(1, n_path + 1) * k.time_step, times[-1])
+        target = np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
+        target_velocity = np.gradient(target, k.time_step, axis=0) if n_path > 1 else 0 * target
+
+        release_step, at_release, angles = None, None, []
+        for step in range(n_path + n_settle):
+            moving = step < n_path
+            position, velocity = self._hand(hand)
+            goal = target[min(step, n_path - 1)]
+            goal_velocity = target_velocity[step] if moving else 0.0
+            force = stiffness * (goal - position) + damping * (goal_velocity - velocity) + weight
+            p.applyExternalForce(
+                hand, -1, force.tolist(), position.tolist(), p.WORLD_FRAME, physicsClientId=c
+            )
+            p.stepSimulation(physicsClientId=c)
+            q, speed = p.getJointState(body, hinge, physicsClientId=c)[:2]
+            angles.append(q)
+            grasp_point = self._handle_state(body, handle)[0]
+            if release_step is None:
+                if np.linalg.norm(self._hand(hand)[0] - grasp_point) > grasp_tolerance:
+                    p.removeConstraint(grasp, physicsClientId=c)
+                    release_step, at_release = step, grasp_point
+                elif step == n_path - 1:
+                    at_release = grasp_point  # held to the end of the path
+            if not moving and abs(speed) < k.rest_speed:
+                break
+        return BulletResult(
+            displacement=float(np.linalg.norm(grasp_point - grasp0)),
+            displacement_at_release=float(np.linalg.norm(at_release - grasp0)),
+            q_final=float(angles[-1]),
+            q=np.array(angles),
+            release_time=None if release_step is None else (release_step + 1) * k.time_step,
+            release_step=release_step,
+            steps=len(angles),
+            load_seconds=load_seconds,
+            seconds=time.perf_counter() - start,
+        )

@@ -1,0 +1,148 @@
+"""Speed of the learning code: the SSNP's training step, ``predict``, and a whole default run.
+
+    .venv/bin/python -m bench.bench_training                      # step and predict
+    .venv/bin/python -m bench.bench_training --run --data data/doors   # also one default run
+
+- ``step``: one SSNP training step (forward, backward, Adam) at the default configuration on a
+  batch as the loader gives it (32 doors x 10 images, uint8 64x64, downsampled to 32x32 inside
+  the model, 10 % of the doors labeled); images per second, median over the timed steps, with
+  one thread and with torch's default (one per core).
+- ``predict``: ``Predictor.predict`` for one door (10 images, 10 context pairs, 100 candidate
+  actions), milliseconds, median over the calls; also with an empty context.
+- ``run`` (only with ``--run``): ``python -m learning.train`` with default settings on ``--data``
+  (into a temporary directory), its ``train_seconds`` and the wall time of the whole call.
+
+Each timing is reported as wall time and as this process's CPU time, with the load average:
+other jobs on the machine slow the wall time down but hardly the single-thread CPU time (with
+several threads, threads waiting for a descheduled peer also burn CPU time).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import tempfile
+import time
+from collections.abc import Callable
+
+import numpy as np
+import torch
+
+from learning.config import ModelConfig, TrainConfig
+from learning.data import Batch
+from learning.models import build_model
+from learning.predictor import Predictor
+from learning.train import main as train_main
+
+
+def timed(fn: Callable[[], object], repeats: int, warmup: int) -> tuple[float, float]:
+    """Median wall and CPU seconds of ``fn()`` over ``repeats`` calls after ``warmup``."""
+    for _ in range(warmup):
+        fn()
+    wall, cpu = [], []
+    for _ in range(repeats):
+        w, c = time.perf_counter(), time.process_time()
+        fn()
+        wall.append(time.perf_counter() - w)
+        cpu.append(time.process_time() - c)
+    return statistics.median(wall), statistics.median(cpu)
+
+
+def bench_step(repeats: int, threads: int) -> dict[str, float]:
+    torch.set_num_threads(threads)
+    cfg = ModelConfig()
+    torch.manual_seed(0)
+    model = build_model("ssnp", cfg, feature_dim=4)
+    optimizer = torch.optim.Adam(model.parameters(), lr=1e-3)
+    doors, m, n = 32, 10, 10
+    generator = torch.Generator().manual_seed(0)
+    labeled = torch.arange(doors) % 10 == 0
+    batch = Batch(
+        features=torch.rand(doors, n, 4) * 2 - 1,
+        rewards=torch.where(labeled[:, None], torch.rand(doors, n) * 0.1, torch.nan),
+        labeled=labeled,
+        images=torch.randint(0, 256, (doors, m, 64, 64, 3), dtype=torch.uint8),
+    )
+
+    def step() -> None:
+        loss, _ = model.loss(batch, 1.0, generator)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+
+    wall, cpu = timed(step, repeats, warmup=3)
+    return {
+        f"step_ms_{threads}t": 1e3 * wall,
+        f"images_per_second_{threads}t": doors * m / wall,
+        f"images_per_cpu_second_{threads}t": doors * m / cpu,
+    }
+
+
+def bench_predict(repeats: int) -> dict[str, float]:
+    torch.manual_seed(0)
+    model = build_model("ssnp", ModelConfig(), feature_dim=4)
+    predictor = Predictor(model, TrainConfig().to_dict(), preset="busybox")
+    rng = np.random.default_rng(0)
+    space = predictor.featurize.space
+    images = rng.integers(0, 256, (1, 10, 64, 64, 3), dtype=np.uint8)
+    context = space.sample(rng, 10)[None].astype(np.float32)
+    rewards = rng.uniform(0, 0.1, (1, 10)).astype(np.float32)
+    queries = space.sample(rng, 100)[None].astype(np.float32)
+    out = {}
+    for k in (10, 0):
+        wall, cpu = timed(
+            lambda k=k: predictor.predict(images, context[:, :k], rewards[:, :k], queries),
+            repeats,
+            warmup=10,
+        )
+        out[f"predict_ms_k{k}"] = 1e3 * wall
+        out[f"predict_cpu_ms_k{k}"] = 1e3 * cpu
+    return out
+
+
+def bench_run(data: str) -> dict[str, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "run")
+        wall, cpu = time.perf_counter(), time.process_time()
+        status = train_main(["--data", data, "--out", out])
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        if status != 0:
+            raise SystemExit(f"training failed with status {status}")
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        with open(os.path.join(out, "metrics.jsonl")) as f:
+            last = json.loads(f.read().splitlines()[-1])
+    return {
+        "run_wall_seconds": wall,
+        "run_cpu_seconds": cpu,
+        "train_seconds": summary["train_seconds"],
+        "epochs": summary["epochs"],
+        "best_val_rmse": summary["best_val_rmse"],
+        "final_val_rmse": last.get("val_rmse"),
+        "final_val_rmse_k0": last.get("val_rmse_k0"),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=20, help="timed training steps")
+    parser.add_argument("--run", action="store_true", help="also time one default run")
+    parser.add_argument("--data", default="data/doors", help="store for --run")
+    args = parser.parse_args(argv)
+    figures = {"load_average_before": os.getloadavg()[0]}
+    threads = torch.get_num_threads()
+    figures.update(bench_step(args.repeats, threads=1))
+    figures.update(bench_step(args.repeats, threads=threads))
+    figures.update(bench_predict(10 * args.repeats))
+    if args.run:
+        figures.update(bench_run(args.data))
+    figures["load_average_after"] = os.getloadavg()[0]
+    for key, value in figures.items():
+        print(f"{key:>24}: {value:.4g}" if isinstance(value, float) else f"{key:>24}: {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
