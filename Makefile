@@ -25,7 +25,9 @@ lint: setup
 test: setup lint
 	$(PY) -m pytest -q
 
+# The whole pipeline at a size that finishes in about 10 minutes on a 2-core CPU.
 demo: setup
+	$(PY) -m doors.generate --n 400 --n-test 50 --resolution 32 --out data/demo --resume
 	$(PY) -m learning.experiments --demo
 
 reproduce: setup
