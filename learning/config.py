@@ -1,0 +1,177 @@
+"""Every default of the models and of training, in one place.
+
+A run's full configuration (a :class:`TrainConfig`, holding a :class:`ModelConfig`) is written to
+``RUN/config.json`` and into every checkpoint; :func:`learning.load` rebuilds the model from it.
+The defaults are sized so that ``python -m learning.train`` (SSNP, 10 % labeled) on the default
+dataset (8000 training doors x 10 images of 64x64) trains in under 10 minutes on a 2-core CPU:
+see docs/learning.md and docs/benchmarks.md.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+from learning.errors import ConfigError
+
+MODELS = ("ssnp", "np", "ns")
+DEVICES = ("auto", "cpu", "cuda")
+
+# Training length, in epochs over the doors each model trains on: every training door for
+# the SSNP and the NS pretraining, only the labeled ones for the NP and the NS finetuning,
+# which therefore need more (but much cheaper) epochs.
+DEFAULT_EPOCHS = {"ssnp": 12, "np": 200, "ns": 12}
+DEFAULT_FINETUNE_EPOCHS = 100
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Architecture. Sizes are counts; the resolution is in pixels."""
+
+    image_size: int = 32
+    """Side of the square images fed to the encoder: stored images are area-downsampled to it."""
+    channels: tuple[int, ...] = (16, 32, 64)
+    """Channels of the stride-2 convolutions of the image encoder (mirrored by the decoder)."""
+    hidden: int = 128
+    """Width of every MLP layer."""
+    c_dim: int = 32
+    """Size of the door-level image latent c (Neural Statistician context)."""
+    z_dim: int = 16
+    """Size of the per-image latent z (viewpoint, opening angle)."""
+    ca_dim: int = 32
+    """Size of the action latent c_a (Neural Process)."""
+    latent_std_floor: float = 0.1
+    """Lower bound of every latent posterior/prior standard deviation (prior scale is 1)."""
+    reward_std_floor: float = 0.05
+    """Lower bound of the predicted reward std, in units of the training rewards' std."""
+    free_nats: float = 0.1
+    """Free bits of the action latent: KL(q(c_a | A, R) || N(0, I)) below this many nats per
+    dimension and door costs nothing, so the images (c, free to the reward decoder) cannot
+    squeeze c_a out entirely (posterior collapse). 0 disables."""
+    pixel_std_floor: float = 0.01
+    """Lower bound of the image likelihood's std, in pixel intensity units ([0, 1])."""
+    predict_samples: int = 16
+    """Draws of c_a whose mixture gives ``predict``'s mean and std (and the validation RMSE)."""
+
+    def __post_init__(self) -> None:
+        _check(
+            self.image_size % 2 ** len(self.channels) == 0,
+            "image_size",
+            f"must be divisible by 2**len(channels) = {2 ** len(self.channels)}",
+        )
+        for name in ("hidden", "c_dim", "z_dim", "ca_dim", "predict_samples"):
+            _check(getattr(self, name) >= 1, name, "must be at least 1")
+        _check(
+            all(c >= 1 for c in self.channels) and self.channels,
+            "channels",
+            "must be a non-empty list of positive counts",
+        )
+        _check(self.free_nats >= 0, "free_nats", "must be non-negative")
+        for name in ("latent_std_floor", "reward_std_floor", "pixel_std_floor"):
+            _check(0.0 < getattr(self, name) < 1.0, name, "must lie in (0, 1)")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run. ``epochs=None`` means the model's entry of DEFAULT_EPOCHS."""
+
+    model: str = "ssnp"
+    data: str = "data/doors"
+    labeled: float = 0.1
+    seed: int = 0
+    out: str | None = None
+    """Run directory; None means ``runs/{model}_k{labeled}_s{seed}``."""
+    epochs: int | None = None
+    """Epochs (for ``ns``: of the pretraining phase)."""
+    finetune_epochs: int = DEFAULT_FINETUNE_EPOCHS
+    """Epochs of the ``ns`` finetuning phase (ignored by the other models)."""
+    labeled_repeat: int | None = None
+    """Visits of each labeled door per SSNP epoch; None: round(0.5 / labeled), at least 1
+    (so the reward part sees each labeled door about as often as at 50 % labeled)."""
+    images_per_door: int | None = None
+    """Images of each door used in training (the first m); None: all the store has."""
+    device: str = "auto"
+    batch_size: int = 32
+    """Doors per batch."""
+    lr: float = 3e-3
+    """Adam's peak learning rate; it decays by a cosine to ``lr * min_lr_fraction``."""
+    min_lr_fraction: float = 0.1
+    grad_clip: float = 5.0
+    """Global gradient-norm clip (0: none)."""
+    kl_anneal_fraction: float = 0.5
+    """KL weights rise linearly from 0 to 1 over this fraction of the (phase's) steps."""
+    val_fraction: float = 0.1
+    """Share of the labeled training doors held out (whole doors) for the validation RMSE."""
+    max_doors: int | None = None
+    """Use only the first N training doors (quick runs); None: all."""
+    workers: int = 0
+    """DataLoader worker processes (0: load in the training process)."""
+    threads: int = 0
+    """torch CPU threads (0: torch's default, one per core). On a machine shared with other
+    busy jobs, 1 is far faster: threads that wait for a descheduled peer stall every op."""
+    model_config: ModelConfig = field(default_factory=ModelConfig)
+
+    def __post_init__(self) -> None:
+        _check(self.model in MODELS, "model", f"must be one of {', '.join(MODELS)}")
+        _check(0.0 < self.labeled <= 1.0, "labeled", "must lie in (0, 1]")
+        _check(self.device in DEVICES, "device", f"must be one of {', '.join(DEVICES)}")
+        _check(self.epochs is None or self.epochs >= 1, "epochs", "must be at least 1")
+        _check(self.finetune_epochs >= 1, "finetune_epochs", "must be at least 1")
+        _check(
+            self.images_per_door is None or self.images_per_door >= 1,
+            "images_per_door",
+            "must be at least 1",
+        )
+        _check(self.batch_size >= 1, "batch_size", "must be at least 1")
+        _check(self.lr > 0, "lr", "must be positive")
+        _check(0.0 <= self.min_lr_fraction <= 1.0, "min_lr_fraction", "must lie in [0, 1]")
+        _check(self.grad_clip >= 0, "grad_clip", "must be non-negative")
+        _check(0.0 <= self.kl_anneal_fraction <= 1.0, "kl_anneal_fraction", "must lie in [0, 1]")
+        _check(0.0 <= self.val_fraction < 1.0, "val_fraction", "must lie in [0, 1)")
+        _check(self.max_doors is None or self.max_doors >= 1, "max_doors", "must be at least 1")
+        _check(self.workers >= 0, "workers", "must be non-negative")
+        _check(self.threads >= 0, "threads", "must be non-negative")
+
+    @property
+    def run_epochs(self) -> int:
+        """Epochs of the main phase, with the model's default filled in."""
+        return DEFAULT_EPOCHS[self.model] if self.epochs is None else self.epochs
+
+    @property
+    def run_labeled_repeat(self) -> int:
+        """Visits of each labeled door per SSNP epoch, with the default filled in."""
+        if self.labeled_repeat is not None:
+            return self.labeled_repeat
+        return max(1, round(0.5 / self.labeled))
+
+    @property
+    def run_dir(self) -> str:
+        return self.out or f"runs/{self.model}_k{self.labeled:g}_s{self.seed}"
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON types (lists, not tuples), as written to config.json."""
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> TrainConfig:
+        """Inverse of :meth:`to_dict`; unknown keys are a ConfigError."""
+        values = dict(values)
+        model = dict(values.pop("model_config", {}))
+        if "channels" in model:
+            model["channels"] = tuple(model["channels"])
+        _known(cls, values)
+        _known(ModelConfig, model)
+        return cls(**values, model_config=ModelConfig(**model))
+
+
+def _known(cls: type, values: dict[str, Any]) -> None:
+    unknown = set(values) - {f.name for f in dataclasses.fields(cls)}
+    if unknown:
+        raise ConfigError(f"unknown {cls.__name__} keys: {', '.join(sorted(unknown))}")
+
+
+def _check(ok: bool, name: str, message: str) -> None:
+    if not ok:
+        raise ConfigError(f"{name} {message}")

@@ -1,0 +1,163 @@
+"""From the door store to model batches: door splits, action features, in-memory door sets.
+
+Training doors are split three ways (all derived from the seed, so every model at a given
+labeled fraction and seed uses the same doors):
+
+- ``val``: a share of the labeled doors, held out whole (images too) for the validation RMSE;
+- ``labeled``: the other labeled doors, the only ones whose rewards are read for training;
+- ``all``: every training door except ``val``, labeled or not (for the image losses).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+import torch
+from torch import Tensor
+from torch.utils.data import DataLoader
+
+from doors.dataset import BlockShuffleSampler, DoorDataset
+from planning import ActionSpace
+
+_VAL_SALT = 0x7A1
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Doors as the models consume them (tensors on the training device).
+
+    ``features`` (B, n, F) action features, ``rewards`` (B, n) [m] (NaN where not labeled),
+    ``labeled`` (B,) bool, ``images`` uint8 (B, m, H, W, 3) or None, ``context`` (B, c_dim) or
+    None (a frozen statistician's output, precomputed for the ``ns`` finetuning).
+    """
+
+    features: Tensor
+    rewards: Tensor
+    labeled: Tensor
+    images: Tensor | None = None
+    context: Tensor | None = None
+
+    def __len__(self) -> int:
+        return len(self.labeled)
+
+    @property
+    def n_images(self) -> int:
+        return 0 if self.images is None else self.images.shape[0] * self.images.shape[1]
+
+    def select(self, index: Tensor) -> Batch:
+        """The doors at ``index`` (a LongTensor on the batch's device)."""
+        return Batch(
+            self.features[index],
+            self.rewards[index],
+            self.labeled[index],
+            None if self.images is None else self.images[index],
+            None if self.context is None else self.context[index],
+        )
+
+    def shuffled(self, batch_size: int, generator: torch.Generator) -> Iterator[Batch]:
+        """Minibatches of ``batch_size`` doors in a random order drawn from ``generator``."""
+        order = torch.randperm(len(self), generator=generator, device=generator.device)
+        for start in range(0, len(self), batch_size):
+            yield self.select(order[start : start + batch_size].to(self.labeled.device))
+
+
+@dataclass(frozen=True)
+class DoorSplits:
+    """Indices (sorted int64 arrays) of the training doors, see the module docstring."""
+
+    all: np.ndarray
+    labeled: np.ndarray
+    val: np.ndarray
+
+
+def split_doors(
+    labeled: np.ndarray, val_fraction: float, seed: int, max_doors: int | None = None
+) -> DoorSplits:
+    """Split training doors given their labeled mask (from ``doors.dataset.labeled_mask``).
+
+    ``round(val_fraction * n_labeled)`` labeled doors (at least one when there are two or more
+    labeled doors and ``val_fraction > 0``) are held out, chosen by a permutation from ``seed``.
+    ``max_doors`` keeps only the first doors of the split (quick runs).
+    """
+    n = len(labeled) if max_doors is None else min(max_doors, len(labeled))
+    labeled_idx = np.flatnonzero(labeled[:n])
+    n_val = 0
+    if val_fraction > 0 and len(labeled_idx) >= 2:
+        n_val = min(len(labeled_idx) - 1, max(1, round(val_fraction * len(labeled_idx))))
+    val = np.sort(np.random.default_rng([seed, _VAL_SALT]).permutation(labeled_idx)[:n_val])
+    keep = np.setdiff1d(np.arange(n), val)
+    return DoorSplits(all=keep, labeled=np.setdiff1d(labeled_idx, val), val=val)
+
+
+def epoch_doors(splits: DoorSplits, labeled_repeat: int) -> np.ndarray:
+    """The doors of one SSNP epoch: every training door, the labeled ones ``labeled_repeat``
+    times (oversampled so that the reward loss sees them more often)."""
+    return np.sort(np.concatenate([splits.all, np.repeat(splits.labeled, labeled_repeat - 1)]))
+
+
+class Featurizer:
+    """Raw actions (..., 3) -> the action space's normalised features, as float32 tensors."""
+
+    def __init__(self, preset: str):
+        self.space = ActionSpace(preset=preset)
+        self.dim = ActionSpace.feature_dim
+
+    def __call__(self, actions: np.ndarray | Tensor, device: torch.device | str = "cpu") -> Tensor:
+        if isinstance(actions, Tensor):
+            actions = actions.cpu().numpy()
+        return torch.from_numpy(self.space.features(actions)).to(device)
+
+
+def to_batch(item: dict, featurize: Featurizer, device: torch.device) -> Batch:
+    """A collated DataLoader item of :class:`~doors.dataset.DoorDataset` -> :class:`Batch`."""
+    images = item["images"]
+    return Batch(
+        features=featurize(item["actions"], device),
+        rewards=item["rewards"].to(device),
+        labeled=item["labeled"].to(device),
+        images=images.to(device) if images.shape[1] else None,
+    )
+
+
+def door_loader(
+    dataset: DoorDataset,
+    indices: Sequence[int],
+    batch_size: int,
+    shuffle: bool,
+    seed: int,
+    workers: int,
+) -> DataLoader:
+    """Batches of the given doors, read block by block (see BlockShuffleSampler)."""
+    sampler = BlockShuffleSampler(indices, dataset.block_size, shuffle=shuffle, seed=seed)
+    return DataLoader(
+        dataset,
+        batch_size=batch_size,
+        sampler=sampler,
+        num_workers=workers,
+        persistent_workers=workers > 0,
+    )
+
+
+def load_doors(
+    dataset: DoorDataset, indices: Sequence[int], featurize: Featurizer, device: torch.device
+) -> Batch:
+    """All the given doors as one in-memory :class:`Batch` (images only if the dataset has)."""
+    parts = [
+        to_batch(item, featurize, device)
+        for item in door_loader(dataset, indices, 256, shuffle=False, seed=0, workers=0)
+    ]
+    if not parts:
+        raise ValueError("no doors to load")
+
+    def cat(name: str) -> Tensor | None:
+        values = [getattr(p, name) for p in parts]
+        return None if values[0] is None else torch.cat(values)
+
+    return Batch(cat("features"), cat("rewards"), cat("labeled"), cat("images"))
+
+
+def with_context(batch: Batch, context: Tensor) -> Batch:
+    """The same doors with a precomputed context and without their images."""
+    return replace(batch, images=None, context=context)

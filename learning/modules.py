@@ -1,0 +1,168 @@
+"""Blocks shared by the three models: MLPs, Gaussian heads with std floors, image codecs.
+
+Every standard deviation a model outputs is ``floor + (1 - floor) * softplus(raw)``: bounded
+away from zero (so neither a posterior nor a likelihood can collapse to a point, which would
+make KL terms or NLLs blow up), and close to 1 at initialisation, the prior's scale.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from torch import Tensor, nn
+from torch.distributions import Normal, kl_divergence
+from torch.nn.functional import avg_pool2d, interpolate, softplus
+
+
+def mlp(sizes: Sequence[int]) -> nn.Sequential:
+    """Linear layers of the given sizes with SiLU between them (none after the last)."""
+    layers: list[nn.Module] = []
+    for i, (d_in, d_out) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+        if i:
+            layers.append(nn.SiLU())
+        layers.append(nn.Linear(d_in, d_out))
+    return nn.Sequential(*layers)
+
+
+def floored_std(raw: Tensor, floor: float) -> Tensor:
+    """A standard deviation >= ``floor`` from an unconstrained value."""
+    return floor + (1.0 - floor) * softplus(raw)
+
+
+def normal(loc: Tensor, scale: Tensor) -> Normal:
+    return Normal(loc, scale, validate_args=False)
+
+
+def standard_normal(shape: Sequence[int], like: Tensor) -> Normal:
+    """The N(0, I) prior, shaped ``shape``, on ``like``'s device and dtype."""
+    zeros = like.new_zeros(shape)
+    return normal(zeros, torch.ones_like(zeros))
+
+
+def kl(q: Normal, p: Normal) -> Tensor:
+    """KL(q || p) of diagonal Normals [nats], summed over the last (latent) dimension."""
+    return kl_divergence(q, p).sum(-1)
+
+
+def rsample(q: Normal, generator: torch.Generator | None) -> Tensor:
+    """A reparameterised draw from ``q`` using ``generator`` (so runs are reproducible)."""
+    eps = torch.randn(q.loc.shape, generator=generator, device=q.loc.device, dtype=q.loc.dtype)
+    return q.loc + q.scale * eps
+
+
+class GaussianMLP(nn.Module):
+    """An MLP whose output is a diagonal Normal of size ``sizes[-1]`` with a floored std."""
+
+    def __init__(self, sizes: Sequence[int], floor: float):
+        super().__init__()
+        self.net = mlp([*sizes[:-1], 2 * sizes[-1]])
+        self.floor = floor
+
+    def forward(self, x: Tensor) -> Normal:
+        loc, raw = self.net(x).chunk(2, dim=-1)
+        return normal(loc, floored_std(raw, self.floor))
+
+
+class RewardHead(nn.Module):
+    """MLP from concatenated inputs to a Normal over one reward (in normalised units)."""
+
+    def __init__(self, d_in: int, hidden: int, floor: float):
+        super().__init__()
+        self.net = mlp([d_in, hidden, hidden, 2])
+        self.floor = floor
+
+    def forward(self, x: Tensor) -> tuple[Tensor, Tensor]:
+        loc, raw = self.net(x).unbind(-1)
+        return loc, floored_std(raw, self.floor)
+
+
+class RewardScale(nn.Module):
+    """Affine map between rewards [m] and the unit-scale values the networks work in.
+
+    The mean and std of the labeled training rewards are set once before training and saved
+    with the model (buffers), so a loaded model predicts in metres.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(()))
+        self.register_buffer("std", torch.ones(()))
+
+    def fit(self, rewards: Tensor) -> None:
+        self.mean.fill_(rewards.mean())
+        self.std.fill_(rewards.std().clamp_min(1e-6) if rewards.numel() > 1 else 1.0)
+
+    def normalise(self, rewards: Tensor) -> Tensor:
+        return (rewards - self.mean) / self.std
+
+    def denormalise(self, loc: Tensor, scale: Tensor) -> tuple[Tensor, Tensor]:
+        return loc * self.std + self.mean, scale * self.std
+
+
+def masked_mean(x: Tensor, mask: Tensor | None) -> Tensor:
+    """Mean of ``x`` (B, k, D) over k where ``mask`` (B, k) is True; 0 for an empty row."""
+    if mask is None:
+        return x.mean(1)
+    weights = mask.to(x.dtype).unsqueeze(-1)
+    return (x * weights).sum(1) / weights.sum(1).clamp_min(1.0)
+
+
+def prepare_images(images: Tensor, size: int) -> Tensor:
+    """uint8 images (..., H, W, 3) -> float (..., 3, size, size) in [0, 1].
+
+    Integer downsampling factors average pixel blocks (area); other sizes are resampled
+    bilinearly with antialiasing.
+    """
+    lead = images.shape[:-3]
+    x = images.reshape(-1, *images.shape[-3:]).permute(0, 3, 1, 2).float()
+    height, width = x.shape[-2:]
+    if (height, width) != (size, size):
+        if height == width and height % size == 0:
+            x = avg_pool2d(x, height // size)
+        else:
+            x = interpolate(x, size=(size, size), mode="bilinear", antialias=True)
+    return x.mul_(1.0 / 255.0).reshape(*lead, 3, size, size)
+
+
+class ImageEncoder(nn.Module):
+    """Stride-2 4x4 convolutions then a linear layer: (N, 3, s, s) -> (N, hidden)."""
+
+    def __init__(self, channels: Sequence[int], size: int, hidden: int):
+        super().__init__()
+        layers: list[nn.Module] = []
+        c_in = 3
+        for c_out in channels:
+            layers += [nn.Conv2d(c_in, c_out, 4, stride=2, padding=1), nn.SiLU()]
+            c_in = c_out
+        side = size // 2 ** len(channels)
+        layers += [nn.Flatten(), nn.Linear(c_in * side * side, hidden), nn.SiLU()]
+        self.net = nn.Sequential(*layers)
+
+    def forward(self, x: Tensor) -> Tensor:
+        return self.net(x)
+
+
+class ImageDecoder(nn.Module):
+    """Mirror of :class:`ImageEncoder`: (N, d_in) -> pixel means (N, 3, s, s) in (0, 1)."""
+
+    def __init__(self, d_in: int, channels: Sequence[int], size: int, hidden: int):
+        super().__init__()
+        side = size // 2 ** len(channels)
+        reversed_channels = list(reversed(channels))
+        layers: list[nn.Module] = [
+            nn.Linear(d_in, hidden),
+            nn.SiLU(),
+            nn.Linear(hidden, reversed_channels[0] * side * side),
+            nn.SiLU(),
+            nn.Unflatten(1, (reversed_channels[0], side, side)),
+        ]
+        outs = [*reversed_channels[1:], 3]
+        for i, (c_in, c_out) in enumerate(zip(reversed_channels, outs, strict=True)):
+            layers.append(nn.ConvTranspose2d(c_in, c_out, 4, stride=2, padding=1))
+            if i < len(outs) - 1:
+                layers.append(nn.SiLU())
+        self.net = nn.Sequential(*layers)
+
+    def forward(self, x: Tensor) -> Tensor:
+        return torch.sigmoid(self.net(x))

@@ -1,0 +1,146 @@
+"""A trained model behind numpy arrays in metres: ``predict`` and ``sample``, and ``load``.
+
+``predict`` returns the moments of the predictive mixture over ``predict_samples`` draws of
+c_a ~ q(c_a | context) (drawn with a fixed seed, so it is deterministic): mean = E[mu],
+std = sqrt(E[sigma^2 + mu^2] - mean^2), which holds both the decoder's (aleatoric) std and the
+spread due to the uncertain c_a. The validation RMSE of training uses the same function.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+
+from learning.config import TrainConfig
+from learning.data import Featurizer
+from learning.errors import InputError, RunDirError
+from learning.models import build_model
+
+
+def predictive_moments(
+    model: nn.Module,
+    context: Tensor | None,
+    ctx_features: Tensor,
+    ctx_rewards: Tensor,
+    query_features: Tensor,
+    n_samples: int,
+    generator: torch.Generator | None,
+) -> tuple[Tensor, Tensor]:
+    """Mean and std [m], each (B, q), of the model's predictive mixture."""
+    loc, scale = model.reward_distribution(
+        context, ctx_features, ctx_rewards, query_features, n_samples, generator
+    )
+    mean = loc.mean(0)
+    var = (scale.square() + loc.square()).mean(0) - mean.square()
+    return mean, var.clamp_min(0.0).sqrt()
+
+
+class Predictor:
+    """Reward predictions of a trained model for doors given as the dataset stores them.
+
+    Attributes: ``model_name`` ('ssnp', 'np' or 'ns'), ``labeled`` (fraction), ``seed``,
+    ``config`` (the run's configuration, a dict as in config.json), ``model`` (the torch module).
+    """
+
+    def __init__(self, model: nn.Module, config: dict[str, Any], preset: str, device: str = "cpu"):
+        self.model = model.eval()
+        self.config = config
+        self.model_name: str = config["model"]
+        self.labeled: float = config["labeled"]
+        self.seed: int = config["seed"]
+        self.device = torch.device(device)
+        self.featurize = Featurizer(preset)
+        self.n_samples: int = config["model_config"]["predict_samples"]
+
+    @torch.inference_mode()
+    def predict(
+        self,
+        images: np.ndarray | None,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Predictive mean and std of the rewards [m] of the query actions, each (B, q).
+
+        ``images`` uint8 (B, m, H, W, 3) (ignored by ``np``, may then be None), ``ctx_actions``
+        raw actions (B, k, 3) with k >= 0, ``ctx_rewards`` (B, k) [m], ``query_actions``
+        (B, q, 3). Each door's images are encoded once, whatever q.
+        """
+        inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions)
+        generator = torch.Generator(self.device).manual_seed(0)
+        mean, std = predictive_moments(self.model, *inputs, self.n_samples, generator)
+        return mean.cpu().numpy(), std.cpu().numpy()
+
+    @torch.inference_mode()
+    def sample(
+        self,
+        images: np.ndarray | None,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+        n_samples: int,
+        seed: int = 0,
+    ) -> np.ndarray:
+        """Reward functions for Thompson sampling: (n_samples, B, q) decoder means [m].
+
+        Each draw takes c_a ~ q(c_a | context) (the prior N(0, I) when k = 0) and returns the
+        decoder's mean rewards under it. ``ns`` has no latent over reward functions: every
+        draw is its predictive mean (Thompson sampling with it is greedy).
+        """
+        if n_samples < 1:
+            raise InputError(f"n_samples must be at least 1, got {n_samples}")
+        inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions)
+        generator = torch.Generator(self.device).manual_seed(int(seed))
+        loc, _ = self.model.reward_distribution(*inputs, n_samples, generator)
+        return loc.expand(n_samples, *loc.shape[1:]).cpu().numpy()
+
+    def _inputs(self, images, ctx_actions, ctx_rewards, query_actions):
+        ctx_actions = np.asarray(ctx_actions, dtype=np.float32)
+        ctx_rewards = np.asarray(ctx_rewards, dtype=np.float32)
+        query_actions = np.asarray(query_actions, dtype=np.float32)
+        if ctx_actions.ndim != 3 or ctx_actions.shape[-1] != 3:
+            raise InputError(f"ctx_actions must be (B, k, 3), got {ctx_actions.shape}")
+        batch, k = ctx_actions.shape[:2]
+        if ctx_rewards.shape != (batch, k):
+            raise InputError(f"ctx_rewards must be {(batch, k)}, got {ctx_rewards.shape}")
+        if query_actions.ndim != 3 or query_actions.shape[::2] != (batch, 3):
+            raise InputError(f"query_actions must be ({batch}, q, 3), got {query_actions.shape}")
+        context = None
+        if self.model.uses_images:
+            images = np.asarray(images)
+            if images.dtype != np.uint8 or images.ndim != 5 or images.shape[::4] != (batch, 3):
+                raise InputError(
+                    f"images must be uint8 ({batch}, m, H, W, 3), got {images.dtype} {images.shape}"
+                )
+            if images.shape[1] == 0:
+                raise InputError("images must hold at least one image per door")
+            context = self.model.context(torch.from_numpy(images).to(self.device))
+        device = self.device
+        return (
+            context,
+            self.featurize(ctx_actions, device),
+            torch.from_numpy(ctx_rewards).to(device),
+            self.featurize(query_actions, device),
+        )
+
+
+def load(run_dir: str | os.PathLike, device: str = "cpu") -> Predictor:
+    """The model of a run directory (``best.pt``, else ``last.pt``) as a :class:`Predictor`."""
+    run_dir = Path(run_dir)
+    for name in ("best.pt", "last.pt"):
+        if (run_dir / name).is_file():
+            checkpoint = torch.load(run_dir / name, map_location=device, weights_only=False)
+            break
+    else:
+        raise RunDirError(f"{run_dir} holds no checkpoint (best.pt or last.pt)")
+    config = TrainConfig.from_dict(checkpoint["config"])
+    data = checkpoint["data"]
+    model = build_model(config.model, config.model_config, data["feature_dim"])
+    model.load_state_dict(checkpoint["model"])
+    model.to(device)
+    return Predictor(model, config.to_dict(), data["preset"], device)

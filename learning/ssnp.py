@@ -1,0 +1,72 @@
+"""The Semi-Supervised Neural Process: a Neural Statistician and a Neural Process, trained as one.
+
+The context learner (:class:`~learning.statistician.NeuralStatistician`) turns a door's images
+into c; the action model (:class:`~learning.neural_process.ActionModel`) predicts rewards from
+c_a ~ q(c_a | context pairs), c and the action. One loss, one phase, over every door:
+
+``L = (1 / B) * sum_doors [ L_X(door) + 1[door labeled] * L_a(door) ]``
+
+so unlabeled doors shape the image features by reconstruction alone, labeled doors also
+through the reward loss (whose gradient reaches the image encoder through c = E[q(c | X)]).
+Summing over doors and dividing by the batch size is the dataset's objective per door: the
+reward term weighs in proportion to the labeled fraction, as in the paper's algorithm.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+from torch import Tensor, nn
+
+from learning.config import ModelConfig
+from learning.modules import RewardScale
+from learning.neural_process import ActionModel
+from learning.statistician import NeuralStatistician
+
+
+class SSNP(nn.Module):
+    """Context learner + action model; see the module docstring for the loss."""
+
+    name = "ssnp"
+    uses_images = True
+
+    def __init__(self, cfg: ModelConfig, feature_dim: int):
+        super().__init__()
+        self.statistician = NeuralStatistician(cfg)
+        self.actions = ActionModel(cfg, feature_dim, context_dim=cfg.c_dim)
+
+    @property
+    def reward_scale(self) -> RewardScale:
+        return self.actions.reward_scale
+
+    def context(self, images: Tensor) -> Tensor:
+        return self.statistician.context(images)
+
+    def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+        """The batch's loss and its terms, each averaged over the doors it applies to."""
+        loss_x, terms, context = self.statistician.loss(batch.images, beta, generator)
+        total = loss_x.sum()
+        terms = {k: v.mean() for k, v in terms.items()}
+        labeled = batch.labeled
+        if labeled.any():
+            loss_a, terms_a = self.actions.loss(
+                batch.features[labeled], batch.rewards[labeled], context[labeled], beta, generator
+            )
+            total = total + loss_a.sum()
+            terms.update({k: v.mean() for k, v in terms_a.items()})
+        return total / len(labeled), terms
+
+    def reward_distribution(
+        self,
+        context: Tensor,
+        ctx_features: Tensor,
+        ctx_rewards: Tensor,
+        query_features: Tensor,
+        n_samples: int,
+        generator: torch.Generator | None,
+    ) -> tuple[Tensor, Tensor]:
+        """Decoder Normals [m], each (n_samples, B, q), under draws c_a ~ q(c_a | context)."""
+        return self.actions.reward_distribution(
+            context, ctx_features, ctx_rewards, query_features, n_samples, generator
+        )

@@ -1,0 +1,595 @@
+"""Train one model: ``python -m learning.train [--model ssnp|np|ns] [--labeled 0.1] ...``.
+
+Run bare, it trains the SSNP at 10 % labeled on ``data/doors`` into ``runs/ssnp_k0.1_s0``.
+A run directory holds ``config.json``, ``metrics.jsonl`` (one line per epoch), ``last.pt`` and
+``best.pt`` (checkpoint dicts: model, optimizer, epoch, config, ...) and, written last,
+``summary.json``. ``--resume`` continues from ``last.pt`` (and starts afresh if there is none);
+an existing run without ``--resume`` or ``--overwrite`` is an error.
+
+Every random choice of epoch e derives from (seed, e): the door order, the reparameterisation
+noise and the context subsets. So a run is reproducible, and a resumed run reaches the same
+state as one that was never interrupted.
+
+Models train in phases (see :func:`phases`): the SSNP in one over every training door; the NP
+in one over the labeled doors; the NS in two, pretraining on every door's images, then
+finetuning its reward MLP on the labeled doors with the statistician frozen.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import Tensor, nn
+from tqdm import tqdm
+
+from doors.dataset import DatasetError, DoorDataset
+from learning.config import DEFAULT_EPOCHS, DEVICES, MODELS, ModelConfig, TrainConfig
+from learning.data import (
+    Batch,
+    DoorSplits,
+    Featurizer,
+    door_loader,
+    epoch_doors,
+    load_doors,
+    split_doors,
+    to_batch,
+    with_context,
+)
+from learning.errors import ConfigError, LearningError, RunDirError
+from learning.models import build_model
+from learning.predictor import predictive_moments
+
+RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
+# Fields that may change when a run is resumed; any other difference is a ConfigError.
+RESUMABLE = ("out", "epochs", "finetune_epochs", "device", "workers", "threads")
+_CONTEXT_CHUNK = 256  # doors per forward pass when encoding many doors without gradients
+
+
+class TrainingError(LearningError):
+    """Training itself failed (e.g. the loss became NaN)."""
+
+
+LossFn = Callable[[Batch, float, torch.Generator], tuple[Tensor, dict[str, Tensor]]]
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One stage of training: which doors, which loss, which parameters move."""
+
+    name: str
+    epochs: int
+    doors: str
+    """'all': every training door, streamed from the store; 'labeled': the labeled doors,
+    held in memory."""
+    loss: LossFn
+    parameters: list[nn.Parameter]
+    predicts: bool
+    """Whether the model predicts rewards after this phase's epochs (validation, best.pt)."""
+    frozen: nn.Module | None = None
+    labeled_repeat: int = 1
+    """For 'all': times each labeled door is visited per epoch."""
+
+
+def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
+    """The training phases of ``model`` under ``cfg``."""
+    epochs = cfg.run_epochs
+    if model.name == "ssnp":
+        return [
+            Phase(
+                "train",
+                epochs,
+                "all",
+                model.loss,
+                list(model.parameters()),
+                True,
+                labeled_repeat=cfg.run_labeled_repeat,
+            )
+        ]
+    if model.name == "np":
+        return [Phase("train", epochs, "labeled", model.loss, list(model.parameters()), True)]
+    return [
+        Phase(
+            "pretrain",
+            epochs,
+            "all",
+            model.pretrain_loss,
+            list(model.statistician.parameters()),
+            False,
+        ),
+        Phase(
+            "finetune",
+            cfg.finetune_epochs,
+            "labeled",
+            model.finetune_loss,
+            list(model.head.parameters()),
+            True,
+            frozen=model.statistician,
+        ),
+    ]
+
+
+def learning_rate(step: int, total: int, cfg: TrainConfig) -> float:
+    """Cosine decay from ``cfg.lr`` to ``cfg.lr * cfg.min_lr_fraction`` over ``total`` steps."""
+    progress = min(1.0, step / max(1, total))
+    low = cfg.lr * cfg.min_lr_fraction
+    return low + 0.5 * (cfg.lr - low) * (1.0 + math.cos(math.pi * progress))
+
+
+def kl_weight(step: int, total: int, anneal_fraction: float) -> float:
+    """KL annealing: the weight of every KL term rises linearly from 0 to 1, then stays."""
+    if anneal_fraction == 0:
+        return 1.0
+    return min(1.0, step / (anneal_fraction * total))
+
+
+def epoch_generator(seed: int, epoch: int, device: torch.device) -> torch.Generator:
+    """The random stream of one epoch, a function of (seed, epoch) only."""
+    state = int(np.random.SeedSequence([seed, epoch]).generate_state(1, np.uint64)[0] >> 1)
+    return torch.Generator(device).manual_seed(state)
+
+
+def resolve_device(name: str) -> torch.device:
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cuda" and not torch.cuda.is_available():
+        raise ConfigError("device cuda requested but torch sees no CUDA device")
+    return torch.device(name)
+
+
+@dataclass
+class Plan:
+    """Everything checked before training starts (see :func:`prepare`)."""
+
+    cfg: TrainConfig
+    out: Path
+    device: torch.device
+    dataset: DoorDataset
+    splits: DoorSplits
+    checkpoint: dict[str, Any] | None
+
+
+def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> Plan:
+    """Check the configuration, the data and the run directory; change nothing on disk.
+
+    Raises ConfigError, DatasetError or RunDirError.
+    """
+    if resume and overwrite:
+        raise ConfigError("--resume and --overwrite exclude each other")
+    cfg = dataclasses.replace(cfg, epochs=cfg.run_epochs, labeled_repeat=cfg.run_labeled_repeat)
+    out = Path(cfg.run_dir)
+    device = resolve_device(cfg.device)
+    checkpoint = None
+    existing = [name for name in RUN_FILES if (out / name).exists()]
+    if existing and not (resume or overwrite):
+        raise RunDirError(
+            f"{out} already holds a run ({', '.join(existing)}); "
+            "pass --resume or --overwrite, or choose another --out"
+        )
+    if resume and (out / "last.pt").is_file():
+        checkpoint = torch.load(out / "last.pt", map_location="cpu", weights_only=False)
+        saved = TrainConfig.from_dict(checkpoint["config"])
+        changed = [
+            f.name
+            for f in dataclasses.fields(TrainConfig)
+            if f.name not in RESUMABLE and getattr(saved, f.name) != getattr(cfg, f.name)
+        ]
+        if changed:
+            raise ConfigError(f"cannot resume {out} with a different {', '.join(changed)}")
+    dataset = DoorDataset(
+        cfg.data,
+        "train",
+        cfg.labeled,
+        cfg.seed,
+        images_per_door=cfg.images_per_door if cfg.model != "np" else 0,
+    )
+    splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
+    if len(splits.labeled) == 0:
+        raise ConfigError(
+            f"no labeled training doors at --labeled {cfg.labeled} among "
+            f"{len(splits.all) + len(splits.val)} doors; label more doors"
+        )
+    return Plan(cfg, out, device, dataset, splits, checkpoint)
+
+
+def train(
+    cfg: TrainConfig, resume: bool = False, overwrite: bool = False, progress: bool = True
+) -> Path:
+    """Train as configured and return the run directory (see the module docstring)."""
+    return execute(prepare(cfg, resume, overwrite), progress)
+
+
+def execute(plan: Plan, progress: bool = True) -> Path:
+    """Run a prepared plan: train phase by phase, checkpoint each epoch, write the summary."""
+    cfg, out, device, dataset, ckpt = plan.cfg, plan.out, plan.device, plan.dataset, plan.checkpoint
+    featurize = Featurizer(dataset.preset)
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)  # the initial weights
+    model = build_model(cfg.model, cfg.model_config, featurize.dim).to(device)
+    if ckpt is None:
+        _start_run_dir(out, cfg)
+        model.reward_scale.fit(torch.from_numpy(dataset.rewards(plan.splits.labeled)).to(device))
+        state = {"epoch": 0, "best_val_rmse": None, "best_epoch": None, "seconds": {}}
+    else:
+        model.load_state_dict(ckpt["model"])
+        _write_json(out / "config.json", cfg.to_dict())
+        _truncate_metrics(out / "metrics.jsonl", ckpt["epoch"])
+        (out / "summary.json").unlink(missing_ok=True)
+        state = {k: ckpt[k] for k in ("epoch", "best_val_rmse", "best_epoch", "seconds")}
+    data_info = {
+        "preset": dataset.preset,
+        "feature_dim": featurize.dim,
+        "resolution": list(dataset.resolution),
+        "images_per_door": dataset.images_per_door,
+        "n_actions": dataset.n_actions,
+        "n_train_doors": len(plan.splits.all),
+        "n_labeled_doors": len(plan.splits.labeled),
+        "n_val_doors": len(plan.splits.val),
+    }
+    val = load_doors(dataset, plan.splits.val, featurize, device) if len(plan.splits.val) else None
+    first = 0
+    for phase in phases(model, cfg):
+        last = first + phase.epochs
+        if state["epoch"] < last:
+            resume_optimizer = ckpt is not None and ckpt["phase"] == phase.name
+            _run_phase(
+                plan,
+                model,
+                phase,
+                first,
+                state,
+                featurize,
+                val,
+                data_info,
+                ckpt["optimizer"] if resume_optimizer else None,
+                progress,
+            )
+        first = last
+    seconds = state["seconds"]
+    summary = {
+        "model": cfg.model,
+        "labeled": cfg.labeled,
+        "seed": cfg.seed,
+        "train_seconds": sum(seconds.values()),
+        "epochs": state["epoch"],
+        "best_epoch": state["best_epoch"],
+        "best_val_rmse": state["best_val_rmse"],
+        "device": str(device),
+        **{k: v for k, v in data_info.items() if k.startswith("n_")},
+    }
+    if cfg.model == "ns":
+        summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)
+        summary["finetune_seconds"] = seconds.get("finetune", 0.0)
+    _write_json(out / "summary.json", summary)
+    return out
+
+
+def _run_phase(
+    plan: Plan,
+    model: nn.Module,
+    phase: Phase,
+    first: int,
+    state: dict,
+    featurize: Featurizer,
+    val: Batch | None,
+    data_info: dict,
+    optimizer_state: dict | None,
+    progress: bool,
+) -> None:
+    cfg, device = plan.cfg, plan.device
+    phase_started = time.perf_counter()
+    if phase.frozen is not None:
+        phase.frozen.requires_grad_(False)
+    optimizer = torch.optim.Adam(phase.parameters, lr=cfg.lr)
+    if optimizer_state is not None:
+        optimizer.load_state_dict(optimizer_state)
+    if phase.doors == "all":
+        loader = door_loader(
+            plan.dataset,
+            epoch_doors(plan.splits, phase.labeled_repeat),
+            cfg.batch_size,
+            shuffle=True,
+            seed=cfg.seed,
+            workers=cfg.workers,
+        )
+        steps_per_epoch = len(loader)
+
+        def batches(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
+            loader.sampler.set_epoch(epoch)
+            return (to_batch(item, featurize, device) for item in loader)
+    else:
+        doors = load_doors(plan.dataset, plan.splits.labeled, featurize, device)
+        if doors.images is not None:  # the frozen statistician's view of each door, once
+            doors = with_context(doors, _contexts(model, doors.images))
+        steps_per_epoch = math.ceil(len(doors) / cfg.batch_size)
+
+        def batches(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
+            return doors.shuffled(cfg.batch_size, generator)
+
+    if val is not None and phase.frozen is not None:
+        val = with_context(val, _contexts(model, val.images))
+    total_steps = phase.epochs * steps_per_epoch
+    bar = tqdm(
+        total=(first + phase.epochs - state["epoch"]) * steps_per_epoch,
+        desc=f"{cfg.model} {phase.name}",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
+    setup_seconds = time.perf_counter() - phase_started
+    for epoch in range(state["epoch"], first + phase.epochs):
+        epoch_started = time.perf_counter()
+        generator = epoch_generator(cfg.seed, epoch, device)
+        step = (epoch - first) * steps_per_epoch
+        model.train()
+        sums: dict[str, float] = {}
+        counts: dict[str, int] = {}
+        n_images = n_doors = 0
+        for i, batch in enumerate(batches(epoch, generator)):
+            lr = learning_rate(step + i, total_steps, cfg)
+            beta = kl_weight(step + i, total_steps, cfg.kl_anneal_fraction)
+            for group in optimizer.param_groups:
+                group["lr"] = lr
+            loss, terms = phase.loss(batch, beta, generator)
+            if not torch.isfinite(loss):
+                raise TrainingError(f"loss is {loss.item()} at epoch {epoch + 1}, step {i}")
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            if cfg.grad_clip:
+                nn.utils.clip_grad_norm_(phase.parameters, cfg.grad_clip)
+            optimizer.step()
+            for name, value in {"loss": loss, **terms}.items():
+                sums[name] = sums.get(name, 0.0) + float(value.detach())
+                counts[name] = counts.get(name, 0) + 1
+            n_images += batch.n_images
+            n_doors += len(batch)
+            bar.update()
+            bar.set_postfix(epoch=epoch + 1, loss=f"{loss.item():.4f}")
+        metrics = {k: sums[k] / counts[k] for k in sums}
+        metrics.update(lr=lr, beta=beta)
+        if phase.predicts and val is not None:
+            metrics.update(validate(model, val, cfg.model_config.predict_samples, cfg.seed))
+        seconds = time.perf_counter() - epoch_started + setup_seconds
+        setup_seconds = 0.0
+        state["epoch"] = epoch + 1
+        state["seconds"][phase.name] = state["seconds"].get(phase.name, 0.0) + seconds
+        improved = phase.predicts and (
+            val is None
+            or state["best_val_rmse"] is None
+            or metrics["val_rmse"] < state["best_val_rmse"]
+        )
+        if improved:
+            state["best_val_rmse"] = metrics.get("val_rmse")
+            state["best_epoch"] = epoch + 1
+        # Metrics first: a run killed before its checkpoint redoes the epoch, and resuming
+        # drops metrics lines past the checkpoint.
+        record = {
+            "epoch": epoch + 1,
+            "phase": phase.name,
+            "seconds": seconds,
+            "images_per_second": n_images / seconds,
+            "doors_per_second": n_doors / seconds,
+            **metrics,
+        }
+        with open(plan.out / "metrics.jsonl", "a") as f:
+            f.write(json.dumps(record) + "\n")
+        checkpoint = {
+            "model": model.state_dict(),
+            "optimizer": optimizer.state_dict(),
+            "epoch": epoch + 1,
+            "phase": phase.name,
+            "config": cfg.to_dict(),
+            "data": data_info,
+            **{k: state[k] for k in ("best_val_rmse", "best_epoch", "seconds")},
+        }
+        if improved:  # best before last: a resumed run redoes an epoch, never skips one
+            _save_atomic(checkpoint, plan.out / "best.pt")
+        _save_atomic(checkpoint, plan.out / "last.pt")
+        if "val_rmse" in metrics:
+            bar.set_postfix(
+                epoch=epoch + 1,
+                loss=f"{metrics['loss']:.4f}",
+                val_rmse=f"{metrics['val_rmse']:.4f}",
+            )
+    bar.close()
+
+
+@torch.no_grad()
+def _contexts(model: nn.Module, images: Tensor) -> Tensor:
+    model.eval()
+    return torch.cat(
+        [
+            model.context(images[i : i + _CONTEXT_CHUNK])
+            for i in range(0, len(images), _CONTEXT_CHUNK)
+        ]
+    )
+
+
+@torch.no_grad()
+def validate(model: nn.Module, val: Batch, n_samples: int, seed: int) -> dict[str, float]:
+    """RMSE [m] of the predictive mean on held-out labeled doors.
+
+    For every context size k = 0 .. n-1 the first k pairs of each door are the context and the
+    other n - k its targets; ``val_rmse`` pools all (k, target) errors, ``val_rmse_k0`` is the
+    images-only prediction (k = 0).
+    """
+    model.eval()
+    if val.context is not None:
+        context = val.context
+    elif model.uses_images:
+        context = _contexts(model, val.images)
+    else:
+        context = None
+    generator = torch.Generator(val.features.device).manual_seed(seed)
+    n = val.features.shape[1]
+    squared = count = 0.0
+    rmse_k0 = float("nan")
+    for k in range(n):
+        mean, _ = predictive_moments(
+            model,
+            context,
+            val.features[:, :k],
+            val.rewards[:, :k],
+            val.features[:, k:],
+            n_samples,
+            generator,
+        )
+        error = (mean - val.rewards[:, k:]).square()
+        squared += float(error.sum())
+        count += error.numel()
+        if k == 0:
+            rmse_k0 = float(error.mean().sqrt())
+    return {"val_rmse": math.sqrt(squared / count), "val_rmse_k0": rmse_k0}
+
+
+def _start_run_dir(out: Path, cfg: TrainConfig) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    for name in RUN_FILES:
+        (out / name).unlink(missing_ok=True)
+    _write_json(out / "config.json", cfg.to_dict())
+    (out / "metrics.jsonl").touch()
+
+
+def _truncate_metrics(path: Path, epoch: int) -> None:
+    """Keep the metrics of the epochs up to ``epoch`` (a killed run may have written more)."""
+    lines = path.read_text().splitlines() if path.exists() else []
+    kept = [line for line in lines if line.strip() and json.loads(line)["epoch"] <= epoch]
+    _write_text(path, "".join(line + "\n" for line in kept))
+
+
+def _write_json(path: Path, value: Any) -> None:
+    _write_text(path, json.dumps(value, indent=2) + "\n")
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _save_atomic(value: Any, path: Path) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(value, tmp)
+    os.replace(tmp, path)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit status 2
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    defaults = TrainConfig()
+    model_defaults = ModelConfig()
+    p = _Parser(prog="python -m learning.train", description=__doc__.split("\n\n")[0])
+    # Every default is None here so that explicit flags can be told apart (for --resume);
+    # the values shown are TrainConfig's.
+    p.add_argument("--data", help=f"door store (default {defaults.data})")
+    p.add_argument("--model", choices=MODELS, help=f"model (default {defaults.model})")
+    p.add_argument(
+        "--labeled",
+        type=float,
+        help=f"fraction of labeled training doors, in (0, 1] (default {defaults.labeled})",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        help=f"seed of the labeled subset and of training (default {defaults.seed})",
+    )
+    p.add_argument("--out", help="run directory (default runs/{model}_k{labeled}_s{seed})")
+    p.add_argument(
+        "--epochs",
+        type=int,
+        help="epochs (ns: of pretraining); default per model: "
+        + ", ".join(f"{name} {epochs}" for name, epochs in DEFAULT_EPOCHS.items()),
+    )
+    p.add_argument(
+        "--finetune-epochs",
+        type=int,
+        help=f"ns finetuning epochs (default {defaults.finetune_epochs})",
+    )
+    p.add_argument("--images-per-door", type=int, help="images per door used (default all)")
+    p.add_argument(
+        "--labeled-repeat",
+        type=int,
+        help="visits of each labeled door per SSNP epoch (default round(0.5 / labeled))",
+    )
+    p.add_argument("--device", choices=DEVICES, help="auto: cuda if available (default auto)")
+    p.add_argument(
+        "--batch-size", type=int, help=f"doors per batch (default {defaults.batch_size})"
+    )
+    p.add_argument("--lr", type=float, help=f"peak learning rate (default {defaults.lr})")
+    p.add_argument("--max-doors", type=int, help="use only the first N training doors")
+    p.add_argument(
+        "--val-fraction",
+        type=float,
+        help=f"share of labeled doors held out for validation (default {defaults.val_fraction})",
+    )
+    p.add_argument("--workers", type=int, help=f"DataLoader workers (default {defaults.workers})")
+    p.add_argument(
+        "--threads",
+        type=int,
+        help="torch CPU threads (default: one per core; "
+        "use 1 on a machine shared with other busy jobs)",
+    )
+    p.add_argument(
+        "--image-size",
+        type=int,
+        help=f"side of the images fed to the model (default {model_defaults.image_size})",
+    )
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--resume", action="store_true", help="continue from RUN/last.pt")
+    group.add_argument("--overwrite", action="store_true", help="replace an existing run")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def config_from_args(args: argparse.Namespace) -> TrainConfig:
+    """The TrainConfig of parsed flags; with --resume, the saved run's config with the flags
+    given explicitly applied on top."""
+    flags = {
+        f.name: getattr(args, f.name)
+        for f in dataclasses.fields(TrainConfig)
+        if f.name != "model_config" and getattr(args, f.name, None) is not None
+    }
+    model_flags = {} if args.image_size is None else {"image_size": args.image_size}
+    cfg = TrainConfig(**flags)
+    saved_path = Path(cfg.run_dir) / "config.json"
+    if args.resume and saved_path.is_file():
+        saved = TrainConfig.from_dict(json.loads(saved_path.read_text()))
+        cfg = dataclasses.replace(saved, **flags)
+    model_cfg = dataclasses.replace(cfg.model_config, **model_flags)
+    return dataclasses.replace(cfg, model_config=model_cfg)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The command line; returns the exit status (2: bad configuration, nothing done)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        plan = prepare(config_from_args(args), resume=args.resume, overwrite=args.overwrite)
+    except (LearningError, DatasetError) as err:
+        print(f"{parser.prog}: error: {err}", file=sys.stderr)
+        return 2
+    try:
+        out = execute(plan, progress=not args.quiet)
+    except TrainingError as err:
+        print(f"{parser.prog}: error: {err}", file=sys.stderr)
+        return 1
+    print(f"trained {plan.cfg.model} into {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
