@@ -23,7 +23,7 @@ DEVICES = ("auto", "cpu", "cuda")
 # the SSNP and the NS pretraining, only the labeled ones for the NP and the NS finetuning,
 # which therefore need more (but much cheaper) epochs.
 DEFAULT_EPOCHS = {"ssnp": 12, "np": 200, "ns": 12}
-DEFAULT_FINETUNE_EPOCHS = 100
+DEFAULT_FINETUNE_EPOCHS = 300
 
 
 @dataclass(frozen=True)

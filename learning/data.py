@@ -10,7 +10,7 @@ labeled fraction and seed uses the same doors):
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -141,13 +141,19 @@ def door_loader(
 
 
 def load_doors(
-    dataset: DoorDataset, indices: Sequence[int], featurize: Featurizer, device: torch.device
+    dataset: DoorDataset,
+    indices: Sequence[int],
+    featurize: Featurizer,
+    device: torch.device,
+    encode: Callable[[Tensor], Tensor] | None = None,
 ) -> Batch:
-    """All the given doors as one in-memory :class:`Batch` (images only if the dataset has)."""
-    parts = [
-        to_batch(item, featurize, device)
-        for item in door_loader(dataset, indices, 256, shuffle=False, seed=0, workers=0)
-    ]
+    """All the given doors as one in-memory :class:`Batch`, with their images (if the dataset
+    reads any) or, given ``encode`` (images -> context), with their contexts instead: then only
+    one loader batch of images is held at a time."""
+    parts = []
+    for item in door_loader(dataset, indices, 256, shuffle=False, seed=0, workers=0):
+        part = to_batch(item, featurize, device)
+        parts.append(part if encode is None else with_context(part, encode(part.images)))
     if not parts:
         raise ValueError("no doors to load")
 
@@ -155,7 +161,7 @@ def load_doors(
         values = [getattr(p, name) for p in parts]
         return None if values[0] is None else torch.cat(values)
 
-    return Batch(cat("features"), cat("rewards"), cat("labeled"), cat("images"))
+    return Batch(cat("features"), cat("rewards"), cat("labeled"), cat("images"), cat("context"))
 
 
 def with_context(batch: Batch, context: Tensor) -> Batch:

@@ -310,9 +310,9 @@ def _run_phase(
             loader.sampler.set_epoch(epoch)
             return (to_batch(item, featurize, device) for item in loader)
     else:
-        doors = load_doors(plan.dataset, plan.splits.labeled, featurize, device)
-        if doors.images is not None:  # the frozen statistician's view of each door, once
-            doors = with_context(doors, _contexts(model, doors.images))
+        # A frozen statistician's view of each door is computed once, as it is loaded.
+        encode = (lambda images: _contexts(model, images)) if phase.frozen is not None else None
+        doors = load_doors(plan.dataset, plan.splits.labeled, featurize, device, encode)
         steps_per_epoch = math.ceil(len(doors) / cfg.batch_size)
 
         def batches(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
@@ -492,7 +492,10 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     defaults = TrainConfig()
     model_defaults = ModelConfig()
-    p = _Parser(prog="python -m learning.train", description=__doc__.split("\n\n")[0])
+    p = _Parser(
+        prog="python -m learning.train",
+        description="Train the SSNP or a baseline (np, ns) on a door store; see docs/learning.md.",
+    )
     # Every default is None here so that explicit flags can be told apart (for --resume);
     # the values shown are TrainConfig's.
     p.add_argument("--data", help=f"door store (default {defaults.data})")
