@@ -26,7 +26,6 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy loads its BLAS
 
-import argparse  # noqa: E402
 import concurrent.futures  # noqa: E402
 import math  # noqa: E402
 import multiprocessing  # noqa: E402
@@ -38,6 +37,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from doors.cli import ArgumentParser  # noqa: E402
 from doors.generate import GenerateConfig, door_streams, generate  # noqa: E402
 from doors.params import get_preset  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
@@ -216,7 +216,7 @@ def write_picture(config: GenerateConfig, path: Path, n_doors: int = 4) -> None:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--doors", type=int, default=300, help="doors in the rendering part")
     parser.add_argument("--n", type=int, default=8000, help="training doors, generator part")
     parser.add_argument("--n-test", type=int, default=200, help="test doors, generator part")

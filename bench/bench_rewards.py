@@ -16,13 +16,13 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, before numpy loads its BLAS
 
-import argparse  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 import doors  # noqa: E402
+from doors.cli import ArgumentParser  # noqa: E402
 from planning import ActionSpace, rewards  # noqa: E402
 from planning.rollout import Setup  # noqa: E402
 
@@ -51,7 +51,7 @@ def _cpu() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m bench.bench_rewards", description=__doc__)
+    parser = ArgumentParser(prog="python -m bench.bench_rewards", description=__doc__)
     parser.add_argument("--actions", type=int, default=20000, help="actions per door")
     parser.add_argument("--doors", type=int, default=5, help="doors per preset")
     parser.add_argument("--repeat", type=int, default=3, help="runs per door; the best counts")

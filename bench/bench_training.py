@@ -19,7 +19,6 @@ several threads, threads waiting for a descheduled peer also burn CPU time).
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import statistics
@@ -30,6 +29,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from doors.cli import ArgumentParser
 from learning.config import ModelConfig, TrainConfig
 from learning.data import Batch
 from learning.models import build_model
@@ -126,7 +126,7 @@ def bench_run(data: str) -> dict[str, float]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20, help="timed training steps")
     parser.add_argument("--run", action="store_true", help="also time one default run")
     parser.add_argument("--data", default="data/doors", help="store for --run")

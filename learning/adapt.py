@@ -41,6 +41,7 @@ from tqdm import tqdm
 
 import planning
 from doors import DoorParams
+from doors.cli import ArgumentParser
 from learning.errors import LearningError
 from learning.evaluate import (
     DEFAULT_BATCH_DOORS,
@@ -435,7 +436,7 @@ def adapt_run_dir(
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="python -m learning.adapt",
         description="Adaptive deployment on the test doors: choose, execute in the simulator, "
         "add to the context; per-step regret, cumulative reward and the median interactions "

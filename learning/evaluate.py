@@ -38,6 +38,7 @@ import numpy as np
 import zarr
 from tqdm import tqdm
 
+from doors.cli import ArgumentParser
 from learning.errors import LearningError
 
 CI_Z = 1.96
@@ -381,7 +382,7 @@ def plot_curves(metrics: dict[str, Any], path: str | os.PathLike) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="python -m learning.evaluate",
         description="Regret and reward RMSE of a trained run on the test doors, against the "
         "number of context actions x = 0..10 (means, 95 %% confidence half-widths).",

@@ -29,6 +29,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from doors.cli import ArgumentParser
 from learning import adapt, evaluate, report
 from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS
 from learning.errors import LearningError
@@ -222,7 +223,7 @@ def _words(value: Any) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="python -m learning.experiments",
         description="Train and evaluate the paper's grid (skipping complete runs), run the "
         "adaptive deployment loop, and write report.md, summary.json and the figures.",

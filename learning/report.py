@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from doors.cli import ArgumentParser
 from learning.evaluate import ci95, save_figure, write_json
 
 MODEL_ORDER = ("ssnp", "np", "ns")
@@ -634,7 +635,7 @@ def write_report(
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="python -m learning.report",
         description="Figures, claims table, report.md and summary.json from evaluated runs "
         "(learning.experiments writes them itself; this regenerates them).",
