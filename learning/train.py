@@ -34,6 +34,7 @@ import torch
 from torch import Tensor, nn
 from tqdm import tqdm
 
+from doors.cli import ArgumentParser
 from doors.dataset import DatasetError, DoorDataset
 from learning.config import DEFAULT_EPOCHS, DEVICES, MODELS, ModelConfig, TrainConfig
 from learning.data import (
@@ -484,16 +485,12 @@ def _save_atomic(value: Any, path: Path) -> None:
     os.replace(tmp, path)
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit status 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> ArgumentParser:
     defaults = TrainConfig()
     model_defaults = ModelConfig()
-    p = _Parser(
+    p = ArgumentParser(
         prog="python -m learning.train",
+        formatter_class=argparse.HelpFormatter,  # the help strings name TrainConfig's defaults
         description="Train the SSNP or a baseline (np, ns) on a door store; see docs/learning.md.",
     )
     # Every default is None here so that explicit flags can be told apart (for --resume);
