@@ -4,6 +4,8 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# Grid runs trained at once (learning.experiments --jobs), one torch thread each on 2 cores.
+JOBS ?= 2
 export PYOPENGL_PLATFORM ?= egl
 
 .PHONY: setup test lint demo reproduce bench clean
@@ -28,11 +30,11 @@ test: setup lint
 # The whole pipeline at a size that finishes in about 10 minutes on a 2-core CPU.
 demo: setup
 	$(PY) -m doors.generate --n 400 --n-test 50 --resolution 32 --out data/demo --resume
-	$(PY) -m learning.experiments --demo
+	$(PY) -m learning.experiments --demo --jobs $(JOBS)
 
 reproduce: setup
 	$(PY) -m doors.generate --n 8000 --n-test 200 --out data/doors --resume
-	$(PY) -m learning.experiments --data data/doors --out reports/paper
+	$(PY) -m learning.experiments --data data/doors --out reports/paper --jobs $(JOBS)
 
 bench: setup
 	$(PY) -m bench

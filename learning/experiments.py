@@ -14,16 +14,28 @@ redone, a trained run without ``metrics.json`` is only evaluated, and a run inte
 training (its directory but no ``summary.json``) is resumed with ``--resume``. ``RUNS/grid.json``
 records the dataset and the training options; a runs directory made with other ones is refused,
 so runs of different settings are never mixed in one report.
+
+``--jobs N`` trains N runs at once, each in its own process with ``cores / N`` torch threads
+(small models use cores better this way than by sharing threads). A process holds
+``RUNS/.{run}.lock`` while it works on a run, so several invocations may share one runs
+directory (say, one per machine on a shared disk): each skips the runs another holds and waits
+for them at the end. The operating system drops the lock of a killed process.
 """
 
 from __future__ import annotations
 
 import argparse
+import fcntl
 import json
+import multiprocessing
+import os
 import shlex
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -154,36 +166,68 @@ def check_runs_dir(runs_dir: Path, record: dict[str, Any]) -> None:
         evaluate.write_json(path, record)
 
 
+@contextmanager
+def run_lock(runs_dir: Path, name: str, wait: bool) -> Iterator[bool]:
+    """Hold ``RUNS/.{name}.lock``; yields False, holding nothing, if another process holds it
+    and ``wait`` is False."""
+    with open(runs_dir / f".{name}.lock", "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            yield False
+            return
+        try:
+            yield True
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
 def run_one(
     spec: RunSpec,
     data: Path,
     runs_dir: Path,
     options: dict[str, list[str]],
     eval_options: dict[str, Any],
-) -> dict[str, Any]:
-    """Bring one run to ``complete`` (train or resume, then evaluate); returns its metrics."""
+    wait: bool = True,
+    quiet: bool = False,
+) -> dict[str, Any] | None:
+    """Bring one run to ``complete`` (train or resume, then evaluate); returns its metrics.
+
+    Returns None, doing nothing, when another process holds the run and ``wait`` is False.
+    ``quiet`` hides the training progress bar.
+    """
     run_dir = runs_dir / spec.name
-    status = run_status(run_dir)
-    if status in ("new", "interrupted"):
-        argv = train_argv(
-            spec, data, run_dir, options.get(spec.model, []), resume=status == "interrupted"
-        )
-        try:
-            code = train_run(argv)
-        except SystemExit as exc:  # argparse inside learning.train rejecting an option
-            code = exc.code if isinstance(exc.code, int) else 2
-        if code != 0 or not (run_dir / "summary.json").exists():
-            raise RunFailed(
-                f"training {spec.name} failed (exit status {code}): "
-                f"python -m learning.train {shlex.join(argv)}"
+    with run_lock(runs_dir, spec.name, wait) as held:
+        if not held:
+            return None
+        status = run_status(run_dir)
+        if status in ("new", "interrupted"):
+            argv = train_argv(
+                spec, data, run_dir, options.get(spec.model, []), resume=status == "interrupted"
             )
-    if status != "complete":
-        metrics = evaluate.evaluate_run(
-            run_dir, data, images_per_door=spec.images_per_door, **eval_options
-        )
-        evaluate.write_json(run_dir / "metrics.json", metrics)
-        evaluate.plot_curves(metrics, run_dir / "curves.png")
+            try:
+                code = train_run([*argv, "--quiet"] if quiet else argv)
+            except SystemExit as exc:  # argparse inside learning.train rejecting an option
+                code = exc.code if isinstance(exc.code, int) else 2
+            if code != 0 or not (run_dir / "summary.json").exists():
+                raise RunFailed(
+                    f"training {spec.name} failed (exit status {code}): "
+                    f"python -m learning.train {shlex.join(argv)}"
+                )
+        if status != "complete":
+            metrics = evaluate.evaluate_run(
+                run_dir, data, images_per_door=spec.images_per_door, **eval_options
+            )
+            evaluate.write_json(run_dir / "metrics.json", metrics)
+            evaluate.plot_curves(metrics, run_dir / "curves.png")
     return json.loads((run_dir / "metrics.json").read_text())
+
+
+def _set_threads(threads: int) -> None:
+    """Pool initializer: torch threads of one worker (learning.train's --threads still wins)."""
+    import torch
+
+    torch.set_num_threads(threads)
 
 
 def run_grid(
@@ -193,19 +237,60 @@ def run_grid(
     options: dict[str, list[str]] | None = None,
     eval_options: dict[str, Any] | None = None,
     progress: bool = True,
+    jobs: int = 1,
 ) -> list[report.RunResult]:
     """Complete every run of ``specs`` (skipping complete ones); their results, in order.
 
-    ``options`` are each model's extra ``learning.train`` flags.
+    ``options`` are each model's extra ``learning.train`` flags; ``jobs`` runs are worked on at
+    once, in as many processes. Runs another process holds are left to the end, then waited for.
     """
-    results = []
-    bar = tqdm(specs, desc="grid", unit="run", disable=not progress)
-    for spec in bar:
-        bar.set_postfix_str(f"{spec.name} ({run_status(runs_dir / spec.name)})")
-        metrics = run_one(spec, data, runs_dir, options or {}, eval_options or {})
-        summary = json.loads((runs_dir / spec.name / "summary.json").read_text())
-        results.append(report.RunResult(spec.name, metrics, summary))
-    return results
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    bar = tqdm(total=len(specs), desc="grid", unit="run", disable=not progress)
+    pool = None
+    if jobs > 1:
+        threads = max(1, (os.cpu_count() or 1) // jobs)
+        spawn = multiprocessing.get_context("spawn")  # torch is not fork-safe
+        pool = ProcessPoolExecutor(jobs, spawn, initializer=_set_threads, initargs=(threads,))
+
+    def serial(work, pending):  # the bar names the run being worked on
+        for spec in pending:
+            bar.set_postfix_str(f"{spec.name} ({run_status(runs_dir / spec.name)})")
+            yield work(spec)
+
+    metrics: dict[str, dict[str, Any]] = {}
+    pending = list(specs)
+    try:
+        for wait in (False, True):
+            work = partial(
+                run_one,
+                data=data,
+                runs_dir=runs_dir,
+                options=options or {},
+                eval_options=eval_options or {},
+                wait=wait,
+                quiet=pool is not None,
+            )
+            deferred = []
+            results = (pool.map if pool else serial)(work, pending)
+            for spec, result in zip(pending, results, strict=True):
+                if result is None:
+                    deferred.append(spec)
+                else:
+                    metrics[spec.name] = result
+                    bar.update()
+            pending = deferred
+    finally:
+        if pool:
+            pool.shutdown(cancel_futures=True)
+        bar.close()
+    return [
+        report.RunResult(
+            spec.name,
+            metrics[spec.name],
+            json.loads((runs_dir / spec.name / "summary.json").read_text()),
+        )
+        for spec in specs
+    ]
 
 
 def adapt_runs(
@@ -258,6 +343,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=list(DEFAULT_IMAGES_PER_DOOR),
         help="SSNP ablation values; the largest the dataset stores is the main grid's",
     )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        help="runs trained at once, each in its own process with cores/JOBS torch threads "
+        "(default: %(default)s; 2 on a 2-core CPU nearly halves the grid's time)",
+    )
     train = parser.add_argument_group("passed to learning.train (quick runs)")
     length = train.add_mutually_exclusive_group()
     length.add_argument("--epochs", type=int, help="epochs of every model (default: the model's)")
@@ -295,6 +387,7 @@ def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None
     if any(s < 0 for s in args.seeds):
         parser.error("--seeds must be non-negative")
     for flag in (
+        "jobs",
         "epochs",
         "max_doors",
         "batch_size",
@@ -362,7 +455,7 @@ def main(argv: list[str] | None = None) -> int:
     ]
     try:
         check_runs_dir(runs_dir, {"data": str(data), "train_options": options})
-        results = run_grid(specs, data, runs_dir, options, eval_options)
+        results = run_grid(specs, data, runs_dir, options, eval_options, jobs=args.jobs)
         adapt_runs(
             adapt_specs,
             data,

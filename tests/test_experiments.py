@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import threading
 
 import pytest
+from _tiny_store import write_store as write_tiny_store
 from learning_fakes import fake_metrics, fake_summary, write_store
 
 from learning import experiments as ex
@@ -142,6 +144,52 @@ def test_grid_stops_on_a_failed_run(store, tmp_path, monkeypatch, capsys):
     fake = FakeTraining(monkeypatch, fail=True)
     assert ex.main(grid_argv(store, tmp_path / "r")) == 1
     assert len(fake.trained) == 1 and "training ssnp_k0.1_s0_m3 failed" in capsys.readouterr().err
+
+
+def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path, monkeypatch):
+    fake = FakeTraining(monkeypatch)
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    specs = ex.plan_grid(["np", "ns"], [0.5], [0], [3], stored_images=3)
+    held, release = threading.Event(), threading.Event()
+
+    def other_process():  # flock conflicts between open files, even within one process
+        with ex.run_lock(runs, specs[0].name, wait=True):
+            held.set()
+            release.wait(30)
+
+    def train(argv):  # the holder lets go once the grid has done everything else
+        code = FakeTraining.train(fake, argv)
+        release.set()
+        return code
+
+    holder = threading.Thread(target=other_process)
+    holder.start()
+    held.wait(30)
+    monkeypatch.setattr(ex, "train_run", train)
+    results = ex.run_grid(specs, store, runs, progress=False)
+    holder.join()
+    trained = [a[a.index("--out") + 1].rsplit("/", 1)[-1] for a in fake.trained]
+    assert trained == [specs[1].name, specs[0].name]
+    assert [r.name for r in results] == [s.name for s in specs]
+
+
+def test_jobs_train_in_parallel_processes_as_a_serial_grid_does(tmp_path, monkeypatch):
+    data = write_tiny_store(tmp_path / "doors", n_train=16, n_test=4)
+    argv = ["--data", str(data), "--models", "np", "--fractions", "0.5", "--seeds", "0", "1"]
+    argv += ["--images-per-door", "4", "--epochs", "1", "--adapt-models"]
+    argv += ["--train-args", "--threads 1"]
+    with monkeypatch.context() as patch:  # this process must not train: its workers do
+        patch.setattr(ex, "train_run", lambda argv: pytest.fail("trained in the parent"))
+        assert ex.main([*argv, "--out", str(tmp_path / "parallel"), "--jobs", "2"]) == 0
+    assert ex.main([*argv, "--out", str(tmp_path / "serial")]) == 0
+    for run in ("np_k0.5_s0_m4", "np_k0.5_s1_m4"):
+        parallel, serial = (
+            json.loads((tmp_path / out / "runs" / run / "metrics.json").read_text())
+            for out in ("parallel", "serial")
+        )
+        assert parallel["regret"] == serial["regret"] and parallel["rmse"] == serial["rmse"]
+    assert (tmp_path / "parallel" / "report.md").exists()
 
 
 @pytest.mark.parametrize(
