@@ -478,6 +478,9 @@ def main(argv: list[str] | None = None) -> int:
     except LearningError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1 if isinstance(exc, RunFailed) else 2
+    except KeyboardInterrupt:  # finished runs are kept; an interrupted one resumes
+        print(f"interrupted; run the same command again to resume {runs_dir}", file=sys.stderr)
+        return 130
     print(f"{len(results)} runs; report -> {out / 'report.md'}")
     return 0
 

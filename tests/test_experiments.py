@@ -146,6 +146,23 @@ def test_grid_stops_on_a_failed_run(store, tmp_path, monkeypatch, capsys):
     assert len(fake.trained) == 1 and "training ssnp_k0.1_s0_m3 failed" in capsys.readouterr().err
 
 
+def test_an_interrupted_grid_says_so_in_one_line_and_resumes(store, tmp_path, monkeypatch, capsys):
+    fake = FakeTraining(monkeypatch)
+
+    def interrupted(argv):  # Ctrl-C during the second run's training
+        if len(fake.trained) == 1:
+            fake.trained.append(argv)
+            raise KeyboardInterrupt
+        return FakeTraining.train(fake, argv)
+
+    monkeypatch.setattr(ex, "train_run", interrupted)
+    out = tmp_path / "r"
+    assert ex.main(grid_argv(store, out)) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1].startswith("interrupted; run the same")
+    assert ex.main(grid_argv(store, out)) == 0
+    assert fake.reported == [3 * 2 * 2 + 2 * 2]
+
+
 def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path, monkeypatch):
     fake = FakeTraining(monkeypatch)
     runs = tmp_path / "runs"
