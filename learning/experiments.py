@@ -16,10 +16,10 @@ records the dataset and the training options; a runs directory made with other o
 so runs of different settings are never mixed in one report.
 
 ``--jobs N`` trains N runs at once, each in its own process with ``cores / N`` torch threads
-(small models use cores better this way than by sharing threads). A process holds
-``RUNS/.{run}.lock`` while it works on a run, so several invocations may share one runs
-directory (say, one per machine on a shared disk): each skips the runs another holds and waits
-for them at the end. The operating system drops the lock of a killed process.
+(these small models use the cores somewhat better that way than by sharing threads). A process
+holds ``RUNS/.{run}.lock`` while it works on a run, so several invocations on one machine may
+share a runs directory (say, one per seed): each skips the runs another holds and waits for them
+at the end. The operating system drops the lock of a killed process.
 """
 
 from __future__ import annotations
@@ -348,7 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=1,
         help="runs trained at once, each in its own process with cores/JOBS torch threads "
-        "(default: %(default)s; 2 on a 2-core CPU nearly halves the grid's time)",
+        "(default: %(default)s; on a 2-core CPU, 2 gives 1.2-1.4x the throughput)",
     )
     train = parser.add_argument_group("passed to learning.train (quick runs)")
     length = train.add_mutually_exclusive_group()
