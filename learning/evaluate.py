@@ -287,12 +287,8 @@ def evaluate(
     fields = [f.name for f in dataclasses.fields(DoorScores)]
     scores = DoorScores(*(np.concatenate([getattr(p, name) for p in parts]) for name in fields))
     seconds = time.perf_counter() - start
-    pooled = np.concatenate(
-        [
-            np.asarray(split["rewards"][:n_doors]).ravel(),
-            np.asarray(split["candidate_rewards"][:n_doors]).ravel(),
-        ]
-    )
+    candidates = np.asarray(split["candidate_rewards"][:n_doors])
+    pooled = np.concatenate([np.asarray(split["rewards"][:n_doors]).ravel(), candidates.ravel()])
     return {
         "model": model.model_name,
         "labeled": float(model.labeled),
@@ -303,6 +299,7 @@ def evaluate(
         "x": list(range(max_context + 1)),
         **summarise(scores),
         "reward_std": float(pooled.std()),
+        "random_regret": float(regret(np.zeros_like(candidates), candidates).mean()),
         "eval_seconds": seconds,
         "tie_rule": "mean reward of the candidates tied at the highest predicted mean",
     }

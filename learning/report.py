@@ -114,6 +114,8 @@ class Grid:
         self.models = [m for m in MODEL_ORDER if any(k[0] == m for k in self.groups)]
         self.ablation_images = sorted({k[2] for k in self.groups if k[0] == "ssnp"})
         self.reward_std = float(self.results[0].metrics["reward_std"])
+        # Regret of a uniformly random candidate; runs evaluated before it was recorded lack it.
+        self.random_regret: float | None = self.results[0].metrics.get("random_regret")
 
     def runs(self, model: str, fraction: float, images: int | None = None) -> list[RunResult]:
         """The runs of a group, sorted by seed (``images`` defaults to the main value)."""
@@ -322,14 +324,26 @@ def _band(ax, curve: Curve, label: str, color: str | None = None, **kw) -> None:
     ax.fill_between(curve.x, curve.mean - curve.ci, curve.mean + curve.ci, alpha=0.2, color=color)
 
 
-def plot_models(g: Grid, metric: str, ylabel: str, title: str, path: Path) -> None:
-    """One panel per labeled fraction, one curve with its band per model."""
+def plot_models(
+    g: Grid,
+    metric: str,
+    ylabel: str,
+    title: str,
+    path: Path,
+    reference: tuple[float, str] | None = None,
+) -> None:
+    """One panel per labeled fraction, one curve with its band per model.
+
+    ``reference`` (value, label) is drawn as a dashed horizontal line on every panel.
+    """
     fig, axes = _panels(len(g.fractions), title)
     for ax, f in zip(axes, g.fractions, strict=True):
         for model in g.models:
             curve = g.curve(model, f, metric)
             if curve:
                 _band(ax, curve, MODEL_LABELS[model], MODEL_COLORS[model])
+        if reference is not None:
+            ax.axhline(reference[0], color="k", lw=1, ls="--", label=reference[1])
         ax.set(title=f"{percent(f)} labeled", xlabel="labeled actions of the test door x")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(ylabel)
@@ -460,7 +474,12 @@ def render_markdown(
         f"Produced by `{command}`." if command else "",
         f"Dataset `{_display_path(first.get('data', '?'))}`: {first['n_test_doors']} test doors, "
         f"{first['n_candidates']} candidate actions each; standard deviation of the test "
-        f"rewards {g.reward_std:.4f} m.",
+        f"rewards {g.reward_std:.4f} m"
+        + (
+            f"; regret of a uniformly random candidate {g.random_regret:.3f}."
+            if g.random_regret is not None
+            else "."
+        ),
         f"Grid: models {', '.join(g.models)}; labeled fractions "
         f"{', '.join(percent(f) for f in g.fractions)}; seeds {', '.join(map(str, seeds))}; "
         f"{g.main_images} images per door (ablation: {', '.join(map(str, g.ablation_images))}).",
@@ -512,6 +531,9 @@ def render_markdown(
                 for r in time_rows
             ],
         ),
+        "",
+        f"All {len(g.results)} runs together: "
+        f"{sum(r.train_seconds for r in g.results) / 3600:.2f} h of training.",
         "",
         "![training time](fig_train_time.png)",
         "",
@@ -566,8 +588,14 @@ def write_report(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     g = Grid(results)
+    random = None if g.random_regret is None else (g.random_regret, "random candidate")
     plot_models(
-        g, "regret", "regret", "Regret against labeled actions (Figure 4)", out / "fig4_regret.png"
+        g,
+        "regret",
+        "regret",
+        "Regret against labeled actions (Figure 4)",
+        out / "fig4_regret.png",
+        reference=random,
     )
     plot_models(
         g,
@@ -605,6 +633,7 @@ def write_report(
     summary = {
         "main_images_per_door": g.main_images,
         "reward_std": g.reward_std,
+        "random_regret": g.random_regret,
         "claims": [asdict(c) for c in claim_list],
         "curves": curves,
         "train_time": time_rows,

@@ -156,6 +156,7 @@ def fake_metrics(model: str, labeled: float, seed: int, images_per_door: int, n_
         "rmse": rmse.tolist(),
         "rmse_ci": ci.tolist(),
         "reward_std": 0.4,
+        "random_regret": 0.71,
         "eval_seconds": 1.0,
         "data": "fake",
     }

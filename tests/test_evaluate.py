@@ -92,6 +92,7 @@ def test_constant_predictor_scores_the_mean_regret_of_a_random_candidate(store):
     best = cand.max(1, keepdims=True)
     expected = ((best - cand) / best).mean()
     assert np.allclose(metrics["regret"], expected)
+    assert metrics["random_regret"] == pytest.approx(expected)
     per_door = ((best - cand) / best).mean(1)
     assert metrics["regret_ci"][0] == pytest.approx(1.96 * per_door.std(ddof=1) / np.sqrt(7))
     # RMSE at x = 2: stored actions 2.. and all candidates, against the constant 0.1.

@@ -285,6 +285,19 @@ def test_report_writes_every_figure_and_the_claims(tmp_path):
     assert len(summary["runs"]) == 3 * 2 * 2 + 2 * 2
     ns = next(r for r in summary["train_time"] if r["model"] == "ns")
     assert ns["total_seconds"] == 14.0 and ns["pretrain_seconds"] == 6.0
+    # 4 SSNP runs x 10 s + 4 NP x 3 s + 4 NS x (6 + 8) s + 4 ablation SSNP x 10 s = 148 s
+    assert "All 16 runs together: 0.04 h of training." in text
+    assert "regret of a uniformly random candidate 0.710." in text
+    assert summary["random_regret"] == 0.71
+
+
+def test_report_of_runs_evaluated_before_the_random_reference(tmp_path):
+    results = fake_grid()
+    for r in results:
+        del r.metrics["random_regret"]
+    summary = report.write_report(results, tmp_path)
+    assert summary["random_regret"] is None
+    assert "random candidate" not in (tmp_path / "report.md").read_text()
 
 
 def test_claims_fail_and_go_unmeasured_on_other_numbers():
