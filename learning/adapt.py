@@ -62,6 +62,8 @@ CAP = 100
 """Attempts after which a door counts as unsolved, at this value (Moses et al. 2020)."""
 DEFAULT_BETA = 1.0
 """UCB's weight on the predicted standard deviation."""
+STEPS = 10
+"""Interactions per door reported step by step (the paper's x = 0..10)."""
 MOSES_REFERENCE = (
     ("GP-UCB without a learned prior", "≈ 67"),
     ("random search", "100 (the cap)"),
@@ -131,7 +133,7 @@ def run_episodes(
     simulate: Simulator,
     sample_candidates: Sampler,
     *,
-    steps: int = 10,
+    steps: int = STEPS,
     cap: int = CAP,
     n_candidates: int = 100,
     threshold: float = THRESHOLD,
@@ -451,7 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=list(STRATEGIES),
         help="one or more strategies (default: all)",
     )
-    parser.add_argument("--steps", type=int, default=10, help="reported interactions per door")
+    parser.add_argument("--steps", type=int, default=STEPS, help="reported interactions per door")
     parser.add_argument("--cap", type=int, default=CAP, help="attempts counted before giving up")
     parser.add_argument("--threshold", type=float, default=THRESHOLD, help="success regret")
     parser.add_argument("--candidates", type=int, default=100, help="fresh candidates per step")

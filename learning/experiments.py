@@ -374,7 +374,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=list(DEFAULT_ADAPT_MODELS),
         help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip)",
     )
-    ev.add_argument("--adapt-steps", type=int, default=10, help="reported interactions per door")
+    ev.add_argument(
+        "--adapt-steps", type=int, default=adapt.STEPS, help="reported interactions per door"
+    )
     ev.add_argument("--adapt-cap", type=int, default=adapt.CAP, help="attempts before giving up")
     ev.add_argument("--adapt-doors", type=int, help="adapt on the first N test doors")
     return parser
