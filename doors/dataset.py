@@ -84,6 +84,33 @@ def open_store(path: str | os.PathLike) -> zarr.Group:
     return root
 
 
+def param_names(root: zarr.Group, split: str) -> tuple[str, ...]:
+    """The scalar parameters a store holds for ``split``: its 1-D numeric ``params/<field>``
+    arrays (``hinge_side`` 0 left, 1 right), sorted; colours and ``json`` are left out."""
+    group = root.get(f"{split}/params")
+    if group is None:
+        return ()
+    return tuple(
+        sorted(
+            name
+            for name, array in group.arrays()
+            if array.ndim == 1 and np.dtype(array.dtype).kind == "f"
+        )
+    )
+
+
+def param_columns(params: Iterable[Any], names: Iterable[str]) -> dict[str, np.ndarray]:
+    """``doors.DoorParams`` as the store's ``params/<field>`` columns: float64 (N,) each,
+    ``hinge_side`` encoded 0 left, 1 right."""
+    params = list(params)
+
+    def value(p: Any, name: str) -> float:
+        raw = getattr(p, name)
+        return float(raw == "right") if name == "hinge_side" else float(raw)
+
+    return {name: np.array([value(p, name) for p in params]) for name in names}
+
+
 class DoorDataset(Dataset):
     """The doors of one split of a store, one item per door, read lazily.
 
@@ -96,6 +123,9 @@ class DoorDataset(Dataset):
     random angles, so the first m are a random subset); ``None`` keeps all, ``0`` reads none.
     The store is opened on first use in each process, so the dataset can be handed to
     DataLoader workers. The test split is normally used with ``labeled_fraction=1.0``.
+
+    ``with_params`` adds ``params`` to each item: float32 (P,), the door's scalar parameters
+    in the order of :attr:`param_names` (only the reference models of ``learning`` read them).
     """
 
     def __init__(
@@ -105,6 +135,7 @@ class DoorDataset(Dataset):
         labeled_fraction: float,
         seed: int,
         images_per_door: int | None = None,
+        with_params: bool = False,
     ):
         if split not in SPLITS:
             raise DatasetError(f"split must be one of {SPLITS}, got {split!r}")
@@ -135,6 +166,10 @@ class DoorDataset(Dataset):
         self.n_actions = int(root[f"{split}/actions"].shape[1])
         self.resolution = (int(height), int(width))
         self.labeled = labeled_mask(n_doors, labeled_fraction, seed)
+        self.param_names = param_names(root, split)
+        if with_params and not self.param_names:
+            raise DatasetError(f"{self.path} holds no {split}/params/<field> arrays")
+        self.with_params = with_params
         self._process: _ProcessState | None = None
 
     def __len__(self) -> int:
@@ -149,13 +184,16 @@ class DoorDataset(Dataset):
             rewards = state.rewards[state.reward_row[index]]
         else:
             rewards = np.full(self.n_actions, np.nan, dtype=np.float32)
-        return {
+        item = {
             "index": int(index),
             "images": torch.from_numpy(state.images_of(index)),
             "actions": torch.from_numpy(state.actions[index]),
             "rewards": torch.from_numpy(rewards),
             "labeled": labeled,
         }
+        if self.with_params:
+            item["params"] = torch.from_numpy(state.params[index])
+        return item
 
     def rewards(self, indices: Iterable[int]) -> np.ndarray:
         """Rewards [m] of the given labeled doors, float32 (len(indices), n)."""
@@ -164,6 +202,13 @@ class DoorDataset(Dataset):
             raise DatasetError("rewards of unlabeled doors are not available")
         state = self._state()
         return state.rewards[state.reward_row[indices]]
+
+    def params(self, indices: Iterable[int]) -> np.ndarray:
+        """Scalar parameters of the given doors, float32 (len(indices), P), in the order of
+        :attr:`param_names` (needs ``with_params``)."""
+        if not self.with_params:
+            raise DatasetError("this DoorDataset was opened without with_params")
+        return self._state().params[np.asarray(list(indices), dtype=np.int64)]
 
     def _state(self) -> _ProcessState:
         # One open store per process: a handle inherited through fork is not reused.
@@ -196,6 +241,9 @@ class _ProcessState:
         )
         self.reward_row = np.full(len(dataset.labeled), -1, dtype=np.int64)
         self.reward_row[labeled_rows] = np.arange(len(labeled_rows))
+        if dataset.with_params:
+            columns = [root[f"{split}/params/{name}"][:] for name in dataset.param_names]
+            self.params = np.stack(columns, -1).astype(np.float32)
         self._block: int | None = None
         self._block_images: np.ndarray | None = None
 

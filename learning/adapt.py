@@ -112,16 +112,20 @@ def choose(
     rng: np.random.Generator,
     beta: float = DEFAULT_BETA,
     seed: int = 0,
+    params: Sequence[Any] | None = None,
 ) -> np.ndarray:
-    """Index (B,) of the candidate (B, C, 3) each door executes next under ``strategy``."""
+    """Index (B,) of the candidate (B, C, 3) each door executes next under ``strategy``;
+    ``params`` (the doors' ``DoorParams``) is read only by the ``oracle``."""
     if strategy not in STRATEGIES:
         raise EvaluationError(f"unknown strategy {strategy!r}; expected one of {STRATEGIES}")
     if strategy == "random":
         return rng.integers(0, candidates.shape[1], size=len(candidates))
     if strategy == "thompson":
-        score = model.sample(images, ctx_actions, ctx_rewards, candidates, 1, seed=seed)[0]
+        score = model.sample(
+            images, ctx_actions, ctx_rewards, candidates, 1, seed=seed, params=params
+        )[0]
     else:
-        mean, std = model.predict(images, ctx_actions, ctx_rewards, candidates)
+        mean, std = model.predict(images, ctx_actions, ctx_rewards, candidates, params=params)
         score = mean + beta * std if strategy == "ucb" else mean
     return np.argmax(np.asarray(score), axis=1)
 
@@ -172,6 +176,7 @@ def run_episodes(
                     pick_rng,
                     beta,
                     seed=seed * 1_000_003 + t,
+                    params=[doors.params[i] for i in idx],
                 )
                 for idx in np.array_split(active, -(-len(active) // batch_doors))
             ]

@@ -15,14 +15,18 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from learning.errors import ConfigError
+from learning.modules import ENCODERS
 
-MODELS = ("ssnp", "np", "ns")
+MODELS = ("ssnp", "np", "ns", "oracle", "probe")
+PAPER_MODELS = ("ssnp", "np", "ns")
+"""The paper's models; ``oracle`` and ``probe`` are references that see the doors' true
+parameters in training (see learning/reference.py)."""
 DEVICES = ("auto", "cpu", "cuda")
 
 # Training length, in epochs over the doors each model trains on: every training door for
 # the SSNP and the NS pretraining, only the labeled ones for the NP and the NS finetuning,
 # which therefore need more (but much cheaper) epochs.
-DEFAULT_EPOCHS = {"ssnp": 12, "np": 200, "ns": 12}
+DEFAULT_EPOCHS = {"ssnp": 12, "np": 200, "ns": 12, "oracle": 200, "probe": 8}
 DEFAULT_FINETUNE_EPOCHS = 300
 
 
@@ -31,7 +35,33 @@ class ModelConfig:
     """Architecture. Sizes are counts; the resolution is in pixels."""
 
     image_size: int = 32
-    """Side of the square images fed to the encoder: stored images are area-downsampled to it."""
+    """Side of the square images the statistician reconstructs: stored images are
+    area-downsampled to it."""
+    encoder_size: int | None = None
+    """Side of the images the encoder sees; None: ``image_size``."""
+    encoder: str = "conv"
+    """Image encoder block: ``conv`` (strided convolutions, flattened) or ``keypoints``
+    (CoordConv and spatial-softmax keypoints, learning.modules.KeypointEncoder)."""
+    keypoints: int = 32
+    """Spatial-softmax keypoints of the ``keypoints`` encoder."""
+    posterior_sees_context: bool = False
+    """SSNP: the action posterior is q(c_a | A, R, c) (its aggregator also gets c) instead of
+    q(c_a | A, R), so c_a can encode what the interactions say beyond what the images did."""
+    reward_weight: float = 1.0
+    """SSNP: weight of the reward loss L_a against the image loss L_X."""
+    image_prior: bool = False
+    """SSNP: c reaches the rewards only through c_a: its prior is p(c_a | c) (an MLP of c)
+    instead of N(0, I), its posterior q(c_a | A, R, c), and the decoder p(r | c_a, a) does not
+    see c. Images then set the belief about the door's reward function that its interactions
+    update, as the NP's interactions do from N(0, I)."""
+    subset_decoding: bool = False
+    """Action model: also decode the door's rewards from c_a ~ q(c_a | a random subset of
+    random size 0..n-1 of its pairs), as prediction does with few interactions."""
+    context_subsets: bool = False
+    """SSNP training: the reward decoder gets c from a random subset (random size 1..m) of
+    the door's images, so it cannot rely on c being computed from all of them."""
+    context_dropout: float = 0.0
+    """SSNP training: dropout rate of the entries of c the reward decoder gets."""
     channels: tuple[int, ...] = (16, 32, 64)
     """Channels of the stride-2 convolutions of the image encoder (mirrored by the decoder)."""
     hidden: int = 128
@@ -61,7 +91,15 @@ class ModelConfig:
             "image_size",
             f"must be divisible by 2**len(channels) = {2 ** len(self.channels)}",
         )
-        for name in ("hidden", "c_dim", "z_dim", "ca_dim", "predict_samples"):
+        _check(self.encoder in ENCODERS, "encoder", f"must be one of {', '.join(ENCODERS)}")
+        _check(
+            self.run_encoder_size % 2 ** len(self.channels) == 0,
+            "encoder_size",
+            f"must be divisible by 2**len(channels) = {2 ** len(self.channels)}",
+        )
+        _check(self.reward_weight > 0, "reward_weight", "must be positive")
+        _check(0.0 <= self.context_dropout < 1.0, "context_dropout", "must lie in [0, 1)")
+        for name in ("hidden", "c_dim", "z_dim", "ca_dim", "predict_samples", "keypoints"):
             _check(getattr(self, name) >= 1, name, "must be at least 1")
         _check(
             all(c >= 1 for c in self.channels) and self.channels,
@@ -71,6 +109,11 @@ class ModelConfig:
         _check(self.free_nats >= 0, "free_nats", "must be non-negative")
         for name in ("latent_std_floor", "reward_std_floor", "pixel_std_floor"):
             _check(0.0 < getattr(self, name) < 1.0, name, "must lie in (0, 1)")
+
+    @property
+    def run_encoder_size(self) -> int:
+        """Side of the encoder's images, with the default filled in."""
+        return self.image_size if self.encoder_size is None else self.encoder_size
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,8 @@ class Batch:
 
     ``features`` (B, n, F) action features, ``rewards`` (B, n) [m] (NaN where not labeled),
     ``labeled`` (B,) bool, ``images`` uint8 (B, m, H, W, 3) or None, ``context`` (B, c_dim) or
-    None (a frozen statistician's output, precomputed for the ``ns`` finetuning).
+    None (a frozen encoder's output, precomputed for a finetuning phase), ``params`` (B, P)
+    the doors' true scalar parameters or None (read only for the reference models).
     """
 
     features: Tensor
@@ -38,6 +39,7 @@ class Batch:
     labeled: Tensor
     images: Tensor | None = None
     context: Tensor | None = None
+    params: Tensor | None = None
 
     def __len__(self) -> int:
         return len(self.labeled)
@@ -48,12 +50,17 @@ class Batch:
 
     def select(self, index: Tensor) -> Batch:
         """The doors at ``index`` (a LongTensor on the batch's device)."""
+
+        def pick(value: Tensor | None) -> Tensor | None:
+            return None if value is None else value[index]
+
         return Batch(
             self.features[index],
             self.rewards[index],
             self.labeled[index],
-            None if self.images is None else self.images[index],
-            None if self.context is None else self.context[index],
+            pick(self.images),
+            pick(self.context),
+            pick(self.params),
         )
 
     def shuffled(self, batch_size: int, generator: torch.Generator) -> Iterator[Batch]:
@@ -118,6 +125,7 @@ def to_batch(item: dict, featurize: Featurizer, device: torch.device) -> Batch:
         rewards=item["rewards"].to(device),
         labeled=item["labeled"].to(device),
         images=images.to(device) if images.shape[1] else None,
+        params=item["params"].to(device) if "params" in item else None,
     )
 
 
@@ -161,7 +169,8 @@ def load_doors(
         values = [getattr(p, name) for p in parts]
         return None if values[0] is None else torch.cat(values)
 
-    return Batch(cat("features"), cat("rewards"), cat("labeled"), cat("images"), cat("context"))
+    names = ("features", "rewards", "labeled", "images", "context", "params")
+    return Batch(*(cat(name) for name in names))
 
 
 def with_context(batch: Batch, context: Tensor) -> Batch:

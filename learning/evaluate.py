@@ -77,6 +77,7 @@ class RewardModel(Protocol):
         ctx_actions: np.ndarray,
         ctx_rewards: np.ndarray,
         query_actions: np.ndarray,
+        params: Any = None,
     ) -> tuple[np.ndarray, np.ndarray]: ...
 
     def sample(
@@ -87,6 +88,7 @@ class RewardModel(Protocol):
         query_actions: np.ndarray,
         n_samples: int,
         seed: int = 0,
+        params: Any = None,
     ) -> np.ndarray: ...
 
 
@@ -181,15 +183,22 @@ class DoorBatch:
     candidates: np.ndarray  # (B, C, 3)
     candidate_rewards: np.ndarray  # (B, C) [m]
     optimal_reward: np.ndarray  # (B,) [m]
+    params: dict[str, np.ndarray]  # params/<name> columns (B,) the model reads, or none
 
 
 def iter_batches(
-    split: zarr.Group, n_doors: int, images_per_door: int, batch_doors: int
+    split: zarr.Group,
+    n_doors: int,
+    images_per_door: int,
+    batch_doors: int,
+    param_names: tuple[str, ...] = (),
 ) -> Iterator[DoorBatch]:
-    """Yield the first ``n_doors`` test doors in batches of at most ``batch_doors``."""
+    """Yield the first ``n_doors`` test doors in batches of at most ``batch_doors``, with the
+    ``params/<name>`` columns of ``param_names`` (what a reference model reads)."""
     for start in range(0, n_doors, batch_doors):
         sl = slice(start, min(start + batch_doors, n_doors))
         yield DoorBatch(
+            params={name: np.asarray(split[f"params/{name}"][sl]) for name in param_names},
             images=np.asarray(split["images"][sl, :images_per_door]),
             actions=np.asarray(split["actions"][sl], dtype=np.float32),
             rewards=np.asarray(split["rewards"][sl], dtype=np.float32),
@@ -223,7 +232,9 @@ def score_batch(model: RewardModel, batch: DoorBatch, max_context: int) -> DoorS
     held_out = np.ones(truth.shape, dtype=bool)
     columns: dict[str, list[np.ndarray]] = {"regret": [], "regret_optimum": [], "rmse": []}
     for x in range(max_context + 1):
-        mean, _ = model.predict(batch.images, batch.actions[:, :x], batch.rewards[:, :x], queries)
+        mean, _ = model.predict(
+            batch.images, batch.actions[:, :x], batch.rewards[:, :x], queries, params=batch.params
+        )
         mean = np.asarray(mean)
         if mean.shape != truth.shape:
             raise EvaluationError(f"predict returned shape {mean.shape}, expected {truth.shape}")
@@ -274,7 +285,8 @@ def evaluate(
     max_context = min(max_context, split["actions"].shape[1])
     start = time.perf_counter()
     parts = []
-    batches = iter_batches(split, n_doors, m, batch_doors)
+    param_names = tuple(getattr(model, "param_names", ()))
+    batches = iter_batches(split, n_doors, m, batch_doors, param_names)
     for batch in tqdm(
         batches,
         total=-(-n_doors // batch_doors),
@@ -300,9 +312,34 @@ def evaluate(
         **summarise(scores),
         "reward_std": float(pooled.std()),
         "random_regret": float(regret(np.zeros_like(candidates), candidates).mean()),
+        **(
+            param_errors(model, split, n_doors, m, batch_doors)
+            if model.model_name == "probe"
+            else {}
+        ),
         "eval_seconds": seconds,
         "tie_rule": "mean reward of the candidates tied at the highest predicted mean",
     }
+
+
+def param_errors(
+    model: Any, split: zarr.Group, n_doors: int, images_per_door: int, batch_doors: int
+) -> dict[str, Any]:
+    """The probe's parameter estimates on the test doors: RMSE of each parameter in units of
+    its spread over the training doors (0: exact, 1: no better than guessing the mean), as
+    ``param_error``; parameters that do not vary are left out."""
+    names = tuple(model.param_names)
+    estimates: dict[str, list[np.ndarray]] = {name: [] for name in names}
+    for batch in iter_batches(split, n_doors, images_per_door, batch_doors, names):
+        for name, values in model.estimate_params(batch.images).items():
+            estimates[name].append(values - batch.params[name])
+    spread = model.param_spread()
+    errors = {
+        name: float(np.sqrt(np.mean(np.concatenate(estimates[name]) ** 2)) / spread[name])
+        for name in names
+        if spread[name] > 0 and np.ptp(np.asarray(split[f"params/{name}"][:n_doors])) > 0
+    }
+    return {"param_error": errors}
 
 
 def evaluate_run(

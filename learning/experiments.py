@@ -43,10 +43,9 @@ from tqdm import tqdm
 
 from doors.cli import ArgumentParser
 from learning import adapt, evaluate, report
-from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS
+from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS
 from learning.errors import LearningError
 
-MODELS = ("ssnp", "np", "ns")
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
@@ -420,7 +419,7 @@ def train_options(args: argparse.Namespace) -> dict[str, list[str]]:
         scaled = []
         if args.epoch_scale is not None:
             scaled = ["--epochs", str(max(1, round(args.epoch_scale * DEFAULT_EPOCHS[model])))]
-            if model == "ns":
+            if model in ("ns", "probe"):  # the models with a finetuning phase
                 finetune = max(1, round(args.epoch_scale * DEFAULT_FINETUNE_EPOCHS))
                 scaled += ["--finetune-epochs", str(finetune)]
         options[model] = scaled + shared

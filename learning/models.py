@@ -1,7 +1,9 @@
-"""The three models by name: ``ssnp``, ``np`` and ``ns``.
+"""The models by name: the paper's ``ssnp``, ``np`` and ``ns``, and the references ``oracle``
+and ``probe`` (learning/reference.py).
 
-Each model has ``name``, ``uses_images``, a ``reward_scale``
-(:class:`~learning.modules.RewardScale`), ``context(images) -> c or None`` and
+Each model has ``name``, ``uses_images``, ``uses_params`` (whether its context is the door's true
+parameters), a ``reward_scale`` (:class:`~learning.modules.RewardScale`),
+``context(images or params) -> c or None`` and
 ``reward_distribution(context, ctx_features, ctx_rewards, query_features, n_samples, generator)
 -> (loc, scale)`` [m], each (S, B, q), which is all that prediction needs; their losses differ
 (see train.py's phases).
@@ -13,12 +15,28 @@ from torch import nn
 
 from learning.config import ModelConfig
 from learning.neural_process import NeuralProcess
+from learning.reference import Oracle, Probe
 from learning.ssnp import SSNP
 from learning.statistician import NSBaseline
 
-MODEL_CLASSES: dict[str, type[nn.Module]] = {"ssnp": SSNP, "np": NeuralProcess, "ns": NSBaseline}
+MODEL_CLASSES: dict[str, type[nn.Module]] = {
+    "ssnp": SSNP,
+    "np": NeuralProcess,
+    "ns": NSBaseline,
+    "oracle": Oracle,
+    "probe": Probe,
+}
+REFERENCE_MODELS = ("oracle", "probe")
 
 
-def build_model(name: str, cfg: ModelConfig, feature_dim: int) -> nn.Module:
-    """A freshly initialised model of the given name."""
+def build_model(name: str, cfg: ModelConfig, feature_dim: int, param_dim: int = 0) -> nn.Module:
+    """A freshly initialised model of the given name; ``param_dim`` is the number of door
+    parameters the reference models read."""
+    if name in REFERENCE_MODELS:
+        return MODEL_CLASSES[name](cfg, feature_dim, param_dim)
     return MODEL_CLASSES[name](cfg, feature_dim)
+
+
+def trains_on_params(name: str) -> bool:
+    """Whether the model of that name reads the doors' true parameters in training."""
+    return name in REFERENCE_MODELS

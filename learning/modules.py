@@ -77,6 +77,27 @@ class RewardHead(nn.Module):
         return loc, floored_std(raw, self.floor)
 
 
+class Standardiser(nn.Module):
+    """Affine map of vectors (..., dim) to zero mean and unit spread per entry (buffers).
+
+    Fitted once on training values and saved with the model; an entry that never varies
+    (spread 0) maps to 0.
+    """
+
+    def __init__(self, dim: int) -> None:
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(dim))
+        self.register_buffer("std", torch.ones(dim))
+
+    def fit(self, values: Tensor) -> None:
+        self.mean.copy_(values.mean(0))
+        spread = values.std(0) if len(values) > 1 else torch.zeros_like(self.std)
+        self.std.copy_(torch.where(spread > 0, spread, torch.ones_like(spread)))
+
+    def normalise(self, values: Tensor) -> Tensor:
+        return (values - self.mean) / self.std
+
+
 class RewardScale(nn.Module):
     """Affine map between rewards [m] and the unit-scale values the networks work in.
 
@@ -141,6 +162,78 @@ class ImageEncoder(nn.Module):
 
     def forward(self, x: Tensor) -> Tensor:
         return self.net(x)
+
+
+def coordinate_channels(x: Tensor) -> Tensor:
+    """``x`` (N, C, H, W) with two more channels: the pixel's column and row in [-1, 1]
+    (CoordConv, Liu et al., 2018), so convolutions can tell where in the image they are."""
+    n, _, height, width = x.shape
+    rows = torch.linspace(-1.0, 1.0, height, device=x.device, dtype=x.dtype)
+    cols = torch.linspace(-1.0, 1.0, width, device=x.device, dtype=x.dtype)
+    grid_y, grid_x = torch.meshgrid(rows, cols, indexing="ij")
+    coords = torch.stack([grid_x, grid_y]).expand(n, -1, -1, -1)
+    return torch.cat([x, coords], 1)
+
+
+class SpatialSoftmax(nn.Module):
+    """Feature maps (N, K, H, W) -> keypoints (N, 2K): the expected (x, y) in [-1, 1] of each
+    map's softmax over pixels (Levine et al., 2016; robomimic's ``SpatialSoftmax``), with a
+    learned temperature."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.log_temperature = nn.Parameter(torch.zeros(()))
+
+    def forward(self, maps: Tensor) -> Tensor:
+        n, k, height, width = maps.shape
+        weights = torch.softmax(maps.flatten(2) / self.log_temperature.exp(), -1)
+        weights = weights.view(n, k, height, width)
+        cols = torch.linspace(-1.0, 1.0, width, device=maps.device, dtype=maps.dtype)
+        rows = torch.linspace(-1.0, 1.0, height, device=maps.device, dtype=maps.dtype)
+        x = (weights.sum(2) * cols).sum(-1)
+        y = (weights.sum(3) * rows).sum(-1)
+        return torch.cat([x, y], -1)
+
+
+class KeypointEncoder(nn.Module):
+    """An encoder that localises: (N, 3, s, s) -> (N, hidden).
+
+    CoordConv input, stride-2 4x4 convolutions for all but the last of ``channels`` and a
+    stride-1 3x3 one for the last (a map of side s / 2**(len - 1)), then ``keypoints``
+    spatial-softmax keypoints of that map together with its channel means (what is there)
+    and a linear layer. Where the hinge, the leaf's edge and the handle are is what the
+    reward depends on; the keypoints carry it as coordinates instead of leaving it to be
+    untangled from a flattened map.
+    """
+
+    def __init__(self, channels: Sequence[int], size: int, hidden: int, keypoints: int):
+        super().__init__()
+        layers: list[nn.Module] = []
+        c_in = 5
+        for i, c_out in enumerate(channels):
+            last = i == len(channels) - 1
+            conv = nn.Conv2d(c_in, c_out, 3, 1, 1) if last else nn.Conv2d(c_in, c_out, 4, 2, 1)
+            layers += [conv, nn.SiLU()]
+            c_in = c_out
+        self.features = nn.Sequential(*layers)
+        self.keypoint_maps = nn.Conv2d(c_in, keypoints, 1)
+        self.keypoints = SpatialSoftmax()
+        self.out = nn.Sequential(nn.Linear(2 * keypoints + c_in, hidden), nn.SiLU())
+
+    def forward(self, x: Tensor) -> Tensor:
+        maps = self.features(coordinate_channels(x))
+        keypoints = self.keypoints(self.keypoint_maps(maps))
+        return self.out(torch.cat([keypoints, maps.mean((2, 3))], -1))
+
+
+ENCODERS = ("conv", "keypoints")
+
+
+def image_encoder(kind: str, channels: Sequence[int], size: int, hidden: int, keypoints: int):
+    """The image encoder block named ``kind`` (one of ENCODERS)."""
+    if kind == "conv":
+        return ImageEncoder(channels, size, hidden)
+    return KeypointEncoder(channels, size, hidden, keypoints)
 
 
 class ImageDecoder(nn.Module):

@@ -45,24 +45,55 @@ class ActionModel(nn.Module):
         super().__init__()
         self.ca_dim = cfg.ca_dim
         self.free_nats = cfg.free_nats
+        self.subset_decoding = cfg.subset_decoding
         self.pair_encoder = mlp([feature_dim + 1, cfg.hidden, cfg.hidden])
-        self.aggregator = GaussianMLP([cfg.hidden, cfg.hidden, cfg.ca_dim], cfg.latent_std_floor)
+        # With an image prior, c reaches the rewards only through c_a: p(c_a | c) replaces
+        # N(0, I), the posterior is q(c_a | A, R, c), and the decoder does not see c.
+        self.image_prior = (
+            GaussianMLP([context_dim, cfg.hidden, cfg.ca_dim], cfg.latent_std_floor)
+            if cfg.image_prior and context_dim
+            else None
+        )
+        # q(c_a | A, R, c) when the posterior sees the context c: its aggregator gets c too.
+        sees = cfg.posterior_sees_context or self.image_prior is not None
+        self.posterior_context_dim = context_dim if sees else 0
+        self.aggregator = GaussianMLP(
+            [cfg.hidden + self.posterior_context_dim, cfg.hidden, cfg.ca_dim],
+            cfg.latent_std_floor,
+        )
+        self.decoder_context_dim = 0 if self.image_prior is not None else context_dim
         self.decoder = RewardHead(
-            cfg.ca_dim + context_dim + feature_dim, cfg.hidden, cfg.reward_std_floor
+            cfg.ca_dim + self.decoder_context_dim + feature_dim, cfg.hidden, cfg.reward_std_floor
         )
         self.reward_scale = RewardScale()
 
-    def posterior(self, features: Tensor, rewards: Tensor, mask: Tensor | None = None) -> Normal:
-        """q(c_a | pairs): features (B, k, F), normalised rewards (B, k), mask (B, k) or None.
+    def prior(self, context: Tensor | None, like: Tensor) -> Normal:
+        """p(c_a | c) with an image prior, else N(0, I); (B, ca_dim) for ``like`` (B, ...)."""
+        if self.image_prior is not None:
+            return self.image_prior(context)
+        return standard_normal((like.shape[0], self.ca_dim), like)
 
-        Rows with no (unmasked) pair get the prior N(0, I).
+    def posterior(
+        self,
+        features: Tensor,
+        rewards: Tensor,
+        mask: Tensor | None = None,
+        context: Tensor | None = None,
+    ) -> Normal:
+        """q(c_a | pairs[, c]): features (B, k, F), normalised rewards (B, k), mask (B, k) or
+        None, and c (B, context_dim) (used when the posterior sees the context).
+
+        Rows with no (unmasked) pair get the prior (:meth:`prior`).
         """
         batch, k = rewards.shape
-        prior = standard_normal((batch, self.ca_dim), features)
+        prior = self.prior(context, features)
         if k == 0:
             return prior
         h = self.pair_encoder(torch.cat([features, rewards.unsqueeze(-1)], -1))
-        q = self.aggregator(masked_mean(h, mask))
+        pooled = masked_mean(h, mask)
+        if self.posterior_context_dim:
+            pooled = torch.cat([pooled, context], -1)
+        q = self.aggregator(pooled)
         if mask is None:
             return q
         empty = ~mask.any(1, keepdim=True)
@@ -78,7 +109,7 @@ class ActionModel(nn.Module):
         lead = c_a.shape[:-2]
         n_query = features.shape[1]
         parts = [c_a.unsqueeze(-2).expand(*lead, -1, n_query, -1)]
-        if context is not None:
+        if context is not None and self.decoder_context_dim:
             parts.append(context.unsqueeze(1).expand(*lead, -1, n_query, -1))
         parts.append(features.expand(*lead, *features.shape))
         return self.decoder(torch.cat(parts, -1))
@@ -95,11 +126,11 @@ class ActionModel(nn.Module):
         ``kl_ca`` and ``kl_subset`` [nats per door]. Rewards in metres, (B, n)."""
         batch, n = rewards.shape
         r = self.reward_scale.normalise(rewards)
-        q_full = self.posterior(features, r)
+        q_full = self.posterior(features, r, context=context)
         c_a = rsample(q_full, generator)
         loc, scale = self.decode(c_a, context, features)
         nll = -normal(loc, scale).log_prob(r).sum(1)
-        kl_dims = kl_divergence(q_full, standard_normal(q_full.loc.shape, q_full.loc))
+        kl_dims = kl_divergence(q_full, self.prior(context, features))
         kl_ca = kl_dims.sum(-1)
         charged = kl_dims.clamp_min(self.free_nats).sum(-1)  # free bits: no gradient below
         # A random subset (A', R') of random size in {1, ..., n}: the first `size` pairs of a
@@ -107,10 +138,19 @@ class ActionModel(nn.Module):
         size = torch.randint(1, n + 1, (batch, 1), generator=generator, device=r.device)
         noise = torch.rand(batch, n, generator=generator, device=r.device)
         rank = noise.argsort(1).argsort(1)
-        q_subset = self.posterior(features, r, rank < size)
+        q_subset = self.posterior(features, r, rank < size, context)
         kl_subset = kl(q_subset, q_full)
         loss = (nll + beta * (charged + kl_subset)) / n
-        return loss, {"reward_nll": nll / n, "kl_ca": kl_ca, "kl_subset": kl_subset}
+        terms = {"reward_nll": nll / n, "kl_ca": kl_ca, "kl_subset": kl_subset}
+        if self.subset_decoding:
+            # The rewards also decoded as prediction will decode them: from c_a drawn given
+            # only a subset of random size in {0, ..., n - 1} (0: the prior).
+            q_small = self.posterior(features, r, rank < size - 1, context)
+            loc, scale = self.decode(rsample(q_small, generator), context, features)
+            subset_nll = -normal(loc, scale).log_prob(r).sum(1)
+            loss = loss + subset_nll / n
+            terms["subset_nll"] = subset_nll / n
+        return loss, terms
 
     def reward_distribution(
         self,
@@ -122,7 +162,7 @@ class ActionModel(nn.Module):
         generator: torch.Generator | None,
     ) -> tuple[Tensor, Tensor]:
         """Decoder Normals [m], each (n_samples, B, q), under draws c_a ~ q(c_a | context)."""
-        q = self.posterior(ctx_features, self.reward_scale.normalise(ctx_rewards))
+        q = self.posterior(ctx_features, self.reward_scale.normalise(ctx_rewards), context=context)
         # The same standard-normal draws for every door, so that a door's prediction does not
         # depend on which other doors share its batch.
         eps = torch.randn(
@@ -137,6 +177,7 @@ class NeuralProcess(nn.Module):
 
     name = "np"
     uses_images = False
+    uses_params = False
 
     def __init__(self, cfg: ModelConfig, feature_dim: int):
         super().__init__()

@@ -9,6 +9,7 @@ spread due to the uncertain c_a. The validation RMSE of training uses the same f
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -16,10 +17,14 @@ import numpy as np
 import torch
 from torch import Tensor, nn
 
+from doors.dataset import param_columns
 from learning.config import TrainConfig
 from learning.data import Featurizer
 from learning.errors import InputError, RunDirError
 from learning.models import build_model
+
+DoorParamsInput = Sequence[Any] | Mapping[str, np.ndarray] | None
+"""Doors' true parameters: ``doors.DoorParams`` objects or the store's ``params/`` columns."""
 
 
 def predictive_moments(
@@ -47,8 +52,17 @@ class Predictor:
     ``config`` (the run's configuration, a dict as in config.json), ``model`` (the torch module).
     """
 
-    def __init__(self, model: nn.Module, config: dict[str, Any], preset: str, device: str = "cpu"):
+    def __init__(
+        self,
+        model: nn.Module,
+        config: dict[str, Any],
+        preset: str,
+        device: str = "cpu",
+        param_names: Sequence[str] = (),
+    ):
         self.model = model.eval()
+        self.param_names = tuple(param_names)
+        """The door parameters the model reads (``oracle``: as its context), in order."""
         self.config = config
         self.model_name: str = config["model"]
         self.labeled: float = config["labeled"]
@@ -64,14 +78,18 @@ class Predictor:
         ctx_actions: np.ndarray,
         ctx_rewards: np.ndarray,
         query_actions: np.ndarray,
+        params: DoorParamsInput = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Predictive mean and std of the rewards [m] of the query actions, each (B, q).
 
-        ``images`` uint8 (B, m, H, W, 3) (ignored by ``np``, may then be None), ``ctx_actions``
-        raw actions (B, k, 3) with k >= 0, ``ctx_rewards`` (B, k) [m], ``query_actions``
-        (B, q, 3). Each door's images are encoded once, whatever q.
+        ``images`` uint8 (B, m, H, W, 3) (ignored by ``np`` and ``oracle``, may then be None),
+        ``ctx_actions`` raw actions (B, k, 3) with k >= 0, ``ctx_rewards`` (B, k) [m],
+        ``query_actions`` (B, q, 3). ``params``, read only by the ``oracle``: the doors' true
+        parameters, as ``doors.DoorParams`` (B of them) or as the store's ``params/<field>``
+        columns (a mapping of name to (B,) array). Each door's images are encoded once,
+        whatever q.
         """
-        inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions)
+        inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions, params)
         generator = torch.Generator(self.device).manual_seed(0)
         mean, std = predictive_moments(self.model, *inputs, self.n_samples, generator)
         return mean.cpu().numpy(), std.cpu().numpy()
@@ -85,6 +103,7 @@ class Predictor:
         query_actions: np.ndarray,
         n_samples: int,
         seed: int = 0,
+        params: DoorParamsInput = None,
     ) -> np.ndarray:
         """Reward functions for Thompson sampling: (n_samples, B, q) decoder means [m].
 
@@ -94,12 +113,51 @@ class Predictor:
         """
         if n_samples < 1:
             raise InputError(f"n_samples must be at least 1, got {n_samples}")
-        inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions)
+        inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions, params)
         generator = torch.Generator(self.device).manual_seed(int(seed))
         loc, _ = self.model.reward_distribution(*inputs, n_samples, generator)
         return loc.expand(n_samples, *loc.shape[1:]).cpu().numpy()
 
-    def _inputs(self, images, ctx_actions, ctx_rewards, query_actions):
+    @torch.inference_mode()
+    def estimate_params(self, images: np.ndarray) -> dict[str, np.ndarray]:
+        """``probe`` only: the parameters its reader estimates from each door's images, as
+        columns in the store's units (name -> (B,) array)."""
+        if self.model_name != "probe":
+            raise InputError(f"only the probe estimates door parameters, not {self.model_name}")
+        standard = self.model.context(self._images(images, len(images)))
+        scale = self.model.param_scale
+        values = (standard * scale.std + scale.mean).cpu().numpy()
+        return {name: values[:, i] for i, name in enumerate(self.param_names)}
+
+    def param_spread(self) -> dict[str, float]:
+        """The training doors' standard deviation of each parameter the model reads."""
+        std = self.model.param_scale.std.cpu().numpy()
+        return {name: float(std[i]) for i, name in enumerate(self.param_names)}
+
+    def _images(self, images: np.ndarray, batch: int) -> Tensor:
+        images = np.asarray(images)
+        if images.dtype != np.uint8 or images.ndim != 5 or images.shape[::4] != (batch, 3):
+            raise InputError(
+                f"images must be uint8 ({batch}, m, H, W, 3), got {images.dtype} {images.shape}"
+            )
+        if images.shape[1] == 0:
+            raise InputError("images must hold at least one image per door")
+        return torch.from_numpy(images).to(self.device)
+
+    def _params(self, params: DoorParamsInput, batch: int) -> Tensor:
+        if params is None:
+            raise InputError(f"the {self.model_name} model needs the doors' params")
+        if not isinstance(params, Mapping):
+            params = param_columns(params, self.param_names)
+        missing = [name for name in self.param_names if name not in params]
+        if missing:
+            raise InputError(f"params lack {', '.join(missing)}")
+        matrix = np.stack([np.asarray(params[n], np.float32) for n in self.param_names], -1)
+        if matrix.shape != (batch, len(self.param_names)):
+            raise InputError(f"params must hold {batch} doors, got {matrix.shape[0]}")
+        return torch.from_numpy(matrix).to(self.device)
+
+    def _inputs(self, images, ctx_actions, ctx_rewards, query_actions, params):
         ctx_actions = np.asarray(ctx_actions, dtype=np.float32)
         ctx_rewards = np.asarray(ctx_rewards, dtype=np.float32)
         query_actions = np.asarray(query_actions, dtype=np.float32)
@@ -112,14 +170,9 @@ class Predictor:
             raise InputError(f"query_actions must be ({batch}, q, 3), got {query_actions.shape}")
         context = None
         if self.model.uses_images:
-            images = np.asarray(images)
-            if images.dtype != np.uint8 or images.ndim != 5 or images.shape[::4] != (batch, 3):
-                raise InputError(
-                    f"images must be uint8 ({batch}, m, H, W, 3), got {images.dtype} {images.shape}"
-                )
-            if images.shape[1] == 0:
-                raise InputError("images must hold at least one image per door")
-            context = self.model.context(torch.from_numpy(images).to(self.device))
+            context = self.model.context(self._images(images, batch))
+        elif self.model.uses_params:
+            context = self.model.context(self._params(params, batch))
         device = self.device
         return (
             context,
@@ -140,7 +193,8 @@ def load(run_dir: str | os.PathLike, device: str = "cpu") -> Predictor:
         raise RunDirError(f"{run_dir} holds no checkpoint (best.pt or last.pt)")
     config = TrainConfig.from_dict(checkpoint["config"])
     data = checkpoint["data"]
-    model = build_model(config.model, config.model_config, data["feature_dim"])
+    param_names = data.get("param_names", [])
+    model = build_model(config.model, config.model_config, data["feature_dim"], len(param_names))
     model.load_state_dict(checkpoint["model"])
     model.to(device)
-    return Predictor(model, config.to_dict(), data["preset"], device)
+    return Predictor(model, config.to_dict(), data["preset"], device, param_names)

@@ -30,9 +30,18 @@ import numpy as np
 from doors.cli import ArgumentParser
 from learning.evaluate import ci95, save_figure, write_json
 
-MODEL_ORDER = ("ssnp", "np", "ns")
-MODEL_LABELS = {"ssnp": "SSNP", "np": "NP", "ns": "NS (finetuned)"}
-MODEL_COLORS = {"ssnp": "C0", "np": "C1", "ns": "C2"}
+MODEL_ORDER = ("ssnp", "np", "ns", "oracle", "probe")
+MODEL_LABELS = {
+    "ssnp": "SSNP",
+    "np": "NP",
+    "ns": "NS (finetuned)",
+    "oracle": "oracle (true params)",
+    "probe": "probe (params from images)",
+}
+MODEL_COLORS = {"ssnp": "C0", "np": "C1", "ns": "C2", "oracle": "k", "probe": "C7"}
+REFERENCES = ("oracle", "probe")
+"""Reference models that see the doors' true parameters in training (learning/reference.py):
+drawn dashed, without bands, and left out of the claims."""
 PLATEAU_X = 4
 """Claim 2: the paper's SSNP stops improving after about 4 context actions."""
 NS_FLAT_TOLERANCE = 0.01
@@ -340,7 +349,16 @@ def plot_models(
     for ax, f in zip(axes, g.fractions, strict=True):
         for model in g.models:
             curve = g.curve(model, f, metric)
-            if curve:
+            if curve and model in REFERENCES:
+                ax.plot(
+                    curve.x,
+                    curve.mean,
+                    ls="--",
+                    lw=1.2,
+                    label=MODEL_LABELS[model],
+                    color=MODEL_COLORS[model],
+                )
+            elif curve:
                 _band(ax, curve, MODEL_LABELS[model], MODEL_COLORS[model])
         if reference is not None:
             ax.axhline(reference[0], color="k", lw=1, ls="--", label=reference[1])
@@ -381,7 +399,7 @@ def train_time_rows(g: Grid) -> list[dict[str, Any]]:
                 continue
             row = {"model": model, "labeled": f, "n_seeds": len(runs)}
             fields = ["train_seconds"]
-            if model == "ns":
+            if model in ("ns", "probe"):
                 fields += ["pretrain_seconds", "finetune_seconds"]
             for field in fields:
                 values = [float(r.summary[field]) for r in runs if field in r.summary]
@@ -407,7 +425,7 @@ def plot_train_time(rows: list[dict[str, Any]], fractions: list[float], path: Pa
             row = next((r for r in rows if r["model"] == model and r["labeled"] == f), None)
             if row is None:
                 continue
-            pos = i + (j - 1) * width
+            pos = i + (j - (len(MODEL_ORDER) - 1) / 2) * width
             color = MODEL_COLORS[model]
             label = MODEL_LABELS[model] if i == 0 else None
             if "pretrain_seconds" in row and "finetune_seconds" in row:
@@ -416,7 +434,7 @@ def plot_train_time(rows: list[dict[str, Any]], fractions: list[float], path: Pa
                     row["pretrain_seconds"],
                     width,
                     color=color,
-                    label="NS pretraining" if i == 0 else None,
+                    label=f"{MODEL_LABELS[model]}: pretraining" if i == 0 else None,
                 )
                 ax.bar(
                     pos,
@@ -426,7 +444,7 @@ def plot_train_time(rows: list[dict[str, Any]], fractions: list[float], path: Pa
                     color=color,
                     alpha=0.5,
                     hatch="//",
-                    label="NS finetuning" if i == 0 else None,
+                    label=f"{MODEL_LABELS[model]}: finetuning" if i == 0 else None,
                 )
             else:
                 ax.bar(pos, row["total_seconds"], width, color=color, label=label)
@@ -457,6 +475,31 @@ def _seconds(row: dict[str, Any], field: str) -> str:
     if field not in row:
         return "–"
     return f"{seconds(row[field])} ± {seconds(row[f'{field}_std'])}"
+
+
+def probe_section(g: Grid) -> list[str]:
+    """The probe's error per parameter (RMSE on the test doors in units of the parameter's
+    spread over the training doors), mean over seeds, one column per labeled fraction."""
+    by_fraction = {f: [r.metrics["param_error"] for r in g.runs("probe", f)] for f in g.fractions}
+    by_fraction = {f: errors for f, errors in by_fraction.items() if errors}
+    if not by_fraction:
+        return []
+    names = sorted(next(iter(by_fraction.values()))[0])
+    rows = [
+        [name] + [f"{np.mean([e[name] for e in errors]):.2f}" for errors in by_fraction.values()]
+        for name in names
+    ]
+    return [
+        "## The probe: how much of the door the images carry",
+        "",
+        "RMSE of the probe's estimate of each parameter on the test doors, in units of the "
+        "parameter's standard deviation over the training doors (0: exact; 1: no better than "
+        "its mean). The probe and the oracle see the doors' true parameters in training, "
+        "which the paper's models never do: they are references, not competitors.",
+        "",
+        _md_table(["parameter", *(percent(f) for f in by_fraction)], rows),
+        "",
+    ]
 
 
 def render_markdown(
@@ -538,6 +581,7 @@ def render_markdown(
         "![training time](fig_train_time.png)",
         "",
     ]
+    lines += probe_section(g)
     if adapt_section:
         lines += [adapt_section, ""]
     last = len(first["x"]) - 1

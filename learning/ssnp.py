@@ -30,11 +30,15 @@ class SSNP(nn.Module):
 
     name = "ssnp"
     uses_images = True
+    uses_params = False
 
     def __init__(self, cfg: ModelConfig, feature_dim: int):
         super().__init__()
         self.statistician = NeuralStatistician(cfg)
         self.actions = ActionModel(cfg, feature_dim, context_dim=cfg.c_dim)
+        self.reward_weight = cfg.reward_weight
+        self.context_subsets = cfg.context_subsets
+        self.context_dropout = cfg.context_dropout
 
     @property
     def reward_scale(self) -> RewardScale:
@@ -45,7 +49,12 @@ class SSNP(nn.Module):
 
     def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """The batch's loss and its terms, each averaged over the doors it applies to."""
-        loss_x, terms, context = self.statistician.loss(batch.images, beta, generator)
+        loss_x, terms, context = self.statistician.loss(
+            batch.images, beta, generator, subset_context=self.context_subsets
+        )
+        if self.context_dropout:
+            keep = torch.rand(context.shape, generator=generator, device=context.device)
+            context = context * (keep >= self.context_dropout) / (1.0 - self.context_dropout)
         total = loss_x.sum()
         terms = {k: v.mean() for k, v in terms.items()}
         labeled = batch.labeled
@@ -53,7 +62,7 @@ class SSNP(nn.Module):
             loss_a, terms_a = self.actions.loss(
                 batch.features[labeled], batch.rewards[labeled], context[labeled], beta, generator
             )
-            total = total + loss_a.sum()
+            total = total + self.reward_weight * loss_a.sum()
             terms.update({k: v.mean() for k, v in terms_a.items()})
         return total / len(labeled), terms
 

@@ -24,10 +24,11 @@ from learning.config import ModelConfig
 from learning.modules import (
     GaussianMLP,
     ImageDecoder,
-    ImageEncoder,
     RewardHead,
     RewardScale,
+    image_encoder,
     kl,
+    masked_mean,
     normal,
     prepare_images,
     rsample,
@@ -42,7 +43,10 @@ class NeuralStatistician(nn.Module):
         super().__init__()
         hidden = cfg.hidden
         self.image_size = cfg.image_size
-        self.encoder = ImageEncoder(cfg.channels, cfg.image_size, hidden)
+        self.encoder_size = cfg.run_encoder_size
+        self.encoder = image_encoder(
+            cfg.encoder, cfg.channels, self.encoder_size, hidden, cfg.keypoints
+        )
         self.statistic = GaussianMLP([hidden, hidden, cfg.c_dim], cfg.latent_std_floor)
         self.inference = GaussianMLP([hidden + cfg.c_dim, hidden, cfg.z_dim], cfg.latent_std_floor)
         self.latent_decoder = GaussianMLP([cfg.c_dim, hidden, cfg.z_dim], cfg.latent_std_floor)
@@ -71,19 +75,26 @@ class NeuralStatistician(nn.Module):
 
     def context(self, images: Tensor) -> Tensor:
         """uint8 images (B, m, H, W, 3) -> the door representation E[q(c | X)], (B, c_dim)."""
-        return self.encode(prepare_images(images, self.image_size))[1].loc
+        return self.encode(prepare_images(images, self.encoder_size))[1].loc
 
     def loss(
-        self, images: Tensor, beta: float, generator: torch.Generator | None
+        self,
+        images: Tensor,
+        beta: float,
+        generator: torch.Generator | None,
+        subset_context: bool = False,
     ) -> tuple[Tensor, dict[str, Tensor], Tensor]:
         """Per-door ``L_X`` (B,), its terms (per-door values), and E[q(c | X)] (B, c_dim).
 
         Terms: ``image_nll`` [nats per pixel value], ``kl_z`` [nats per image], ``kl_c``
-        [nats per door].
+        [nats per door]. With ``subset_context`` the returned context is E[q(c | X')] of a
+        random subset X' of random size in {1, ..., m} of each door's images instead (the
+        ELBO still uses them all).
         """
         x = prepare_images(images, self.image_size)
         batch, m = x.shape[:2]
-        h, q_c = self.encode(x)
+        same_size = self.encoder_size == self.image_size
+        h, q_c = self.encode(x if same_size else prepare_images(images, self.encoder_size))
         c = rsample(q_c, generator)
         c_per_image = c.unsqueeze(1).expand(-1, m, -1)
         q_z = self.inference(torch.cat([h, c_per_image], -1))
@@ -96,7 +107,11 @@ class NeuralStatistician(nn.Module):
         n_values = m * x[0, 0].numel()
         loss = (nll + beta * (kl_z + kl_c)) / n_values
         terms = {"image_nll": nll / n_values, "kl_z": kl_z / m, "kl_c": kl_c}
-        return loss, terms, q_c.loc
+        if not subset_context:
+            return loss, terms, q_c.loc
+        size = torch.randint(1, m + 1, (batch, 1), generator=generator, device=x.device)
+        rank = torch.rand(batch, m, generator=generator, device=x.device).argsort(1).argsort(1)
+        return loss, terms, self.statistic(masked_mean(h, rank < size)).loc
 
 
 class NSBaseline(nn.Module):
@@ -109,6 +124,7 @@ class NSBaseline(nn.Module):
 
     name = "ns"
     uses_images = True
+    uses_params = False
 
     def __init__(self, cfg: ModelConfig, feature_dim: int):
         super().__init__()

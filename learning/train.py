@@ -49,7 +49,8 @@ from learning.data import (
     with_context,
 )
 from learning.errors import ConfigError, LearningError, RunDirError
-from learning.models import build_model
+from learning.models import MODEL_CLASSES, build_model, trains_on_params
+from learning.modules import ENCODERS
 from learning.predictor import predictive_moments
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
@@ -98,25 +99,23 @@ def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
                 labeled_repeat=cfg.run_labeled_repeat,
             )
         ]
-    if model.name == "np":
+    if model.name in ("np", "oracle"):
         return [Phase("train", epochs, "labeled", model.loss, list(model.parameters()), True)]
+    # ns and probe: an image part trained on every door, then a reward part on the labeled
+    # doors with the image part frozen.
+    image_part, reward_part = (
+        (model.statistician, model.head) if model.name == "ns" else (model.reader, model.actions)
+    )
     return [
-        Phase(
-            "pretrain",
-            epochs,
-            "all",
-            model.pretrain_loss,
-            list(model.statistician.parameters()),
-            False,
-        ),
+        Phase("pretrain", epochs, "all", model.pretrain_loss, list(image_part.parameters()), False),
         Phase(
             "finetune",
             cfg.finetune_epochs,
             "labeled",
             model.finetune_loss,
-            list(model.head.parameters()),
+            list(reward_part.parameters()),
             True,
-            frozen=model.statistician,
+            frozen=image_part,
         ),
     ]
 
@@ -193,7 +192,8 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         "train",
         cfg.labeled,
         cfg.seed,
-        images_per_door=cfg.images_per_door if cfg.model != "np" else 0,
+        images_per_door=cfg.images_per_door if MODEL_CLASSES[cfg.model].uses_images else 0,
+        with_params=trains_on_params(cfg.model),
     )
     splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
     if len(splits.labeled) == 0:
@@ -218,10 +218,13 @@ def execute(plan: Plan, progress: bool = True) -> Path:
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)  # the initial weights
-    model = build_model(cfg.model, cfg.model_config, featurize.dim).to(device)
+    param_names = dataset.param_names if dataset.with_params else ()
+    model = build_model(cfg.model, cfg.model_config, featurize.dim, len(param_names)).to(device)
     if ckpt is None:
         _start_run_dir(out, cfg)
         model.reward_scale.fit(torch.from_numpy(dataset.rewards(plan.splits.labeled)).to(device))
+        if param_names:  # the reference models: the training doors' parameter spread
+            model.param_scale.fit(torch.from_numpy(dataset.params(plan.splits.all)).to(device))
         state = {"epoch": 0, "best_val_rmse": None, "best_epoch": None, "seconds": {}}
     else:
         model.load_state_dict(ckpt["model"])
@@ -238,6 +241,7 @@ def execute(plan: Plan, progress: bool = True) -> Path:
         "n_train_doors": len(plan.splits.all),
         "n_labeled_doors": len(plan.splits.labeled),
         "n_val_doors": len(plan.splits.val),
+        "param_names": list(param_names),
     }
     val = load_doors(dataset, plan.splits.val, featurize, device) if len(plan.splits.val) else None
     first = 0
@@ -270,7 +274,7 @@ def execute(plan: Plan, progress: bool = True) -> Path:
         "device": str(device),
         **{k: v for k, v in data_info.items() if k.startswith("n_")},
     }
-    if cfg.model == "ns":
+    if cfg.model in ("ns", "probe"):  # the models with an image phase and a reward phase
         summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)
         summary["finetune_seconds"] = seconds.get("finetune", 0.0)
     _write_json(out / "summary.json", summary)
@@ -430,6 +434,8 @@ def validate(model: nn.Module, val: Batch, n_samples: int, seed: int) -> dict[st
         context = val.context
     elif model.uses_images:
         context = _contexts(model, val.images)
+    elif model.uses_params:
+        context = model.context(val.params)
     else:
         context = None
     generator = torch.Generator(val.features.device).manual_seed(seed)
@@ -546,13 +552,84 @@ def build_parser() -> ArgumentParser:
     p.add_argument(
         "--image-size",
         type=int,
-        help=f"side of the images fed to the model (default {model_defaults.image_size})",
+        help=f"side of the images the model reconstructs (default {model_defaults.image_size})",
+    )
+    p.add_argument(
+        "--encoder-size",
+        type=int,
+        help="side of the images the image encoder sees (default: --image-size)",
+    )
+    p.add_argument(
+        "--encoder",
+        choices=ENCODERS,
+        help=f"image encoder block (default {model_defaults.encoder})",
+    )
+    p.add_argument(
+        "--keypoints",
+        type=int,
+        help=f"keypoints of the keypoints encoder (default {model_defaults.keypoints})",
+    )
+    p.add_argument(
+        "--posterior-sees-context",
+        type=_boolean,
+        metavar="{true,false}",
+        help="SSNP: q(c_a | A, R, c) instead of q(c_a | A, R) "
+        f"(default {str(model_defaults.posterior_sees_context).lower()})",
+    )
+    for name, text in (
+        ("image-prior", "SSNP: p(c_a | c) as c_a's prior, the decoder does not see c"),
+        ("subset-decoding", "also decode the rewards from c_a given a subset of the pairs"),
+    ):
+        default = str(getattr(model_defaults, name.replace("-", "_"))).lower()
+        p.add_argument(
+            f"--{name}", type=_boolean, metavar="{true,false}", help=f"{text} (default {default})"
+        )
+    p.add_argument(
+        "--context-subsets",
+        type=_boolean,
+        metavar="{true,false}",
+        help="SSNP training: c for the reward decoder from a random subset of the images "
+        f"(default {str(model_defaults.context_subsets).lower()})",
+    )
+    p.add_argument(
+        "--context-dropout",
+        type=float,
+        help="SSNP training: dropout rate of c for the reward decoder "
+        f"(default {model_defaults.context_dropout})",
+    )
+    p.add_argument(
+        "--reward-weight",
+        type=float,
+        help=f"SSNP: weight of the reward loss (default {model_defaults.reward_weight})",
     )
     group = p.add_mutually_exclusive_group()
     group.add_argument("--resume", action="store_true", help="continue from RUN/last.pt")
     group.add_argument("--overwrite", action="store_true", help="replace an existing run")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
+
+
+MODEL_FLAGS = (
+    "image_size",
+    "encoder_size",
+    "encoder",
+    "keypoints",
+    "posterior_sees_context",
+    "reward_weight",
+    "context_subsets",
+    "context_dropout",
+    "image_prior",
+    "subset_decoding",
+)
+"""The ModelConfig fields that have a flag of their own."""
+
+
+def _boolean(text: str) -> bool:
+    if text.lower() in ("true", "1", "yes"):
+        return True
+    if text.lower() in ("false", "0", "no"):
+        return False
+    raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
@@ -563,7 +640,9 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         for f in dataclasses.fields(TrainConfig)
         if f.name != "model_config" and getattr(args, f.name, None) is not None
     }
-    model_flags = {} if args.image_size is None else {"image_size": args.image_size}
+    model_flags = {
+        name: getattr(args, name) for name in MODEL_FLAGS if getattr(args, name, None) is not None
+    }
     cfg = TrainConfig(**flags)
     saved_path = Path(cfg.run_dir) / "config.json"
     if args.resume and saved_path.is_file():

@@ -107,7 +107,7 @@ class StubModel:
         self.config = {"images_per_door": images_per_door}
         self.calls: list[int] = []
 
-    def predict(self, images, ctx_actions, ctx_rewards, query_actions):
+    def predict(self, images, ctx_actions, ctx_rewards, query_actions, params=None):
         assert images.dtype == np.uint8 and images.ndim == 5
         assert ctx_actions.shape[:2] == ctx_rewards.shape and ctx_actions.shape[-1] == 3
         k = ctx_actions.shape[1]
@@ -120,7 +120,9 @@ class StubModel:
         shape = query_actions.shape[:2]
         return np.full(shape, 0.1), np.ones(shape)
 
-    def sample(self, images, ctx_actions, ctx_rewards, query_actions, n_samples, seed=0):
+    def sample(
+        self, images, ctx_actions, ctx_rewards, query_actions, n_samples, seed=0, params=None
+    ):
         mean, std = self.predict(images, ctx_actions, ctx_rewards, query_actions)
         rng = np.random.default_rng(seed)
         return mean + std * rng.standard_normal((n_samples, *mean.shape))
@@ -137,11 +139,14 @@ def fake_metrics(model: str, labeled: float, seed: int, images_per_door: int, n_
         "ssnp": 0.30 * np.exp(-x / 1.5) + 0.10,
         "np": 0.50 * np.exp(-x / 6.0) + 0.05,
         "ns": np.full(n_x, 0.38),
+        "oracle": np.full(n_x, 0.06),
+        "probe": np.full(n_x, 0.2),
     }
     regret = curves[model] + offset
     rmse = 0.5 * regret + 0.02 * (10 - images_per_door)
     ci = np.full(n_x, 0.02)
-    return {
+    extra = {"param_error": {"hinge_side": 0.1, "handle_offset": 0.6}} if model == "probe" else {}
+    return extra | {
         "model": model,
         "labeled": labeled,
         "seed": seed,
@@ -163,8 +168,9 @@ def fake_metrics(model: str, labeled: float, seed: int, images_per_door: int, n_
 
 
 def fake_summary(model: str, labeled: float, seed: int) -> dict:
-    """A ``summary.json``: the SSNP trains in 10 s, the NS in 6 + 8 s, the NP in 3 s."""
+    """A ``summary.json``: the SSNP trains in 10 s, the NS and the probe in 6 + 8 s, the NP
+    and the oracle in 3 s."""
     summary = {"model": model, "labeled": labeled, "seed": seed}
-    if model == "ns":
+    if model in ("ns", "probe"):
         return summary | {"train_seconds": 14.0, "pretrain_seconds": 6.0, "finetune_seconds": 8.0}
-    return summary | {"train_seconds": {"ssnp": 10.0, "np": 3.0}[model]}
+    return summary | {"train_seconds": {"ssnp": 10.0, "np": 3.0, "oracle": 3.0}[model]}

@@ -66,7 +66,7 @@ def test_greedy_beats_random_and_thompson_uses_samples():
 class SpreadModel(StubModel):
     """Same mean everywhere, std growing with the candidate's psi: UCB picks the largest psi."""
 
-    def predict(self, images, ctx_actions, ctx_rewards, query_actions):
+    def predict(self, images, ctx_actions, ctx_rewards, query_actions, params=None):
         return np.zeros(query_actions.shape[:2]), query_actions[..., 0].astype(np.float64)
 
 

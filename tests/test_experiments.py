@@ -87,7 +87,7 @@ def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path, 
     fake = FakeTraining(monkeypatch)
     out = tmp_path / "report"
     assert ex.main(grid_argv(store, out)) == 0
-    n_runs = 3 * 2 * 2 + 2 * 2  # main grid + SSNP at 1 image per door
+    n_runs = len(ex.MODELS) * 2 * 2 + 2 * 2  # main grid + SSNP at 1 image per door
     assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
     first = fake.trained[0]
     assert first[first.index("--images-per-door") + 1] == "3" and "--resume" not in first
@@ -122,7 +122,8 @@ def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch
     fake = FakeTraining(monkeypatch)
     argv = ["--demo", "--data", str(store), "--out", str(tmp_path / "d"), "--adapt-models"]
     assert ex.main([*argv, "--images-per-door", "1", "3"]) == 0
-    assert len(fake.trained) == 3 * 3 + 3  # one seed; the SSNP also at 1 image per door
+    # one seed; the SSNP also at 1 image per door
+    assert len(fake.trained) == len(ex.MODELS) * 3 + 3
     assert {a[a.index("--seed") + 1] for a in fake.trained} == {"0"}
     ssnp = fake.trained[0]
     assert ssnp[ssnp.index("--epochs") + 1] == str(round(0.25 * ex.DEFAULT_EPOCHS["ssnp"]))
@@ -160,7 +161,7 @@ def test_an_interrupted_grid_says_so_in_one_line_and_resumes(store, tmp_path, mo
     assert ex.main(grid_argv(store, out)) == 130
     assert capsys.readouterr().err.strip().splitlines()[-1].startswith("interrupted; run the same")
     assert ex.main(grid_argv(store, out)) == 0
-    assert fake.reported == [3 * 2 * 2 + 2 * 2]
+    assert fake.reported == [len(ex.MODELS) * 2 * 2 + 2 * 2]
 
 
 def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path, monkeypatch):
