@@ -49,12 +49,13 @@ class ModelConfig:
     q(c_a | A, R), so c_a can encode what the interactions say beyond what the images did."""
     reward_weight: float = 1.0
     """SSNP: weight of the reward loss L_a against the image loss L_X."""
-    image_prior: bool = False
-    """SSNP: c reaches the rewards only through c_a: its prior is p(c_a | c) (an MLP of c)
-    instead of N(0, I), its posterior q(c_a | A, R, c), and the decoder p(r | c_a, a) does not
-    see c. Images then set the belief about the door's reward function that its interactions
-    update, as the NP's interactions do from N(0, I)."""
-    subset_decoding: bool = False
+    context_prior: bool = True
+    """The door's context c (the SSNP's image code; the references' parameters) reaches the
+    rewards only through c_a: c_a's prior is p(c_a | c) (an MLP of c) instead of N(0, I), its
+    posterior q(c_a | A, R, c), and the decoder p(r | c_a, a) does not see c. The context then
+    sets the belief about the door's reward function that its interactions update, as the
+    NP's interactions update N(0, I)."""
+    subset_decoding: bool = True
     """Action model: also decode the door's rewards from c_a ~ q(c_a | a random subset of
     random size 0..n-1 of its pairs), as prediction does with few interactions."""
     context_subsets: bool = False
@@ -133,6 +134,11 @@ class TrainConfig:
     labeled_repeat: int | None = None
     """Visits of each labeled door per SSNP epoch; None: round(0.5 / labeled), at least 1
     (so the reward part sees each labeled door about as often as at 50 % labeled)."""
+    action_steps: int = 3
+    """SSNP: after each training step, this many steps of the action model alone (L_a) on
+    batches of labeled doors, with their image codes c encoded once per epoch (no gradient
+    to the images). The action model then gets about as many updates as the NP baseline's,
+    at the cost of an MLP step each."""
     images_per_door: int | None = None
     """Images of each door used in training (the first m); None: all the store has."""
     device: str = "auto"
@@ -168,6 +174,7 @@ class TrainConfig:
             "must be at least 1",
         )
         _check(self.batch_size >= 1, "batch_size", "must be at least 1")
+        _check(self.action_steps >= 0, "action_steps", "must be non-negative")
         _check(self.lr > 0, "lr", "must be positive")
         _check(0.0 <= self.min_lr_fraction <= 1.0, "min_lr_fraction", "must lie in [0, 1]")
         _check(self.grad_clip >= 0, "grad_clip", "must be non-negative")

@@ -49,7 +49,7 @@ from learning.errors import LearningError
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
-DEFAULT_ADAPT_MODELS = ("ssnp", "np")
+DEFAULT_ADAPT_MODELS = ("ssnp", "np", "oracle", "probe")
 DEMO_GENERATE = "python -m doors.generate --n 400 --n-test 50 --resolution 32 --out data/demo"
 """The demo's dataset (``make demo`` runs it first); 32 pixels is what the models see anyway."""
 DEMO = {

@@ -14,6 +14,18 @@ reward: ``[sum_j -log p(r_j | c_a, c, a_j) + beta * (KL(q(c_a|A,R) || N(0,I))
 most ``free_nats`` of it is free), with c_a ~ q(c_a | A, R) and (A', R') a random
 subset of random size in {1, ..., n}. The NLL is of rewards in normalised units (the training
 rewards' mean and std), which only shifts it by the constant log(std).
+
+Options (``ModelConfig``), all off in the paper's form:
+
+- ``context_prior``: c enters only through c_a. N(0, I) becomes p(c_a | c), an MLP of c, in
+  both KLs' place and at k = 0; the posterior is q(c_a | A, R, c); the decoder is
+  p(r | c_a, a). A door's images then give a belief over its reward functions (with a spread
+  that exploration can use) which its interactions update, the way the NP's interactions
+  update N(0, I), instead of a point the decoder can lean on while c_a goes unused.
+- ``posterior_sees_context``: q(c_a | A, R, c) with the decoder still seeing c.
+- ``subset_decoding``: ``L_a`` also holds ``-sum_j log p(r_j | c_a', c, a_j) / n`` with c_a'
+  drawn from the posterior of a random subset of size in {0, ..., n-1} (size 0: the prior):
+  the rewards decoded as prediction decodes them, from few interactions or none.
 """
 
 from __future__ import annotations
@@ -47,21 +59,21 @@ class ActionModel(nn.Module):
         self.free_nats = cfg.free_nats
         self.subset_decoding = cfg.subset_decoding
         self.pair_encoder = mlp([feature_dim + 1, cfg.hidden, cfg.hidden])
-        # With an image prior, c reaches the rewards only through c_a: p(c_a | c) replaces
+        # With a context prior, c reaches the rewards only through c_a: p(c_a | c) replaces
         # N(0, I), the posterior is q(c_a | A, R, c), and the decoder does not see c.
-        self.image_prior = (
+        self.context_prior = (
             GaussianMLP([context_dim, cfg.hidden, cfg.ca_dim], cfg.latent_std_floor)
-            if cfg.image_prior and context_dim
+            if cfg.context_prior and context_dim
             else None
         )
         # q(c_a | A, R, c) when the posterior sees the context c: its aggregator gets c too.
-        sees = cfg.posterior_sees_context or self.image_prior is not None
+        sees = cfg.posterior_sees_context or self.context_prior is not None
         self.posterior_context_dim = context_dim if sees else 0
         self.aggregator = GaussianMLP(
             [cfg.hidden + self.posterior_context_dim, cfg.hidden, cfg.ca_dim],
             cfg.latent_std_floor,
         )
-        self.decoder_context_dim = 0 if self.image_prior is not None else context_dim
+        self.decoder_context_dim = 0 if self.context_prior is not None else context_dim
         self.decoder = RewardHead(
             cfg.ca_dim + self.decoder_context_dim + feature_dim, cfg.hidden, cfg.reward_std_floor
         )
@@ -69,8 +81,8 @@ class ActionModel(nn.Module):
 
     def prior(self, context: Tensor | None, like: Tensor) -> Normal:
         """p(c_a | c) with an image prior, else N(0, I); (B, ca_dim) for ``like`` (B, ...)."""
-        if self.image_prior is not None:
-            return self.image_prior(context)
+        if self.context_prior is not None:
+            return self.context_prior(context)
         return standard_normal((like.shape[0], self.ca_dim), like)
 
     def posterior(
@@ -172,7 +184,40 @@ class ActionModel(nn.Module):
         return self.reward_scale.denormalise(loc, scale)
 
 
-class NeuralProcess(nn.Module):
+class RewardModel(nn.Module):
+    """A model whose rewards come from an :class:`ActionModel` ``self.actions``: the reward
+    scale, the batch-mean ``L_a`` and prediction are the action model's."""
+
+    actions: ActionModel
+
+    @property
+    def reward_scale(self) -> RewardScale:
+        return self.actions.reward_scale
+
+    def mean_action_loss(
+        self, batch: Any, context: Tensor | None, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
+        """``L_a`` of the batch's (labeled) doors given their contexts, and its terms, each
+        averaged over the doors."""
+        loss, terms = self.actions.loss(batch.features, batch.rewards, context, beta, generator)
+        return loss.mean(), {k: v.mean() for k, v in terms.items()}
+
+    def reward_distribution(
+        self,
+        context: Tensor | None,
+        ctx_features: Tensor,
+        ctx_rewards: Tensor,
+        query_features: Tensor,
+        n_samples: int,
+        generator: torch.Generator | None,
+    ) -> tuple[Tensor, Tensor]:
+        """Decoder Normals [m], each (n_samples, B, q), under draws c_a ~ q(c_a | context)."""
+        return self.actions.reward_distribution(
+            context, ctx_features, ctx_rewards, query_features, n_samples, generator
+        )
+
+
+class NeuralProcess(RewardModel):
     """``np``: the Neural Process alone, trained on labeled doors, blind to images."""
 
     name = "np"
@@ -183,21 +228,9 @@ class NeuralProcess(nn.Module):
         super().__init__()
         self.actions = ActionModel(cfg, feature_dim, context_dim=0)
 
-    @property
-    def reward_scale(self) -> RewardScale:
-        return self.actions.reward_scale
-
     def context(self, images: Tensor | None) -> None:
         return None
 
     def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """``L_a`` averaged over the batch's (all labeled) doors, and its terms."""
-        loss, terms = self.actions.loss(batch.features, batch.rewards, None, beta, generator)
-        return loss.mean(), {k: v.mean() for k, v in terms.items()}
-
-    def reward_distribution(
-        self, context, ctx_features, ctx_rewards, query_features, n_samples, generator
-    ):
-        return self.actions.reward_distribution(
-            None, ctx_features, ctx_rewards, query_features, n_samples, generator
-        )
+        return self.mean_action_loss(batch, None, beta, generator)

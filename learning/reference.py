@@ -28,11 +28,11 @@ import torch
 from torch import Tensor, nn
 
 from learning.config import ModelConfig
-from learning.modules import RewardScale, Standardiser, image_encoder, mlp, prepare_images
-from learning.neural_process import ActionModel
+from learning.modules import Standardiser, image_encoder, mlp, prepare_images
+from learning.neural_process import ActionModel, RewardModel
 
 
-class Oracle(nn.Module):
+class Oracle(RewardModel):
     """``oracle``: the action model with the door's true, standardised parameters as c."""
 
     name = "oracle"
@@ -44,26 +44,13 @@ class Oracle(nn.Module):
         self.param_scale = Standardiser(param_dim)
         self.actions = ActionModel(cfg, feature_dim, context_dim=param_dim)
 
-    @property
-    def reward_scale(self) -> RewardScale:
-        return self.actions.reward_scale
-
     def context(self, params: Tensor) -> Tensor:
         """True parameters (B, P) in the store's units -> standardised (B, P)."""
         return self.param_scale.normalise(params)
 
     def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """``L_a`` averaged over the batch's (all labeled) doors, and its terms."""
-        context = self.context(batch.params)
-        loss, terms = self.actions.loss(batch.features, batch.rewards, context, beta, generator)
-        return loss.mean(), {k: v.mean() for k, v in terms.items()}
-
-    def reward_distribution(
-        self, context, ctx_features, ctx_rewards, query_features, n_samples, generator
-    ):
-        return self.actions.reward_distribution(
-            context, ctx_features, ctx_rewards, query_features, n_samples, generator
-        )
+        return self.mean_action_loss(batch, self.context(batch.params), beta, generator)
 
 
 class ParamReader(nn.Module):
@@ -86,7 +73,7 @@ class ParamReader(nn.Module):
         return self.regressor(h.mean(1))
 
 
-class Probe(nn.Module):
+class Probe(RewardModel):
     """``probe``: a supervised parameter reader, then the oracle's action model on its output."""
 
     name = "probe"
@@ -98,10 +85,6 @@ class Probe(nn.Module):
         self.param_scale = Standardiser(param_dim)
         self.reader = ParamReader(cfg, param_dim)
         self.actions = ActionModel(cfg, feature_dim, context_dim=param_dim)
-
-    @property
-    def reward_scale(self) -> RewardScale:
-        return self.actions.reward_scale
 
     def context(self, images: Tensor) -> Tensor:
         """The estimated standardised parameters (B, P) of doors given by their images."""
@@ -115,14 +98,4 @@ class Probe(nn.Module):
 
     def finetune_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """Phase 2: ``L_a`` with c = the frozen reader's estimate (``batch.context``)."""
-        loss, terms = self.actions.loss(
-            batch.features, batch.rewards, batch.context, beta, generator
-        )
-        return loss.mean(), {k: v.mean() for k, v in terms.items()}
-
-    def reward_distribution(
-        self, context, ctx_features, ctx_rewards, query_features, n_samples, generator
-    ):
-        return self.actions.reward_distribution(
-            context, ctx_features, ctx_rewards, query_features, n_samples, generator
-        )
+        return self.mean_action_loss(batch, batch.context, beta, generator)

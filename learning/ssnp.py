@@ -17,15 +17,14 @@ from __future__ import annotations
 from typing import Any
 
 import torch
-from torch import Tensor, nn
+from torch import Tensor
 
 from learning.config import ModelConfig
-from learning.modules import RewardScale
-from learning.neural_process import ActionModel
+from learning.neural_process import ActionModel, RewardModel
 from learning.statistician import NeuralStatistician
 
 
-class SSNP(nn.Module):
+class SSNP(RewardModel):
     """Context learner + action model; see the module docstring for the loss."""
 
     name = "ssnp"
@@ -39,10 +38,6 @@ class SSNP(nn.Module):
         self.reward_weight = cfg.reward_weight
         self.context_subsets = cfg.context_subsets
         self.context_dropout = cfg.context_dropout
-
-    @property
-    def reward_scale(self) -> RewardScale:
-        return self.actions.reward_scale
 
     def context(self, images: Tensor) -> Tensor:
         return self.statistician.context(images)
@@ -66,16 +61,7 @@ class SSNP(nn.Module):
             terms.update({k: v.mean() for k, v in terms_a.items()})
         return total / len(labeled), terms
 
-    def reward_distribution(
-        self,
-        context: Tensor,
-        ctx_features: Tensor,
-        ctx_rewards: Tensor,
-        query_features: Tensor,
-        n_samples: int,
-        generator: torch.Generator | None,
-    ) -> tuple[Tensor, Tensor]:
-        """Decoder Normals [m], each (n_samples, B, q), under draws c_a ~ q(c_a | context)."""
-        return self.actions.reward_distribution(
-            context, ctx_features, ctx_rewards, query_features, n_samples, generator
-        )
+    def action_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+        """``L_a`` of labeled doors whose image codes are given (``batch.context``, detached):
+        the action model's own steps (TrainConfig.action_steps)."""
+        return self.mean_action_loss(batch, batch.context, beta, generator)

@@ -24,7 +24,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -82,6 +82,9 @@ class Phase:
     frozen: nn.Module | None = None
     labeled_repeat: int = 1
     """For 'all': times each labeled door is visited per epoch."""
+    action_steps: int = 0
+    """For 'all': steps of the action model alone (``model.action_loss``) after each step,
+    on the labeled doors with their contexts encoded at the start of the epoch."""
 
 
 def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
@@ -97,6 +100,7 @@ def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
                 list(model.parameters()),
                 True,
                 labeled_repeat=cfg.run_labeled_repeat,
+                action_steps=cfg.action_steps,
             )
         ]
     if model.name in ("np", "oracle"):
@@ -325,6 +329,12 @@ def _run_phase(
 
     if val is not None and phase.frozen is not None:
         val = with_context(val, _contexts(model, val.images))
+    # The labeled doors' images, held in memory for the action model's own steps.
+    action_doors = (
+        load_doors(plan.dataset, plan.splits.labeled, featurize, device)
+        if phase.action_steps
+        else None
+    )
     total_steps = phase.epochs * steps_per_epoch
     bar = tqdm(
         total=(first + phase.epochs - state["epoch"]) * steps_per_epoch,
@@ -337,6 +347,11 @@ def _run_phase(
         epoch_started = time.perf_counter()
         generator = epoch_generator(cfg.seed, epoch, device)
         step = (epoch - first) * steps_per_epoch
+        action_batches = (
+            _action_batches(model, action_doors, cfg.batch_size, generator)
+            if action_doors is not None
+            else None
+        )
         model.train()
         sums: dict[str, float] = {}
         counts: dict[str, int] = {}
@@ -349,11 +364,10 @@ def _run_phase(
             loss, terms = phase.loss(batch, beta, generator)
             if not torch.isfinite(loss):
                 raise TrainingError(f"loss is {loss.item()} at epoch {epoch + 1}, step {i}")
-            optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            if cfg.grad_clip:
-                nn.utils.clip_grad_norm_(phase.parameters, cfg.grad_clip)
-            optimizer.step()
+            _step(loss, optimizer, phase.parameters, cfg.grad_clip)
+            for _ in range(phase.action_steps):
+                action_loss, _ = model.action_loss(next(action_batches), beta, generator)
+                _step(action_loss, optimizer, phase.parameters, cfg.grad_clip)
             for name, value in {"loss": loss, **terms}.items():
                 sums[name] = sums.get(name, 0.0) + float(value.detach())
                 counts[name] = counts.get(name, 0) + 1
@@ -408,6 +422,26 @@ def _run_phase(
                 val_rmse=f"{metrics['val_rmse']:.4f}",
             )
     bar.close()
+
+
+def _step(loss: Tensor, optimizer: torch.optim.Optimizer, parameters, grad_clip: float) -> None:
+    """One optimiser step on ``loss``; parameters it does not reach keep their values (their
+    gradients stay None, which Adam skips)."""
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    if grad_clip:
+        nn.utils.clip_grad_norm_(parameters, grad_clip)
+    optimizer.step()
+
+
+def _action_batches(
+    model: nn.Module, doors: Batch, batch_size: int, generator: torch.Generator
+) -> Iterator[Batch]:
+    """Endless minibatches of ``doors`` with their contexts encoded now (no gradient): what
+    the action model trains on between the SSNP's steps in this epoch."""
+    pool = with_context(doors, _contexts(model, doors.images))
+    while True:
+        yield from pool.shuffled(batch_size, generator)
 
 
 @torch.no_grad()
@@ -531,6 +565,12 @@ def build_parser() -> ArgumentParser:
         type=int,
         help="visits of each labeled door per SSNP epoch (default round(0.5 / labeled))",
     )
+    p.add_argument(
+        "--action-steps",
+        type=int,
+        help="SSNP: steps of the action model alone, on the labeled doors, after each step "
+        f"(default {defaults.action_steps})",
+    )
     p.add_argument("--device", choices=DEVICES, help="auto: cuda if available (default auto)")
     p.add_argument(
         "--batch-size", type=int, help=f"doors per batch (default {defaults.batch_size})"
@@ -577,7 +617,7 @@ def build_parser() -> ArgumentParser:
         f"(default {str(model_defaults.posterior_sees_context).lower()})",
     )
     for name, text in (
-        ("image-prior", "SSNP: p(c_a | c) as c_a's prior, the decoder does not see c"),
+        ("context-prior", "p(c_a | c) as c_a's prior; the decoder does not see c"),
         ("subset-decoding", "also decode the rewards from c_a given a subset of the pairs"),
     ):
         default = str(getattr(model_defaults, name.replace("-", "_"))).lower()
@@ -618,7 +658,7 @@ MODEL_FLAGS = (
     "reward_weight",
     "context_subsets",
     "context_dropout",
-    "image_prior",
+    "context_prior",
     "subset_decoding",
 )
 """The ModelConfig fields that have a flag of their own."""

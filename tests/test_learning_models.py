@@ -183,5 +183,29 @@ def test_free_bits_charge_the_action_kl_only_above_the_threshold():
             charged = free * cfg.ca_dim
         else:
             charged = terms["kl_ca"]
-        expected = terms["reward_nll"] + (charged + terms["kl_subset"]) / n
+        expected = terms["reward_nll"] + terms["subset_nll"] + (charged + terms["kl_subset"]) / n
         assert torch.allclose(loss, expected, atol=1e-5)
+
+
+def test_subset_decoding_adds_the_few_pair_nll_only_when_configured():
+    batch = random_batch()
+    labeled = batch.select(torch.nonzero(batch.labeled).flatten())
+    for on in (True, False):
+        model = build_model("np", dataclasses.replace(TINY, subset_decoding=on), F)
+        g = torch.Generator().manual_seed(0)
+        loss, terms = model.actions.loss(labeled.features, labeled.rewards, None, 1.0, g)
+        assert ("subset_nll" in terms) == on
+
+
+def test_a_context_prior_is_the_prediction_without_pairs_and_the_decoder_ignores_c():
+    cfg = dataclasses.replace(TINY, context_prior=True)
+    model = build_model("ssnp", cfg, F).actions
+    context = torch.randn(3, cfg.c_dim)
+    features = torch.randn(3, 4, F)
+    prior = model.prior(context, features)
+    empty = model.posterior(features[:, :0], torch.zeros(3, 0), context=context)
+    assert torch.equal(empty.loc, prior.loc) and not torch.allclose(prior.loc[0], prior.loc[1])
+    c_a = torch.randn(3, cfg.ca_dim)
+    a = model.decode(c_a, context, features)[0]
+    b = model.decode(c_a, context + 5.0, features)[0]
+    assert torch.equal(a, b)  # c reaches the rewards only through c_a

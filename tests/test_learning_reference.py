@@ -66,7 +66,7 @@ def test_param_columns_encode_door_params_as_the_store_does():
 
 
 def test_oracle_trains_loads_and_predicts_from_the_doors_params(store, tmp_path):
-    out = run(store, tmp_path / "oracle", "oracle", epochs=60)
+    out = run(store, tmp_path / "oracle", "oracle", epochs=200)
     model = learning.load(out)
     assert model.param_names == ("handle_offset", "hinge_side", "opening_limit")
     test = zarr.open_group(str(store), mode="r")["test"]
@@ -146,7 +146,8 @@ def test_the_posterior_sees_the_image_code_only_when_configured():
     context = torch.randn(2, 8)
     for sees, differs in ((True, True), (False, False)):
         torch.manual_seed(0)
-        model = ActionModel(dataclasses.replace(TINY, posterior_sees_context=sees), 4, 8)
+        options = dataclasses.replace(TINY, posterior_sees_context=sees, context_prior=False)
+        model = ActionModel(options, 4, 8)
         a = model.posterior(features, rewards, context=context).loc
         b = model.posterior(features, rewards, context=context + 1.0).loc
         assert (not torch.allclose(a, b)) == differs
