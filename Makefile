@@ -29,7 +29,7 @@ test: setup lint
 
 # The whole pipeline at a size that finishes in about 10 minutes on a 2-core CPU.
 demo: setup
-	$(PY) -m doors.generate --n 400 --n-test 50 --resolution 32 --out data/demo --resume
+	$(PY) -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo --resume
 	$(PY) -m learning.experiments --demo --jobs $(JOBS)
 
 reproduce: setup

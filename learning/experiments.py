@@ -50,17 +50,19 @@ DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
 DEFAULT_ADAPT_MODELS = ("ssnp", "np", "oracle", "probe")
-DEMO_GENERATE = "python -m doors.generate --n 400 --n-test 50 --resolution 32 --out data/demo"
+DEMO_GENERATE = "python -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo"
 """The demo's dataset (``make demo`` runs it first); 32 pixels is what the models see anyway."""
 DEMO = {
     "data": "data/demo",
     "out": "reports/demo",
+    "fractions": [0.1, 0.5],
     "seeds": [0],
     "images_per_door": [1, 10],
-    "epoch_scale": 0.25,
+    "epoch_scale": 1.0,
     "adapt_doors": 20,
 }
-"""What ``--demo`` fills in: the whole pipeline in about 10 minutes on a 2-core CPU."""
+"""What ``--demo`` fills in: the whole pipeline, every model at its default epochs on 1000
+doors, in under 5 minutes on a 2-core CPU (docs/benchmarks.md)."""
 
 
 class ExperimentError(LearningError):

@@ -122,11 +122,13 @@ def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch
     fake = FakeTraining(monkeypatch)
     argv = ["--demo", "--data", str(store), "--out", str(tmp_path / "d"), "--adapt-models"]
     assert ex.main([*argv, "--images-per-door", "1", "3"]) == 0
-    # one seed; the SSNP also at 1 image per door
-    assert len(fake.trained) == len(ex.MODELS) * 3 + 3
+    # one seed, the demo's fractions; the SSNP also at 1 image per door
+    fractions = len(ex.DEMO["fractions"])
+    assert len(fake.trained) == (len(ex.MODELS) + 1) * fractions
     assert {a[a.index("--seed") + 1] for a in fake.trained} == {"0"}
     ssnp = fake.trained[0]
-    assert ssnp[ssnp.index("--epochs") + 1] == str(round(0.25 * ex.DEFAULT_EPOCHS["ssnp"]))
+    epochs = round(ex.DEMO["epoch_scale"] * ex.DEFAULT_EPOCHS["ssnp"])
+    assert ssnp[ssnp.index("--epochs") + 1] == str(epochs)
     monkeypatch.chdir(tmp_path)  # where there is no data/demo
     with pytest.raises(SystemExit):
         ex.main(["--demo"])
