@@ -363,7 +363,20 @@ def generate(sizes: Sizes, workdir: Path) -> list[Figure]:
         Figure("2 workers / 1 worker", rates[2] / rates[1], "×",
                f"wall clock, {usable_cpus()} usable CPUs, starting the workers included")
     )  # fmt: skip
+    block, digest = in_fresh_process(_digest_in_child, config, sizes.repeats).value
+    figures.append(
+        Figure("block digest / block generation", 100 * digest / block, "%",
+               f"doors.integrity.block_digest of one {config['block_size']}-door block "
+               f"({1000 * digest:.1f} ms) against generate_block ({block:.2f} s), one process")
+    )  # fmt: skip
     return figures
+
+
+def _digest_in_child(config: dict, repeats: int) -> tuple[float, float]:
+    """``bench.bench_generate.bench_digest`` in a child (it renders)."""
+    from bench.bench_generate import GenerateConfig, bench_digest
+
+    return bench_digest(GenerateConfig.from_dict(config), repeats)
 
 
 def _learning_speed_in_child(repeats: int) -> dict:

@@ -11,7 +11,9 @@ Two parts, each with 1 and 2 worker processes (``--workers``):
    shader), beside PyBullet's TinyRenderer (``p.DIRECT``, ``p.loadURDF`` of the same URDF written
    to a temporary file, ``p.getCameraImage(..., renderer=ER_TINY_RENDERER)`` with the same view
    and projection).
-2. **The whole generator** (``doors.generate.generate``: sampling, rendering, rewards of the
+2. **Block digests**: ``doors.integrity.block_digest`` of one block against ``generate_block``
+   of the same block, in one process (their ratio is what the digests add to generation).
+3. **The whole generator** (``doors.generate.generate``: sampling, rendering, rewards of the
    actions and candidates, compression, zarr writes) for ``--n`` + ``--n-test`` doors, with the
    time extrapolated linearly to the default 8000 + 200 doors when fewer are run.
 
@@ -189,6 +191,25 @@ def bench_generator(config: GenerateConfig, workers: int) -> tuple[float, float]
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def bench_digest(config: GenerateConfig, repeats: int = 3) -> tuple[float, float]:
+    """(seconds to generate one block, seconds to digest it): the median over ``repeats`` of
+    ``generate_block`` of the first training block and of ``block_digest`` of its arrays, in
+    this process, so that their ratio is what digests add to generation."""
+    from doors.generate import generate_block
+    from doors.integrity import block_digest
+
+    start, stop = config.block_range("train", 0)
+    generated, digested = [], []
+    for _ in range(repeats):
+        began = time.perf_counter()
+        arrays = generate_block(config, "train", start, stop)
+        generated.append(time.perf_counter() - began)
+        began = time.perf_counter()
+        block_digest(arrays)
+        digested.append(time.perf_counter() - began)
+    return float(np.median(generated)), float(np.median(digested))
+
+
 def write_picture(config: GenerateConfig, path: Path, n_doors: int = 4) -> None:
     """Rows of doors: pyrender's images above PyBullet's, same doors, angles and cameras."""
     import matplotlib
@@ -258,6 +279,11 @@ def main() -> None:
     if args.picture:
         write_picture(config, Path(args.picture))
         print(f"\n(pictures of both renderers' images: {args.picture})")
+    block, digest = bench_digest(config)
+    print(
+        f"\nBlock digest (doors.integrity): {1000 * digest:.1f} ms per {config.block_size}-door "
+        f"block against {block:.2f} s to generate it: {100 * digest / block:.2f} %"
+    )
     if args.skip_generator:
         return
     n = config.n + config.n_test

@@ -32,17 +32,14 @@ import torch
 import zarr
 from torch.utils.data import Dataset, Sampler
 
-from doors.errors import DoorError
+from doors.errors import DatasetError
+from doors.integrity import read_rows
 
 SCHEMA_VERSION = 1
 SPLITS = ("train", "test")
 _PER_DOOR_ARRAYS = ("images", "actions", "rewards", "block_complete")
 # Salt that separates the labeled-subset stream from every other use of the same seed.
 _LABEL_SALT = 0x1ABE1ED
-
-
-class DatasetError(DoorError, ValueError):
-    """The path is not a complete door store of the expected schema, or an argument is bad."""
 
 
 def labeled_mask(n_doors: int, fraction: float, seed: int) -> np.ndarray:
@@ -229,23 +226,25 @@ class _ProcessState:
         self.pid = os.getpid()
         root = open_store(dataset.path)
         split = dataset.split
+        self.path, self.split = dataset.path, split
         self.images_array = root[f"{split}/images"]
         self.images_per_door = dataset.images_per_door
         self.block_size = dataset.block_size
-        self.actions = np.asarray(root[f"{split}/actions"][:], dtype=np.float32)
+        self.actions = self._read(root[f"{split}/actions"]).astype(np.float32)
         labeled_rows = np.flatnonzero(dataset.labeled)
         # Only the rows of labeled doors are requested from the store.
-        self.rewards = np.asarray(
-            root[f"{split}/rewards"].get_orthogonal_selection((labeled_rows, slice(None))),
-            dtype=np.float32,
-        )
+        self.rewards = self._read(root[f"{split}/rewards"], labeled_rows).astype(np.float32)
         self.reward_row = np.full(len(dataset.labeled), -1, dtype=np.int64)
         self.reward_row[labeled_rows] = np.arange(len(labeled_rows))
         if dataset.with_params:
-            columns = [root[f"{split}/params/{name}"][:] for name in dataset.param_names]
+            columns = [self._read(root[f"{split}/params/{name}"]) for name in dataset.param_names]
             self.params = np.stack(columns, -1).astype(np.float32)
         self._block: int | None = None
         self._block_images: np.ndarray | None = None
+
+    def _read(self, array: zarr.Array, rows: slice | np.ndarray = slice(None)) -> np.ndarray:
+        """``array[rows]``; a chunk that cannot be decoded is a DamagedStore naming its block."""
+        return read_rows(array, rows, self.path, self.split, self.block_size)
 
     def images_of(self, index: int) -> np.ndarray:
         shape = self.images_array.shape
@@ -255,7 +254,9 @@ class _ProcessState:
         if block != self._block:
             start = block * self.block_size
             stop = min(start + self.block_size, shape[0])
-            self._block_images = self.images_array[start:stop, : self.images_per_door]
+            self._block_images = self._read(self.images_array, slice(start, stop))[
+                :, : self.images_per_door
+            ]
             self._block = block
         return self._block_images[index - block * self.block_size]
 

@@ -35,3 +35,21 @@ class URDFGenerationError(DoorError):
 
 class KinematicsError(DoorError):
     """Pinocchio could not build the door model, or a query was malformed."""
+
+
+class DatasetError(DoorError, ValueError):
+    """The path is not a complete door store of the expected schema, or an argument is bad."""
+
+
+class DamagedStore(DatasetError):
+    """A block of a store cannot be decoded or no longer matches its digest (doors.integrity).
+
+    ``store``, ``split`` and ``block`` name it; the message ends with the repair command.
+    """
+
+    def __init__(self, store: object, split: str, block: int, reason: str):
+        self.store, self.split, self.block = str(store), split, int(block)
+        super().__init__(
+            f"{store}: {split} block {block} is damaged ({reason}); repair it with "
+            f"python -m doors.generate --out {store} --resume --repair"
+        )

@@ -40,6 +40,13 @@ import planning
 from doors import __version__
 from doors.cli import ArgumentParser
 from doors.errors import DoorError
+from doors.integrity import (
+    DIGEST_ARRAY,
+    block_digest,
+    complete_blocks,
+    has_digests,
+    iter_checks,
+)
 from doors.params import PRESETS, DoorParams, get_preset
 from doors.render import DoorRenderer, ViewDistribution, sample_views, shared_renderer
 
@@ -288,13 +295,20 @@ def _create_store(path: Path, config: GenerateConfig) -> None:
                 dtype=dtype,
                 compressors=_compressors(dtype),
             )
-        # One chunk per flag: marking a block rewrites only its own tiny file.
+        # One chunk per flag (and per digest): marking a block rewrites only its own file.
         root.create_array(
             f"{split}/block_complete",
             shape=(config.n_blocks(split),),
             chunks=(1,),
             dtype=bool,
             fill_value=False,
+        )
+        root.create_array(
+            f"{split}/{DIGEST_ARRAY}",
+            shape=(config.n_blocks(split),),
+            chunks=(1,),
+            dtype=str,
+            fill_value="",
         )
 
 
@@ -372,24 +386,36 @@ def pending_blocks(root: zarr.Group, config: GenerateConfig) -> list[tuple[str, 
 
 
 def write_block(
-    root: zarr.Group, config: GenerateConfig, split: str, block: int, arrays: dict[str, Any]
+    root: zarr.Group,
+    config: GenerateConfig,
+    split: str,
+    block: int,
+    arrays: dict[str, Any],
+    digest: str | None = None,
 ) -> None:
-    """Write a block's arrays, then (only then) mark it complete."""
+    """Write a block's arrays and its digest (computed here if not given; a store from before
+    digests gets none), then (only then) mark it complete."""
     start, stop = config.block_range(split, block)
     for name, value in arrays.items():
         root[f"{split}/{name}"][start:stop] = value
+    if has_digests(root, split):
+        root[f"{split}/{DIGEST_ARRAY}"][block] = digest or block_digest(arrays)
     root[f"{split}/block_complete"][block] = True
 
 
 # Driver ----------------------------------------------------------------------------------------
-def run_block(config: GenerateConfig, split: str, block: int) -> tuple[str, int, dict[str, Any]]:
-    """``(split, block, arrays)`` of one block: :func:`generate_block` over its door range, in
-    the shape a driver hands to :func:`write_block` (what a pool or a cluster engine maps)."""
+def run_block(
+    config: GenerateConfig, split: str, block: int
+) -> tuple[str, int, dict[str, Any], str]:
+    """``(split, block, arrays, digest)`` of one block: :func:`generate_block` over its door
+    range and the arrays' digest, in the shape a driver hands to :func:`write_block` (what a
+    pool or a cluster engine maps; the digest is computed where the block is)."""
     start, stop = config.block_range(split, block)
-    return split, block, generate_block(config, split, start, stop)
+    arrays = generate_block(config, split, start, stop)
+    return split, block, arrays, block_digest(arrays)
 
 
-def _results(config, blocks, workers) -> Iterator[tuple[str, int, dict[str, Any]]]:
+def _results(config, blocks, workers) -> Iterator[tuple[str, int, dict[str, Any], str]]:
     """Computed blocks as they finish: in this process for one worker, else from a pool."""
     if workers == 1:
         for split, block in blocks:
@@ -431,6 +457,8 @@ class Summary:
     seconds: float
     images: int
     remaining_blocks: int
+    repaired_blocks: int = 0
+    """Damaged blocks that ``repair`` found (and, unless blocks remain, recomputed)."""
 
     def line(self, path: Path) -> str:
         """The one-line summary the CLI prints."""
@@ -439,6 +467,8 @@ class Summary:
             state = f"{self.remaining_blocks} blocks left, complete with --resume"
         else:
             state = "complete"
+        if self.repaired_blocks:
+            state += f"; {self.repaired_blocks} damaged blocks found and regenerated"
         return (
             f"{path}: wrote {self.doors} doors ({self.blocks} blocks) in {self.seconds:.1f} s: "
             f"{self.doors / seconds:.1f} doors/s, {self.images / seconds:.0f} images/s; "
@@ -454,9 +484,18 @@ def generate(
     overwrite: bool = False,
     max_blocks: int | None = None,
     progress: bool = True,
+    repair: bool = False,
 ) -> Summary:
-    """Write (or complete) the store at ``path``; ``max_blocks`` stops after that many blocks."""
+    """Write (or complete) the store at ``path``; ``max_blocks`` stops after that many blocks.
+
+    ``repair`` (with ``resume``) first verifies every complete block (:mod:`doors.integrity`)
+    and unmarks the damaged ones, so they are computed again: generation being deterministic,
+    the repaired store is bit-identical to one that was never damaged.
+    """
+    if repair and not resume:
+        raise GenerateError("--repair needs --resume (it mends an existing store)")
     root = prepare_store(path, config, resume=resume, overwrite=overwrite)
+    repaired = unmark_damaged(root, path, config, workers, progress) if repair else []
     blocks = pending_blocks(root, config)
     todo = blocks if max_blocks is None else blocks[:max_blocks]
     n_doors = sum(stop - start for start, stop in (config.block_range(*b) for b in todo))
@@ -464,8 +503,8 @@ def generate(
     began = time.perf_counter()
     done_doors = done_blocks = 0
     with tqdm(total=n_doors, unit=" doors", disable=not progress, dynamic_ncols=True) as bar:
-        for split, block, arrays in _results(config, todo, workers):
-            write_block(root, config, split, block, arrays)
+        for split, block, arrays, digest in _results(config, todo, workers):
+            write_block(root, config, split, block, arrays, digest)
             size = len(arrays["images"])
             done_doors += size
             done_blocks += 1
@@ -476,7 +515,31 @@ def generate(
         seconds=time.perf_counter() - began,
         images=done_doors * config.images,
         remaining_blocks=len(blocks) - done_blocks,
+        repaired_blocks=len(repaired),
     )
+
+
+def unmark_damaged(
+    root: zarr.Group, path: str | os.PathLike, config: GenerateConfig, workers, progress: bool
+) -> list[tuple[str, int]]:
+    """Verify every complete block and clear the completion flag of each damaged one."""
+    blocks = complete_blocks(root, SPLITS)
+    checks = iter_checks(path, blocks, config.block_size, resolve_workers(workers, len(blocks)))
+    damaged = [
+        (check.split, check.block)
+        for check in tqdm(
+            checks,
+            total=len(blocks),
+            desc="verify",
+            unit=" blocks",
+            disable=not progress,
+            dynamic_ncols=True,
+        )
+        if check.problem
+    ]
+    for split, block in damaged:
+        root[f"{split}/block_complete"][block] = False
+    return sorted(damaged)
 
 
 def build_parser() -> ArgumentParser:
@@ -536,6 +599,12 @@ def build_parser() -> ArgumentParser:
         help="complete an interrupted store (or create it if missing)",
     )
     mode.add_argument("--overwrite", action="store_true", help="replace an existing store")
+    parser.add_argument(
+        "--repair",
+        action="store_true",
+        help="with --resume: verify every block (doors.inspect --verify) and regenerate the "
+        "damaged ones, bit for bit; the configuration is the store's own",
+    )
     return parser
 
 
@@ -567,7 +636,11 @@ def main(argv: list[str] | None = None) -> int:
     except InvalidConfig as error:
         parser.fail(f"--{error.field.replace('_', '-')}: {error.reason}")
     path = Path(args.out)
+    if args.repair and not args.resume:
+        parser.fail("--repair needs --resume (it mends an existing store)")
     try:
+        if args.repair:  # mend the store as it was generated, whatever the other flags say
+            config = open_store(path)[1]
         summary = generate(
             path,
             config,
@@ -576,6 +649,7 @@ def main(argv: list[str] | None = None) -> int:
             overwrite=args.overwrite,
             max_blocks=args.max_blocks,
             progress=not args.no_progress,
+            repair=args.repair,
         )
     except (DoorError, OSError) as error:
         parser.fail(str(error))

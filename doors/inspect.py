@@ -3,8 +3,10 @@
 Prints the counts and shapes of each split, reward statistics (mean, fraction of zero rewards,
 the distribution of the optimal action's reward and of the best of the actions stored), the
 range of every door parameter, and an integrity check that names every missing array and every
-incomplete block. Exit status 0 when the store is complete, 1 when it is not, 2 when ``DIR`` is
-not a door store. Statistics cover the complete blocks only. Images are not decoded.
+incomplete block. ``--verify`` also decodes every chunk and recomputes every block's digest
+(doors.integrity), naming each damaged block. Exit status 0 when the store is complete (and,
+with ``--verify``, whole), 1 when it is not, 2 when ``DIR`` is not a door store. Statistics
+cover the complete blocks only; without ``--verify`` images are not decoded.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from typing import Any
 
 import numpy as np
 import zarr
+from tqdm import tqdm
 
 from doors.cli import ArgumentParser
 from doors.generate import (
@@ -25,6 +28,13 @@ from doors.generate import (
     GenerateError,
     array_specs,
     open_store,
+)
+from doors.integrity import (
+    DamagedStore,
+    complete_blocks,
+    iter_checks,
+    read_rows,
+    summarise_checks,
 )
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
@@ -55,8 +65,11 @@ def _reward_stats(rewards: np.ndarray) -> dict[str, Any]:
     return stats
 
 
-def _split_report(root: zarr.Group, config: GenerateConfig, split: str) -> dict[str, Any]:
+def _split_report(
+    root: zarr.Group, config: GenerateConfig, split: str, path: Path
+) -> dict[str, Any]:
     n = config.n_doors(split)
+    block_size = config.block_size
     expected = {name: (n, *shape) for name, (shape, _) in array_specs(config, split).items()}
     expected["block_complete"] = (config.n_blocks(split),)
     missing = [name for name in expected if f"{split}/{name}" not in root]
@@ -85,10 +98,17 @@ def _split_report(root: zarr.Group, config: GenerateConfig, split: str) -> dict[
         rows[start:stop] = True
     report["complete_doors"] = int(rows.sum())
 
+    report["unreadable"] = []
+
     def read(name: str) -> np.ndarray | None:
         if name in missing or name in wrong_shape:
             return None
-        return np.asarray(root[f"{split}/{name}"][:])[rows]
+        try:
+            values = read_rows(root[f"{split}/{name}"], slice(None), path, split, block_size)
+        except DamagedStore as error:
+            report["unreadable"].append(f"{name}: block {error.block} cannot be decoded")
+            return None
+        return values[rows]
 
     rewards = read("rewards")
     if rewards is not None:
@@ -123,9 +143,13 @@ def _split_report(root: zarr.Group, config: GenerateConfig, split: str) -> dict[
     return report
 
 
-def inspect_store(path: str | Path) -> dict[str, Any]:
-    """The report of the store at ``path`` (JSON-safe). ``report["complete"]`` says if it is
-    whole; ``report["problems"]`` lists what is not."""
+def inspect_store(
+    path: str | Path, verify: bool = False, workers: int = 1, progress: bool = False
+) -> dict[str, Any]:
+    """The report of the store at ``path`` (JSON-safe). ``report["complete"]`` says if every
+    block is marked complete and every array is there and readable; with ``verify`` every
+    chunk is also decoded and every block's digest recomputed (``report["verify"]``, and
+    ``report["whole"]``). ``report["problems"]`` lists what is wrong."""
     path = Path(path)
     root, config = open_store(path)
     report: dict[str, Any] = {
@@ -135,7 +159,7 @@ def inspect_store(path: str | Path) -> dict[str, Any]:
         "seed": root.attrs.get("seed"),
         "block_size": root.attrs.get("block_size"),
         "config": config.to_dict(),
-        "splits": {split: _split_report(root, config, split) for split in SPLITS},
+        "splits": {split: _split_report(root, config, split, path) for split in SPLITS},
     }
     problems = []
     for split, part in report["splits"].items():
@@ -149,8 +173,25 @@ def inspect_store(path: str | Path) -> dict[str, Any]:
             problems.append(
                 f"{split}: {len(blocks)} of {config.n_blocks(split)} blocks incomplete: {blocks}"
             )
-    report["problems"] = problems
+        problems += [f"{split}/{what}" for what in part["unreadable"]]
     report["complete"] = not problems
+    if verify:
+        blocks = complete_blocks(root, SPLITS)
+        checks = tqdm(
+            iter_checks(path, blocks, config.block_size, workers),
+            total=len(blocks),
+            desc="verify",
+            unit=" blocks",
+            disable=not progress,
+            leave=False,
+        )
+        report["verify"] = summarise_checks(checks, SPLITS, root)
+        problems += [
+            f"{d['split']} block {d['block']} is damaged: {d['problem']}"
+            for d in report["verify"]["damaged"]
+        ]
+    report["problems"] = problems
+    report["whole"] = not problems
     return report
 
 
@@ -210,11 +251,28 @@ def format_report(report: dict[str, Any]) -> str:
                 else:
                     low, high = (np.round(np.asarray(v, dtype=float), 4).tolist() for v in span)
                     lines.append(f"    {name}: {low} .. {high}")
-    if report["complete"]:
-        lines.append("integrity: complete")
+    verify = report.get("verify")
+    if verify is None:
+        checked = "completion flags only; --verify decodes every chunk and checks its digest"
     else:
-        lines.append("integrity: INCOMPLETE")
-        lines += [f"  - {problem}" for problem in report["problems"]]
+        checked = (
+            f"{verify['blocks_checked']} blocks decoded, {verify['digests_checked']} digests "
+            "recomputed"
+        )
+        if verify["without_digests"]:
+            checked += (
+                f"; {', '.join(verify['without_digests'])} written before digests: decoded only"
+            )
+    if report["whole"]:
+        lines.append(f"integrity: complete ({checked})")
+        return "\n".join(lines)
+    lines.append(f"integrity: {'INCOMPLETE' if not report['complete'] else 'DAMAGED'} ({checked})")
+    lines += [f"  - {problem}" for problem in report["problems"]]
+    if verify is not None and verify["damaged"]:
+        lines.append(
+            f"  (repair it with python -m doors.generate --out {report['path']} --resume --repair)"
+        )
+    if not report["complete"]:
         lines.append("  (complete it with python -m doors.generate ... --resume)")
     return "\n".join(lines)
 
@@ -226,18 +284,28 @@ def build_parser() -> ArgumentParser:
     )
     parser.add_argument("path", metavar="DIR", help="the store written by python -m doors.generate")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
+    parser.add_argument(
+        "--verify",
+        action="store_true",
+        help="decode every chunk and recompute every block's digest (exit 1 if any is damaged)",
+    )
+    parser.add_argument(
+        "--workers", type=int, default=1, help="processes that verify blocks (default 1)"
+    )
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.workers < 1:
+        parser.fail(f"--workers must be at least 1, got {args.workers}")
     try:
-        report = inspect_store(args.path)
+        report = inspect_store(args.path, args.verify, args.workers, progress=not args.json)
     except GenerateError as error:
         parser.fail(str(error))
     print(json.dumps(report, indent=2) if args.json else format_report(report))
-    return 0 if report["complete"] else 1
+    return 0 if report["whole"] else 1
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ import zarr  # noqa: E402
 
 from doors.cli import ArgumentParser  # noqa: E402
 from doors.generate import SPLITS, GenerateConfig, GenerateError, open_store  # noqa: E402
+from doors.integrity import read_split  # noqa: E402
 
 IMAGE_INCHES = 1.1
 """Size of one image on the sheet [inches]."""
@@ -64,11 +65,12 @@ def contact_sheet(
         raise GenerateError(f"split must be one of {SPLITS}, got {split!r}")
     root, config = open_store(path)
     doors = select_doors(root, config, split, n_doors, start)
-    images = root[f"{split}/images"].get_orthogonal_selection((doors,))
-    angles = root[f"{split}/image_angles"].get_orthogonal_selection((doors,))
-    rewards = root[f"{split}/rewards"].get_orthogonal_selection((doors,))
-    optimal = root[f"{split}/optimal_reward"].get_orthogonal_selection((doors,))
-    texts = root[f"{split}/params/json"].get_orthogonal_selection((doors,))
+    group, rows = root[split], np.asarray(doors)
+    images = read_split(group, "images", rows)
+    angles = read_split(group, "image_angles", rows)
+    rewards = read_split(group, "rewards", rows)
+    optimal = read_split(group, "optimal_reward", rows)
+    texts = read_split(group, "params/json", rows)
 
     m = images.shape[1]
     # Laid out by hand, in inches: per row a caption band, then the images with their labels.

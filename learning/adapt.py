@@ -42,6 +42,8 @@ from tqdm import tqdm
 import planning
 from doors import DoorParams
 from doors.cli import ArgumentParser
+from doors.errors import DatasetError
+from doors.integrity import read_split
 from learning.errors import LearningError
 from learning.evaluate import (
     DEFAULT_BATCH_DOORS,
@@ -355,11 +357,11 @@ def load_adapt_section(adapt_dir: Path, report_dir: Path) -> tuple[str, list[dic
 def load_doors(split: Any, images_per_door: int, max_doors: int | None = None) -> Doors:
     """The first ``max_doors`` test doors with ``doors.DoorParams`` for the simulator."""
     n = split["images"].shape[0] if max_doors is None else min(max_doors, split["images"].shape[0])
-    texts = np.asarray(split["params/json"][:n])
+    texts = read_split(split, "params/json", slice(n))
     return Doors(
-        images=np.asarray(split["images"][:n, :images_per_door]),
+        images=read_split(split, "images", slice(n))[:, :images_per_door],
         params=[DoorParams.from_dict(json.loads(str(t))) for t in texts],
-        optimal_reward=np.asarray(split["optimal_reward"][:n], dtype=np.float64),
+        optimal_reward=read_split(split, "optimal_reward", slice(n)).astype(np.float64),
     )
 
 
@@ -498,7 +500,7 @@ def main(argv: list[str] | None = None) -> int:
             seed=args.seed,
             progress=True,
         )
-    except (LearningError, planning.PlanningError) as exc:  # also learning.load's errors
+    except (LearningError, DatasetError, planning.PlanningError) as exc:  # also learning.load's
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(adapt_table(result))

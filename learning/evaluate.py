@@ -39,6 +39,8 @@ import zarr
 from tqdm import tqdm
 
 from doors.cli import ArgumentParser
+from doors.errors import DatasetError
+from doors.integrity import read_split
 from learning.errors import LearningError
 
 CI_Z = 1.96
@@ -198,13 +200,13 @@ def iter_batches(
     for start in range(0, n_doors, batch_doors):
         sl = slice(start, min(start + batch_doors, n_doors))
         yield DoorBatch(
-            params={name: np.asarray(split[f"params/{name}"][sl]) for name in param_names},
-            images=np.asarray(split["images"][sl, :images_per_door]),
-            actions=np.asarray(split["actions"][sl], dtype=np.float32),
-            rewards=np.asarray(split["rewards"][sl], dtype=np.float32),
-            candidates=np.asarray(split["candidates"][sl], dtype=np.float32),
-            candidate_rewards=np.asarray(split["candidate_rewards"][sl], dtype=np.float32),
-            optimal_reward=np.asarray(split["optimal_reward"][sl], dtype=np.float32),
+            params={name: read_split(split, f"params/{name}", sl) for name in param_names},
+            images=read_split(split, "images", sl)[:, :images_per_door],
+            actions=read_split(split, "actions", sl).astype(np.float32),
+            rewards=read_split(split, "rewards", sl).astype(np.float32),
+            candidates=read_split(split, "candidates", sl).astype(np.float32),
+            candidate_rewards=read_split(split, "candidate_rewards", sl).astype(np.float32),
+            optimal_reward=read_split(split, "optimal_reward", sl).astype(np.float32),
         )
 
 
@@ -299,8 +301,9 @@ def evaluate(
     fields = [f.name for f in dataclasses.fields(DoorScores)]
     scores = DoorScores(*(np.concatenate([getattr(p, name) for p in parts]) for name in fields))
     seconds = time.perf_counter() - start
-    candidates = np.asarray(split["candidate_rewards"][:n_doors])
-    pooled = np.concatenate([np.asarray(split["rewards"][:n_doors]).ravel(), candidates.ravel()])
+    candidates = read_split(split, "candidate_rewards", slice(n_doors))
+    rewards = read_split(split, "rewards", slice(n_doors))
+    pooled = np.concatenate([rewards.ravel(), candidates.ravel()])
     return {
         "model": model.model_name,
         "labeled": float(model.labeled),
@@ -337,7 +340,7 @@ def param_errors(
     errors = {
         name: float(np.sqrt(np.mean(np.concatenate(estimates[name]) ** 2)) / spread[name])
         for name in names
-        if spread[name] > 0 and np.ptp(np.asarray(split[f"params/{name}"][:n_doors])) > 0
+        if spread[name] > 0 and np.ptp(read_split(split, f"params/{name}", slice(n_doors))) > 0
     }
     return {"param_error": errors}
 
@@ -463,7 +466,7 @@ def main(argv: list[str] | None = None) -> int:
             batch_doors=args.batch_size,
             progress=True,
         )
-    except LearningError as exc:  # EvaluationError and the errors of learning.load
+    except (LearningError, DatasetError) as exc:  # also learning.load's, a damaged store
         print(f"error: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else run / "metrics.json"

@@ -42,6 +42,7 @@ from typing import Any
 from tqdm import tqdm
 
 from doors.cli import ArgumentParser
+from doors.errors import DatasetError
 from learning import adapt, evaluate, report
 from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS
 from learning.errors import LearningError
@@ -476,7 +477,7 @@ def main(argv: list[str] | None = None) -> int:
             adapt_summary=numbers,
             command=f"python -m learning.experiments {shlex.join(argv)}",
         )
-    except LearningError as exc:
+    except (LearningError, DatasetError) as exc:  # DatasetError: a damaged store
         print(f"error: {exc}", file=sys.stderr)
         return 1 if isinstance(exc, RunFailed) else 2
     except KeyboardInterrupt:  # finished runs are kept; an interrupted one resumes

@@ -706,6 +706,9 @@ def main(argv: list[str] | None = None) -> int:
     except TrainingError as err:
         print(f"{parser.prog}: error: {err}", file=sys.stderr)
         return 1
+    except DatasetError as err:  # a damaged store: the run resumes from its last epoch
+        print(f"{parser.prog}: error: {err}", file=sys.stderr)
+        return 2
     print(f"trained {plan.cfg.model} into {out}")
     return 0
 
