@@ -202,19 +202,10 @@ class RewardModel(nn.Module):
         loss, terms = self.actions.loss(batch.features, batch.rewards, context, beta, generator)
         return loss.mean(), {k: v.mean() for k, v in terms.items()}
 
-    def reward_distribution(
-        self,
-        context: Tensor | None,
-        ctx_features: Tensor,
-        ctx_rewards: Tensor,
-        query_features: Tensor,
-        n_samples: int,
-        generator: torch.Generator | None,
-    ) -> tuple[Tensor, Tensor]:
-        """Decoder Normals [m], each (n_samples, B, q), under draws c_a ~ q(c_a | context)."""
-        return self.actions.reward_distribution(
-            context, ctx_features, ctx_rewards, query_features, n_samples, generator
-        )
+    def reward_distribution(self, *inputs: Any) -> tuple[Tensor, Tensor]:
+        """:meth:`ActionModel.reward_distribution` of (context, ctx_features, ctx_rewards,
+        query_features, n_samples, generator)."""
+        return self.actions.reward_distribution(*inputs)
 
 
 class NeuralProcess(RewardModel):
