@@ -38,7 +38,7 @@ MODEL_LABELS = {
     "oracle": "oracle (true params)",
     "probe": "probe (params from images)",
 }
-MODEL_COLORS = {"ssnp": "C0", "np": "C1", "ns": "C2", "oracle": "k", "probe": "C7"}
+MODEL_COLORS = {"ssnp": "C0", "np": "C1", "ns": "C2", "oracle": "C3", "probe": "C7"}
 REFERENCES = ("oracle", "probe")
 """Reference models that see the doors' true parameters in training (learning/reference.py):
 drawn dashed, without bands, and left out of the claims."""
@@ -343,7 +343,7 @@ def plot_models(
 ) -> None:
     """One panel per labeled fraction, one curve with its band per model.
 
-    ``reference`` (value, label) is drawn as a dashed horizontal line on every panel.
+    ``reference`` (value, label) is drawn as a dotted horizontal line on every panel.
     """
     fig, axes = _panels(len(g.fractions), title)
     for ax, f in zip(axes, g.fractions, strict=True):
@@ -361,11 +361,11 @@ def plot_models(
             elif curve:
                 _band(ax, curve, MODEL_LABELS[model], MODEL_COLORS[model])
         if reference is not None:
-            ax.axhline(reference[0], color="k", lw=1, ls="--", label=reference[1])
+            ax.axhline(reference[0], color="k", lw=1, ls=":", label=reference[1])
         ax.set(title=f"{percent(f)} labeled", xlabel="labeled actions of the test door x")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(ylabel)
-    axes[0].legend()
+    axes[0].legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path)
 
