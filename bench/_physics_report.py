@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import os
-import tempfile
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from doors.atomic import save_figure
 
 if TYPE_CHECKING:
     from bench.physics import Pair, Summary
@@ -173,12 +173,4 @@ def plot(results: list[Pair], summary: Summary, path: str | os.PathLike, success
     axes[0].set_ylabel("PyBullet reward / optimum")
     axes[0].legend(loc="upper left", fontsize=8)
     fig.suptitle(f"{summary.pairs} random {summary.preset} doors and actions", fontsize=10)
-    path = Path(path)
-    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
-    os.close(handle)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        Path(tmp).unlink(missing_ok=True)
+    save_figure(fig, path, dpi=110, bbox_inches=None)

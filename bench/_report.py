@@ -13,7 +13,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from doors.urdf import write_text_atomic
+from doors.atomic import write_text
 
 BEGIN = "<!-- bench:begin -->"
 END = "<!-- bench:end -->"
@@ -97,7 +97,7 @@ def write_markdown(path: str | os.PathLike, record: dict[str, Any]) -> None:
     """Regenerate the harness's part of ``path`` atomically, keeping the rest."""
     path = Path(path)
     text = path.read_text(encoding="utf-8") if path.exists() else HEADER
-    write_text_atomic(path, replace_generated(text, generated_markdown(record)))
+    write_text(path, replace_generated(text, generated_markdown(record)))
 
 
 def _finite(value: Any) -> Any:
@@ -120,4 +120,4 @@ def load_record(path: str | os.PathLike) -> dict[str, Any] | None:
 
 
 def write_record(path: str | os.PathLike, record: dict[str, Any]) -> None:
-    write_text_atomic(path, json.dumps(_finite(record), indent=2, ensure_ascii=False) + "\n")
+    write_text(path, json.dumps(_finite(record), indent=2, ensure_ascii=False) + "\n")

@@ -11,7 +11,6 @@ import json
 import math
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -22,6 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import zarr  # noqa: E402
 
+from doors.atomic import save_figure  # noqa: E402
 from doors.cli import ArgumentParser  # noqa: E402
 from doors.generate import SPLITS, GenerateConfig, GenerateError, open_store  # noqa: E402
 from doors.integrity import read_split  # noqa: E402
@@ -101,17 +101,7 @@ def contact_sheet(
             ax.set_yticks([])
             ax.set_xlabel(f"q = {math.degrees(angles[row, k]):.0f}°", fontsize=6, labelpad=1)
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    handle, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=out.suffix)
-    os.close(handle)
-    try:
-        fig.savefig(tmp, dpi=150)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    finally:
-        plt.close(fig)
+    save_figure(fig, out, dpi=150, bbox_inches=None)
     return out
 
 

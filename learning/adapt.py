@@ -41,6 +41,7 @@ from tqdm import tqdm
 
 import planning
 from doors import DoorParams
+from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser
 from doors.errors import DatasetError
 from doors.integrity import read_split
@@ -52,8 +53,6 @@ from learning.evaluate import (
     ci95,
     configured_images_per_door,
     open_test_split,
-    save_figure,
-    write_json,
 )
 from planning.presets import infer_preset
 

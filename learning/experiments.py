@@ -41,6 +41,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from doors.atomic import write_json
 from doors.cli import ArgumentParser
 from doors.errors import DatasetError
 from learning import adapt, evaluate, report
@@ -165,7 +166,7 @@ def check_runs_dir(runs_dir: Path, record: dict[str, Any]) -> None:
                 "choose another --out or --runs-dir"
             )
     else:
-        evaluate.write_json(path, record)
+        write_json(path, record)
 
 
 @contextmanager
@@ -220,7 +221,7 @@ def run_one(
             metrics = evaluate.evaluate_run(
                 run_dir, data, images_per_door=spec.images_per_door, **eval_options
             )
-            evaluate.write_json(run_dir / "metrics.json", metrics)
+            write_json(run_dir / "metrics.json", metrics)
             evaluate.plot_curves(metrics, run_dir / "curves.png")
     return json.loads((run_dir / "metrics.json").read_text())
 

@@ -27,8 +27,9 @@ from typing import Any
 
 import numpy as np
 
+from doors.atomic import save_figure, write_json, write_text
 from doors.cli import ArgumentParser
-from learning.evaluate import ci95, save_figure, write_json
+from learning.evaluate import ci95
 
 MODEL_ORDER = ("ssnp", "np", "ns", "oracle", "probe")
 MODEL_LABELS = {
@@ -656,9 +657,7 @@ def write_report(
     plot_train_time(time_rows, g.fractions, out / "fig_train_time.png")
     claim_list = claims(g)
     text = render_markdown(g, claim_list, time_rows, adapt_section, command)
-    tmp = out / ".report.md.tmp"
-    tmp.write_text(text)
-    tmp.replace(out / "report.md")
+    write_text(out / "report.md", text)
     curves = []
     for model, fraction, images in sorted(g.groups):
         for metric in ("regret", "regret_optimum", "rmse"):

@@ -21,7 +21,6 @@ import argparse
 import dataclasses
 import json
 import math
-import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -34,6 +33,7 @@ import torch
 from torch import Tensor, nn
 from tqdm import tqdm
 
+from doors.atomic import save_torch, write_json, write_text
 from doors.cli import ArgumentParser
 from doors.dataset import DatasetError, DoorDataset
 from learning.config import DEFAULT_EPOCHS, DEVICES, MODELS, ModelConfig, TrainConfig
@@ -232,7 +232,7 @@ def execute(plan: Plan, progress: bool = True) -> Path:
         state = {"epoch": 0, "best_val_rmse": None, "best_epoch": None, "seconds": {}}
     else:
         model.load_state_dict(ckpt["model"])
-        _write_json(out / "config.json", cfg.to_dict())
+        write_json(out / "config.json", cfg.to_dict())
         _truncate_metrics(out / "metrics.jsonl", ckpt["epoch"])
         (out / "summary.json").unlink(missing_ok=True)
         state = {k: ckpt[k] for k in ("epoch", "best_val_rmse", "best_epoch", "seconds")}
@@ -281,7 +281,7 @@ def execute(plan: Plan, progress: bool = True) -> Path:
     if cfg.model in ("ns", "probe"):  # the models with an image phase and a reward phase
         summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)
         summary["finetune_seconds"] = seconds.get("finetune", 0.0)
-    _write_json(out / "summary.json", summary)
+    write_json(out / "summary.json", summary)
     return out
 
 
@@ -413,8 +413,8 @@ def _run_phase(
             **{k: state[k] for k in ("best_val_rmse", "best_epoch", "seconds")},
         }
         if improved:  # best before last: a resumed run redoes an epoch, never skips one
-            _save_atomic(checkpoint, plan.out / "best.pt")
-        _save_atomic(checkpoint, plan.out / "last.pt")
+            save_torch(checkpoint, plan.out / "best.pt")
+        save_torch(checkpoint, plan.out / "last.pt")
         if "val_rmse" in metrics:
             bar.set_postfix(
                 epoch=epoch + 1,
@@ -498,7 +498,7 @@ def _start_run_dir(out: Path, cfg: TrainConfig) -> None:
     out.mkdir(parents=True, exist_ok=True)
     for name in RUN_FILES:
         (out / name).unlink(missing_ok=True)
-    _write_json(out / "config.json", cfg.to_dict())
+    write_json(out / "config.json", cfg.to_dict())
     (out / "metrics.jsonl").touch()
 
 
@@ -506,23 +506,7 @@ def _truncate_metrics(path: Path, epoch: int) -> None:
     """Keep the metrics of the epochs up to ``epoch`` (a killed run may have written more)."""
     lines = path.read_text().splitlines() if path.exists() else []
     kept = [line for line in lines if line.strip() and json.loads(line)["epoch"] <= epoch]
-    _write_text(path, "".join(line + "\n" for line in kept))
-
-
-def _write_json(path: Path, value: Any) -> None:
-    _write_text(path, json.dumps(value, indent=2) + "\n")
-
-
-def _write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
-def _save_atomic(value: Any, path: Path) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(value, tmp)
-    os.replace(tmp, path)
+    write_text(path, "".join(line + "\n" for line in kept))
 
 
 def build_parser() -> ArgumentParser:

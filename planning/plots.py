@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg")  # files only; never needs a display
@@ -13,18 +10,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import doors  # noqa: E402
+from doors.atomic import save_figure  # noqa: E402
 from planning.rollout import Rollout  # noqa: E402
 
 _MARKERS = {"slipped": "x", "jammed": "s", "limit": "|"}
-
-
-def _save(fig: plt.Figure, path: str) -> None:
-    """Write the figure to ``path`` via a temporary file, so a killed run leaves no broken PNG."""
-    target = Path(path)
-    temporary = target.with_name(f".{target.name}.tmp")
-    fig.savefig(temporary, dpi=120, format=target.suffix.lstrip(".") or "png")
-    plt.close(fig)
-    os.replace(temporary, target)
 
 
 def _leaf(params: doors.DoorParams, kinematics: doors.DoorKinematics, q: float) -> np.ndarray:
@@ -72,7 +61,7 @@ def plot_rollouts(
     angle.set(xlabel="time [s]", ylabel="door angle q [deg]", title="door angle")
     angle.legend(fontsize=7)
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def plot_landscape(ratios: dict[str, np.ndarray], path: str) -> None:
@@ -88,4 +77,4 @@ def plot_landscape(ratios: dict[str, np.ndarray], path: str) -> None:
             ylabel="actions",
         )
     fig.tight_layout()
-    _save(fig, path)
+    save_figure(fig, path)

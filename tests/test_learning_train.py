@@ -160,7 +160,7 @@ def test_resume_reaches_the_state_of_an_uninterrupted_run(
     straight = train(config(store, tmp_path / "straight", model=model), progress=False)
     resumed = tmp_path / "resumed"
     saves = []
-    save = learning.train._save_atomic
+    save = learning.train.save_torch
 
     def killing_save(value, path):
         save(value, path)
@@ -168,10 +168,10 @@ def test_resume_reaches_the_state_of_an_uninterrupted_run(
         if saves.count("last.pt") == kill_after:
             raise Killed
 
-    monkeypatch.setattr(learning.train, "_save_atomic", killing_save)
+    monkeypatch.setattr(learning.train, "save_torch", killing_save)
     with pytest.raises(Killed):
         train(config(store, resumed, model=model), progress=False)
-    monkeypatch.setattr(learning.train, "_save_atomic", save)
+    monkeypatch.setattr(learning.train, "save_torch", save)
     assert checkpoint(resumed)["epoch"] == kill_after and not (resumed / "summary.json").exists()
     train(config(store, resumed, model=model), resume=True, progress=False)
     a, b = checkpoint(straight), checkpoint(resumed)

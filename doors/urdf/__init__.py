@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -21,6 +20,7 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
+from doors.atomic import write_text
 from doors.errors import DoorError, URDFGenerationError
 from doors.params import DoorParams
 
@@ -189,22 +189,9 @@ def door_urdf(params: DoorParams, name: str = "door") -> str:
         raise URDFGenerationError(f"could not render {DOOR_TEMPLATE}: {error}") from error
 
 
-def write_text_atomic(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file, so no partial file is ever left."""
-    path = Path(path)
-    handle, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_urdf(params: DoorParams, path: str | os.PathLike, name: str = "door") -> Path:
     """Write the door's URDF to ``path`` atomically and return the path."""
-    write_text_atomic(path, door_urdf(params, name))
+    write_text(path, door_urdf(params, name))
     return Path(path)
 
 

@@ -12,10 +12,11 @@ import sys
 
 import numpy as np
 
+from doors.atomic import write_text
 from doors.cli import ArgumentParser
 from doors.errors import DoorError
 from doors.params import PRESETS, DoorParams
-from doors.urdf import door_urdf, load_params_file, write_text_atomic
+from doors.urdf import door_urdf, load_params_file
 
 
 def build_parser() -> ArgumentParser:
@@ -48,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
             params = DoorParams.sample(np.random.default_rng(args.seed), args.preset)
         text = door_urdf(params, args.name)
         if args.output:
-            write_text_atomic(args.output, text)
+            write_text(args.output, text)
     except (DoorError, OSError) as error:
         parser.fail(str(error))
     if args.print_params:
