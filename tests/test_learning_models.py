@@ -174,7 +174,7 @@ def test_free_bits_charge_the_action_kl_only_above_the_threshold():
     labeled = batch.select(torch.nonzero(batch.labeled).flatten())
     n = labeled.rewards.shape[1]
     for free in (0.0, 50.0):
-        cfg = dataclasses.replace(TINY, free_nats=free)
+        cfg = dataclasses.replace(TINY, free_nats=free, subset_decoding=True)
         model = build_model("np", cfg, F)
         g = torch.Generator().manual_seed(0)
         loss, terms = model.actions.loss(labeled.features, labeled.rewards, None, 1.0, g)
