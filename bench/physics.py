@@ -31,8 +31,8 @@ from tqdm import tqdm
 import doors
 from bench._bullet import BulletDoorSim, BulletResult, GripperConstants
 from bench._physics_report import plot, summary_table, worst_table
+from doors.atomic import write_text
 from doors.cli import ArgumentParser
-from doors.urdf import write_text_atomic
 from planning import ActionSpace, optimal_action
 from planning.contact import ContactModel
 from planning.rollout import Rollout, Setup, rewards, rollout
@@ -379,7 +379,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     plot(results, summary, args.out, SUCCESS_FRACTION)
     if args.json:
-        write_text_atomic(args.json, json.dumps(summary.to_json(), indent=2) + "\n")
+        write_text(args.json, json.dumps(summary.to_json(), indent=2) + "\n")
     print(summary_table(summary, BATCH))
     if args.worst:
         print(f"\nWorst {args.worst} disagreements (rewards as fractions of the optimum):\n")
