@@ -7,11 +7,34 @@ tells the doors of a batch apart without seeing their parameters.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 import zarr
+
+from learning.config import ModelConfig, TrainConfig
+
+TINY = ModelConfig(
+    image_size=16, channels=(8, 16), hidden=32, c_dim=8, z_dim=4, ca_dim=8, predict_samples=4
+)
+"""A model small enough to train in seconds on the tiny stores of the tests."""
+
+
+def tiny_config(store, out, **changes) -> TrainConfig:
+    """A quick run's configuration on ``store`` into ``out``: TINY, half the doors labeled,
+    2 epochs (and 2 finetuning epochs), batches of 8; ``changes`` override any field."""
+    base = TrainConfig(
+        data=str(store),
+        out=str(out),
+        labeled=0.5,
+        epochs=2,
+        batch_size=8,
+        finetune_epochs=2,
+        model_config=TINY,
+    )
+    return dataclasses.replace(base, **changes)
 
 
 def reward(params: dict, actions: np.ndarray) -> np.ndarray:

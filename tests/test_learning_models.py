@@ -7,17 +7,14 @@ import math
 
 import pytest
 import torch
+from learning_fakes import TINY
 from torch.distributions import Normal
 
-from learning.config import ModelConfig
 from learning.data import Batch
 from learning.models import build_model
 from learning.modules import floored_std, kl, masked_mean, prepare_images
 from learning.predictor import predictive_moments
 
-TINY = ModelConfig(
-    image_size=16, channels=(8, 16), hidden=32, c_dim=8, z_dim=4, ca_dim=8, predict_samples=4
-)
 F = 4  # planning.ActionSpace.feature_dim
 
 

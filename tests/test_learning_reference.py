@@ -11,19 +11,15 @@ import pytest
 import torch
 import zarr
 from _tiny_store import write_store
+from learning_fakes import TINY, tiny_config
 
 import learning
 from doors.dataset import DoorDataset, param_columns
-from learning.config import ModelConfig, TrainConfig
 from learning.errors import InputError
 from learning.evaluate import evaluate_run
 from learning.modules import KeypointEncoder, SpatialSoftmax, coordinate_channels
 from learning.neural_process import ActionModel
 from learning.train import train
-
-TINY = ModelConfig(
-    image_size=16, channels=(8, 16), hidden=32, c_dim=8, z_dim=4, ca_dim=8, predict_samples=4
-)
 
 
 @pytest.fixture(scope="module")
@@ -32,17 +28,9 @@ def store(tmp_path_factory):
 
 
 def run(store, out, model, **changes):
-    cfg = TrainConfig(
-        model=model,
-        data=str(store),
-        out=str(out),
-        labeled=0.5,
-        epochs=3,
-        finetune_epochs=3,
-        batch_size=8,
-        model_config=TINY,
-    )
-    return train(dataclasses.replace(cfg, **changes), progress=False)
+    """Train ``model`` for 3 epochs (and 3 finetuning epochs) unless ``changes`` say otherwise."""
+    options = {"model": model, "epochs": 3, "finetune_epochs": 3, **changes}
+    return train(tiny_config(store, out, **options), progress=False)
 
 
 def test_dataset_reads_the_stores_scalar_params_only_when_asked(store):

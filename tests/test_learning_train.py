@@ -3,7 +3,6 @@ reproducibility, the NS freeze, unlabeled rewards, overfitting, predict/sample."
 
 from __future__ import annotations
 
-import dataclasses
 import json
 
 import numpy as np
@@ -11,16 +10,12 @@ import pytest
 import torch
 import zarr
 from _tiny_store import write_store
+from learning_fakes import tiny_config
 
 import learning
 import learning.train
 from doors.dataset import labeled_mask
-from learning.config import ModelConfig, TrainConfig
 from learning.train import build_parser, config_from_args, main, train
-
-TINY = ModelConfig(
-    image_size=16, channels=(8, 16), hidden=32, c_dim=8, z_dim=4, ca_dim=8, predict_samples=4
-)
 
 
 @pytest.fixture(scope="module")
@@ -28,17 +23,7 @@ def store(tmp_path_factory):
     return write_store(tmp_path_factory.mktemp("store") / "doors", n_train=24, block_size=8)
 
 
-def config(store, out, **changes) -> TrainConfig:
-    base = TrainConfig(
-        data=str(store),
-        out=str(out),
-        labeled=0.5,
-        epochs=2,
-        batch_size=8,
-        finetune_epochs=2,
-        model_config=TINY,
-    )
-    return dataclasses.replace(base, **changes)
+config = tiny_config
 
 
 def states_equal(a: dict, b: dict) -> bool:
