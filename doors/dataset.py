@@ -34,9 +34,8 @@ from torch.utils.data import Dataset, Sampler
 
 from doors.errors import DatasetError
 from doors.integrity import read_rows
+from doors.store import SPLITS, open_store
 
-SCHEMA_VERSION = 1
-SPLITS = ("train", "test")
 _PER_DOOR_ARRAYS = ("images", "actions", "rewards", "block_complete")
 # Salt that separates the labeled-subset stream from every other use of the same seed.
 _LABEL_SALT = 0x1ABE1ED
@@ -59,26 +58,6 @@ def labeled_mask(n_doors: int, fraction: float, seed: int) -> np.ndarray:
     mask = np.zeros(n_doors, dtype=bool)
     mask[order[:n_labeled]] = True
     return mask
-
-
-def open_store(path: str | os.PathLike) -> zarr.Group:
-    """Open a door store read-only, or raise :class:`DatasetError` saying what is wrong."""
-    path = Path(path)
-    if not path.is_dir():
-        raise DatasetError(
-            f"{path} is not a directory (generate one with python -m doors.generate)"
-        )
-    try:
-        root = zarr.open_group(str(path), mode="r")
-    except (FileNotFoundError, ValueError, TypeError, zarr.errors.BaseZarrError) as err:
-        raise DatasetError(f"{path} is not a zarr door store ({err})") from err
-    version = root.attrs.get("schema_version")
-    if version != SCHEMA_VERSION:
-        raise DatasetError(
-            f"{path} has schema_version {version!r}, expected {SCHEMA_VERSION} "
-            "(is it a door store written by python -m doors.generate?)"
-        )
-    return root
 
 
 def param_names(root: zarr.Group, split: str) -> tuple[str, ...]:

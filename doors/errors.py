@@ -33,8 +33,25 @@ class URDFGenerationError(DoorError):
     """The URDF template could not be found or rendered."""
 
 
+class RenderError(DoorError):
+    """The renderer could not be created, or a render request (or a camera) is malformed."""
+
+
 class KinematicsError(DoorError):
     """Pinocchio could not build the door model, or a query was malformed."""
+
+
+class GenerateError(DoorError):
+    """A bad generator configuration, or an output path that cannot be used as asked."""
+
+
+class InvalidConfig(GenerateError, ValueError):
+    """A generator configuration value is out of range; ``field`` names it."""
+
+    def __init__(self, field: str, reason: str):
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{field}: {reason}")
 
 
 class DatasetError(DoorError, ValueError):

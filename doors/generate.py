@@ -18,139 +18,45 @@ blocks that are not marked.
 from __future__ import annotations
 
 import concurrent.futures
-import dataclasses
 import json
 import multiprocessing
 import os
-import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import zarr
 from tqdm import tqdm
-from zarr.codecs import BloscCodec, BloscShuffle
 
 import planning
-from doors import __version__
 from doors.cli import ArgumentParser
-from doors.errors import DoorError
-from doors.integrity import (
-    DIGEST_ARRAY,
-    block_digest,
-    complete_blocks,
-    has_digests,
-    iter_checks,
-)
-from doors.params import PRESETS, DoorParams, get_preset
-from doors.render import DoorRenderer, ViewDistribution, sample_views, shared_renderer
+from doors.errors import DoorError, GenerateError, InvalidConfig, UnknownPreset
+from doors.integrity import block_digest, complete_blocks, iter_checks
+from doors.params import PRESETS, get_preset
+from doors.render import DoorRenderer, sample_views, shared_renderer
 
-SCHEMA_VERSION = 1
-SPLITS = ("train", "test")
+# The store's format lives in doors.store; these names are re-exported here, where the
+# generator's users have always found them.
+from doors.store import (  # noqa: F401
+    PARAM_FIELDS,
+    SCHEMA_VERSION,
+    SPLITS,
+    GenerateConfig,
+    array_specs,
+    is_door_store,
+    open_store,
+    pending_blocks,
+    prepare_store,
+    read_config,
+    write_block,
+)
+
 SPLIT_IDS = {"train": 0, "test": 1}
 """The split's entry in each door's seed: ``SeedSequence([seed, SPLIT_IDS[split], index])``."""
-PARAM_FIELDS = tuple(f.name for f in dataclasses.fields(DoorParams))
-"""The ``{split}/params/<field>`` arrays: every parameter (``hinge_side`` 0 left, 1 right;
-colours (N, 3) RGB)."""
-
-
-class GenerateError(DoorError):
-    """A bad generator configuration, or an output path that cannot be used as asked."""
-
-
-class InvalidConfig(GenerateError, ValueError):
-    """A configuration value is out of range; ``field`` names it."""
-
-    def __init__(self, field: str, reason: str):
-        self.field = field
-        self.reason = reason
-        super().__init__(f"{field}: {reason}")
-
-
-# Configuration ---------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class GenerateConfig:
-    """Everything that determines the store's content (stored as the root attribute ``config``).
-
-    The number of workers is not part of it: it changes nothing in the arrays.
-    """
-
-    n: int = 8000
-    """Training doors."""
-    n_test: int = 200
-    """Test doors."""
-    images: int = 10
-    """Images per door (m)."""
-    actions: int = 10
-    """Actions with rewards per door (n)."""
-    candidates: int = 100
-    """Random actions per test door on which regret is measured (C)."""
-    resolution: int = 64
-    """Image height and width [pixels]."""
-    preset: str = "busybox"
-    """Door distribution, one of ``doors.PRESETS``."""
-    seed: int = 0
-    """Root of every door's random stream."""
-    block_size: int = 100
-    """Doors per block: the unit of work, of writing, of resuming, and the chunk length."""
-    views: ViewDistribution = field(default_factory=ViewDistribution)
-    """The camera distribution (angles in radians, distances for ``busybox``)."""
-    shading: str = "flat"
-    """``flat`` (baked light) or ``lit`` (pyrender's lit shader), see doors.render."""
-
-    def __post_init__(self) -> None:
-        for name, low in (
-            ("n", 1),
-            ("n_test", 1),
-            ("images", 1),
-            ("actions", 1),
-            ("candidates", 1),
-            ("resolution", 8),
-            ("block_size", 1),
-            ("seed", 0),
-        ):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-                raise InvalidConfig(name, f"must be an integer >= {low}, got {value!r}")
-        if self.preset not in PRESETS:
-            raise InvalidConfig(
-                "preset", f"unknown preset {self.preset!r} (known: {', '.join(PRESETS)})"
-            )
-        if self.shading not in ("flat", "lit"):
-            raise InvalidConfig("shading", f"must be 'flat' or 'lit', got {self.shading!r}")
-        if isinstance(self.views, dict):  # from a stored config
-            object.__setattr__(self, "views", ViewDistribution(**_tuples(self.views)))
-
-    def n_doors(self, split: str) -> int:
-        return self.n if split == "train" else self.n_test
-
-    def n_blocks(self, split: str) -> int:
-        return -(-self.n_doors(split) // self.block_size)
-
-    def block_range(self, split: str, block: int) -> tuple[int, int]:
-        """``(start, stop)`` door indices of a block."""
-        start = block * self.block_size
-        return start, min(start + self.block_size, self.n_doors(split))
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-safe (tuples as lists), as stored in the root attributes."""
-        return json.loads(json.dumps(dataclasses.asdict(self)))
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> GenerateConfig:
-        """Inverse of :meth:`to_dict`."""
-        return cls(**_tuples(data))
-
-
-def _tuples(data: dict[str, Any]) -> dict[str, Any]:
-    return {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
 
 
 # The unit of work ------------------------------------------------------------------------------
@@ -168,26 +74,6 @@ def door_streams(seed: int, split: str, index: int) -> dict[str, np.random.Gener
         "actions": np.random.default_rng(actions),
         "candidates": np.random.default_rng(candidates),
     }
-
-
-def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int, ...], Any]]:
-    """Name -> (shape of one door's entry, dtype) of every per-door array of a split."""
-    m, n, res = config.images, config.actions, config.resolution
-    specs: dict[str, tuple[tuple[int, ...], Any]] = {
-        "images": ((m, res, res, 3), np.uint8),
-        "image_angles": ((m,), np.float32),
-        "actions": ((n, 3), np.float32),
-        "rewards": ((n,), np.float32),
-        "optimal_action": ((3,), np.float32),
-        "optimal_reward": ((), np.float32),
-        "params/json": ((), str),
-    }
-    for name in PARAM_FIELDS:
-        specs[f"params/{name}"] = ((3,) if name.endswith("_color") else (), np.float64)
-    if split == "test":
-        specs["candidates"] = ((config.candidates, 3), np.float32)
-        specs["candidate_rewards"] = ((config.candidates,), np.float32)
-    return specs
 
 
 def generate_block(config: GenerateConfig, split: str, start: int, stop: int) -> dict[str, Any]:
@@ -250,157 +136,6 @@ def _generate_door(
         door["candidates"] = batch[n + 1 :]
         door["candidate_rewards"] = rewards[n + 1 :]
     return door
-
-
-# The store -------------------------------------------------------------------------------------
-def _compressors(dtype) -> tuple | str:
-    if dtype is str:
-        return "auto"  # zarr's vlen-utf8 + zstd
-    if dtype is np.uint8:
-        # Images are mostly flat colour: zstd alone packs a block of them ~25x; shuffling the
-        # bits of uint8 pixels only breaks up the runs (measured: ~8x bit-shuffled).
-        return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.noshuffle),)
-    return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.shuffle),)
-
-
-def is_door_store(path: str | os.PathLike) -> bool:
-    """Whether ``path`` holds a zarr group written by this generator (any schema version)."""
-    meta = Path(path) / "zarr.json"
-    try:
-        attrs = json.loads(meta.read_text(encoding="utf-8")).get("attributes", {})
-    except (OSError, ValueError):
-        return False
-    return "schema_version" in attrs and "block_size" in attrs
-
-
-def _create_store(path: Path, config: GenerateConfig) -> None:
-    """Write the empty store (metadata, attributes, all-False completion flags) at ``path``."""
-    root = zarr.open_group(str(path), mode="w", zarr_format=3)
-    root.attrs.update(
-        {
-            "schema_version": SCHEMA_VERSION,
-            "config": config.to_dict(),
-            "seed": config.seed,
-            "package_version": __version__,
-            "block_size": config.block_size,
-        }
-    )
-    for split in SPLITS:
-        n = config.n_doors(split)
-        for name, (shape, dtype) in array_specs(config, split).items():
-            root.create_array(
-                f"{split}/{name}",
-                shape=(n, *shape),
-                chunks=(config.block_size, *shape),
-                dtype=dtype,
-                compressors=_compressors(dtype),
-            )
-        # One chunk per flag (and per digest): marking a block rewrites only its own file.
-        root.create_array(
-            f"{split}/block_complete",
-            shape=(config.n_blocks(split),),
-            chunks=(1,),
-            dtype=bool,
-            fill_value=False,
-        )
-        root.create_array(
-            f"{split}/{DIGEST_ARRAY}",
-            shape=(config.n_blocks(split),),
-            chunks=(1,),
-            dtype=str,
-            fill_value="",
-        )
-
-
-def open_store(path: str | os.PathLike, mode: str = "r") -> tuple[zarr.Group, GenerateConfig]:
-    """Open an existing door store (``mode`` ``"r"`` or ``"r+"``) and read its configuration;
-    :class:`GenerateError` if ``path`` is not a door store of this schema version."""
-    path = Path(path)
-    if not is_door_store(path):
-        raise GenerateError(f"{path} is not a door store (write one with python -m doors.generate)")
-    root = zarr.open_group(str(path), mode=mode)
-    version = root.attrs.get("schema_version")
-    if version != SCHEMA_VERSION:
-        raise GenerateError(f"{path} has schema_version {version!r}, expected {SCHEMA_VERSION}")
-    try:
-        config = GenerateConfig.from_dict(dict(root.attrs["config"]))
-    except (KeyError, TypeError, InvalidConfig) as error:
-        raise GenerateError(f"{path} has no readable generator config ({error})") from error
-    return root, config
-
-
-def prepare_store(
-    path: str | os.PathLike, config: GenerateConfig, resume: bool = False, overwrite: bool = False
-) -> zarr.Group:
-    """Open the store to write ``config`` into, creating (or replacing) it as the flags allow.
-
-    - ``path`` missing (or an empty directory): a new store is created.
-    - an existing store with ``resume``: reopened; its config must equal ``config``.
-    - an existing store with ``overwrite``: replaced by a new one (only a door store is ever
-      deleted, and only once the new one is ready).
-    - anything else existing: :class:`GenerateError`, nothing is touched.
-    """
-    path = Path(path)
-    exists = path.exists() and not (path.is_dir() and not any(path.iterdir()))
-    if exists and resume and is_door_store(path):
-        root, stored = open_store(path, mode="r+")
-        if stored != config:
-            diff = {
-                k: (v, config.to_dict()[k])
-                for k, v in stored.to_dict().items()
-                if config.to_dict()[k] != v
-            }
-            changes = ", ".join(f"{k}: stored {a!r}, asked {b!r}" for k, (a, b) in diff.items())
-            raise GenerateError(f"cannot resume {path}: its config differs ({changes})")
-        for stale in path.rglob("*.partial"):  # left by a write that was killed midway
-            stale.unlink(missing_ok=True)
-        return root
-    if exists and not overwrite:
-        if resume:
-            raise GenerateError(f"cannot resume {path}: it exists but is not a door store")
-        raise GenerateError(
-            f"{path} exists; pass --resume to complete it or --overwrite to replace it"
-        )
-    if exists and not is_door_store(path):
-        raise GenerateError(f"refusing to overwrite {path}: it is not a door store")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".new"))
-    try:
-        _create_store(staging, config)
-        if path.exists():
-            shutil.rmtree(path) if path.is_dir() else path.unlink()
-        os.replace(staging, path)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return zarr.open_group(str(path), mode="r+")
-
-
-def pending_blocks(root: zarr.Group, config: GenerateConfig) -> list[tuple[str, int]]:
-    """``(split, block)`` of every block not marked complete, training blocks first."""
-    return [
-        (split, int(block))
-        for split in SPLITS
-        for block in np.flatnonzero(~np.asarray(root[f"{split}/block_complete"][:]))
-    ]
-
-
-def write_block(
-    root: zarr.Group,
-    config: GenerateConfig,
-    split: str,
-    block: int,
-    arrays: dict[str, Any],
-    digest: str | None = None,
-) -> None:
-    """Write a block's arrays and its digest (computed here if not given; a store from before
-    digests gets none), then (only then) mark it complete."""
-    start, stop = config.block_range(split, block)
-    for name, value in arrays.items():
-        root[f"{split}/{name}"][start:stop] = value
-    if has_digests(root, split):
-        root[f"{split}/{DIGEST_ARRAY}"][block] = digest or block_digest(arrays)
-    root[f"{split}/block_complete"][block] = True
 
 
 # Driver ----------------------------------------------------------------------------------------
@@ -633,14 +368,14 @@ def main(argv: list[str] | None = None) -> int:
             block_size=args.block_size,
             shading=args.shading,
         )
-    except InvalidConfig as error:
+    except (InvalidConfig, UnknownPreset) as error:
         parser.fail(f"--{error.field.replace('_', '-')}: {error.reason}")
     path = Path(args.out)
     if args.repair and not args.resume:
         parser.fail("--repair needs --resume (it mends an existing store)")
     try:
         if args.repair:  # mend the store as it was generated, whatever the other flags say
-            config = open_store(path)[1]
+            config = read_config(open_store(path))
         summary = generate(
             path,
             config,

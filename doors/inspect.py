@@ -21,20 +21,21 @@ import zarr
 from tqdm import tqdm
 
 from doors.cli import ArgumentParser
-from doors.generate import (
-    PARAM_FIELDS,
-    SPLITS,
-    GenerateConfig,
-    GenerateError,
-    array_specs,
-    open_store,
-)
+from doors.errors import DoorError
 from doors.integrity import (
     DamagedStore,
     complete_blocks,
     iter_checks,
     read_rows,
     summarise_checks,
+)
+from doors.store import (
+    PARAM_FIELDS,
+    SPLITS,
+    GenerateConfig,
+    array_specs,
+    open_store,
+    read_config,
 )
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
@@ -151,7 +152,8 @@ def inspect_store(
     chunk is also decoded and every block's digest recomputed (``report["verify"]``, and
     ``report["whole"]``). ``report["problems"]`` lists what is wrong."""
     path = Path(path)
-    root, config = open_store(path)
+    root = open_store(path)
+    config = read_config(root)
     report: dict[str, Any] = {
         "path": str(path),
         "schema_version": root.attrs["schema_version"],
@@ -302,7 +304,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.fail(f"--workers must be at least 1, got {args.workers}")
     try:
         report = inspect_store(args.path, args.verify, args.workers, progress=not args.json)
-    except GenerateError as error:
+    except DoorError as error:  # DatasetError: not a store, another schema
         parser.fail(str(error))
     print(json.dumps(report, indent=2) if args.json else format_report(report))
     return 0 if report["whole"] else 1

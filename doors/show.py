@@ -23,8 +23,9 @@ import zarr  # noqa: E402
 
 from doors.atomic import save_figure  # noqa: E402
 from doors.cli import ArgumentParser  # noqa: E402
-from doors.generate import SPLITS, GenerateConfig, GenerateError, open_store  # noqa: E402
+from doors.errors import DatasetError, DoorError  # noqa: E402
 from doors.integrity import read_split  # noqa: E402
+from doors.store import SPLITS, GenerateConfig, open_store, read_config  # noqa: E402
 
 IMAGE_INCHES = 1.1
 """Size of one image on the sheet [inches]."""
@@ -53,7 +54,7 @@ def select_doors(
         if index >= start
     ][:n_doors]
     if not doors:
-        raise GenerateError(f"no door at or after {start} in a complete {split} block")
+        raise DatasetError(f"no door at or after {start} in a complete {split} block")
     return doors
 
 
@@ -62,8 +63,9 @@ def contact_sheet(
 ) -> Path:
     """Write the sheet of doors ``start ..`` of ``split`` (complete blocks only) to ``out``."""
     if split not in SPLITS:
-        raise GenerateError(f"split must be one of {SPLITS}, got {split!r}")
-    root, config = open_store(path)
+        raise DatasetError(f"split must be one of {SPLITS}, got {split!r}")
+    root = open_store(path)
+    config = read_config(root)
     doors = select_doors(root, config, split, n_doors, start)
     group, rows = root[split], np.asarray(doors)
     images = read_split(group, "images", rows)
@@ -128,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.fail(f"--start must be non-negative, got {args.start}")
     try:
         out = contact_sheet(args.path, args.split, args.doors, args.out, start=args.start)
-    except (GenerateError, OSError, ValueError) as error:
+    except (DoorError, OSError) as error:
         parser.fail(str(error))
     print(out)
     return 0

@@ -45,6 +45,7 @@ from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser
 from doors.errors import DatasetError
 from doors.integrity import read_split
+from doors.store import open_test_split
 from learning.errors import LearningError
 from learning.evaluate import (
     DEFAULT_BATCH_DOORS,
@@ -52,7 +53,6 @@ from learning.evaluate import (
     RewardModel,
     ci95,
     configured_images_per_door,
-    open_test_split,
 )
 from planning.presets import infer_preset
 

@@ -40,6 +40,7 @@ from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser
 from doors.errors import DatasetError
 from doors.integrity import read_split
+from doors.store import open_test_split
 from learning.errors import LearningError
 
 CI_Z = 1.96
@@ -48,18 +49,6 @@ DEFAULT_MAX_CONTEXT = 10
 """The paper caps the number of context actions at 10."""
 DEFAULT_BATCH_DOORS = 50
 """Test doors per ``predict`` call: bounds memory (images are the bulk) without many calls."""
-TEST_ARRAYS = (
-    "images",
-    "actions",
-    "rewards",
-    "candidates",
-    "candidate_rewards",
-    "optimal_reward",
-    "params/json",
-)
-"""The arrays of the store's ``test`` split that evaluation and adaptation read."""
-
-
 class EvaluationError(LearningError):
     """A run or a dataset cannot be evaluated; the message says which and why."""
 
@@ -148,21 +137,6 @@ def ci95(values: np.ndarray, axis: int = 0) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- data access
-
-
-def open_test_split(data_dir: str | os.PathLike) -> zarr.Group:
-    """The ``test`` group of a dataset store, checked for the arrays evaluation reads."""
-    path = Path(data_dir)
-    if not path.exists():
-        raise EvaluationError(f"dataset {path} does not exist (make one with doors.generate)")
-    try:
-        root = zarr.open_group(str(path), mode="r")
-    except Exception as exc:  # zarr raises several unrelated types for "not a store"
-        raise EvaluationError(f"{path} is not a zarr dataset store: {exc}") from exc
-    missing = [name for name in TEST_ARRAYS if f"test/{name}" not in root]
-    if missing:
-        raise EvaluationError(f"dataset {path} lacks test arrays {', '.join(missing)}")
-    return root["test"]
 
 
 def configured_images_per_door(model: RewardModel, stored: int) -> int:

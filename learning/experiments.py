@@ -44,6 +44,7 @@ from tqdm import tqdm
 from doors.atomic import write_json
 from doors.cli import ArgumentParser
 from doors.errors import DatasetError
+from doors.store import open_test_split
 from learning import adapt, evaluate, report
 from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS
 from learning.errors import LearningError
@@ -442,8 +443,8 @@ def main(argv: list[str] | None = None) -> int:
     _validate(parser, args)
     data = Path(args.data).resolve()
     try:
-        stored = evaluate.open_test_split(data)["images"].shape[1]
-    except evaluate.EvaluationError as exc:
+        stored = open_test_split(data)["images"].shape[1]
+    except DatasetError as exc:
         parser.error(f"{exc}; for the demo run `{DEMO_GENERATE}`" if args.demo else str(exc))
     too_many = [m for m in args.images_per_door if m > stored]
     if too_many:

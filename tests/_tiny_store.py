@@ -1,4 +1,4 @@
-"""A synthetic door store, written exactly to the schema of docs/conventions.md, for tests.
+"""A synthetic door store, written by the generator's own writer (doors.store), for tests.
 
 The doors are not rendered: each image is a flat drawing whose layout encodes the hinge side
 (a dark band on the hinge edge) and the handle offset (a bright square's distance from that
@@ -19,12 +19,19 @@ import json
 from pathlib import Path
 
 import numpy as np
-import zarr
 
+from doors import DoorParams
+from doors.store import (
+    PARAM_FIELDS,
+    SPLITS,
+    GenerateConfig,
+    array_specs,
+    prepare_store,
+    write_block,
+)
 from planning import ActionSpace
 
 PRESET = "busybox"
-SPLIT_IDS = {"train": 0, "test": 1}
 
 
 def door_rewards(params: dict, actions: np.ndarray) -> np.ndarray:
@@ -65,7 +72,7 @@ def door_images(params: dict, angles: np.ndarray, resolution: int, rng) -> np.nd
 
 def _split_arrays(n: int, m: int, n_actions: int, resolution: int, seed: int, split: str):
     space = ActionSpace(preset=PRESET)
-    rng = np.random.default_rng([seed, SPLIT_IDS[split]])
+    rng = np.random.default_rng([seed, SPLITS.index(split)])
     out = {
         "images": np.empty((n, m, resolution, resolution, 3), np.uint8),
         "image_angles": np.empty((n, m), np.float32),
@@ -102,6 +109,45 @@ def _split_arrays(n: int, m: int, n_actions: int, resolution: int, seed: int, sp
     return out
 
 
+def write_splits(path: str | Path, config: GenerateConfig, splits: dict[str, dict]) -> Path:
+    """Write whole splits (name -> array over the split's doors) into a new store at ``path``
+    through the generator's own writer (``doors.store``), block by block, and return the path.
+
+    Arrays the test does not care about are filled in: ``params/<field>`` with the field of one
+    real sampled ``doors.DoorParams`` for every door (constant columns, which the models'
+    standardisers map to 0), the others with zeros. A name
+    the store's schema does not have is refused, so fixtures cannot drift from the format.
+    """
+    root = prepare_store(path, config, overwrite=True)
+    for split, given in splits.items():
+        specs = array_specs(config, split)
+        unknown = set(given) - set(specs)
+        if unknown:
+            raise KeyError(f"{split}: not in the store's schema: {sorted(unknown)}")
+        arrays = {**_filler(config, split, specs), **given}
+        for block in range(config.n_blocks(split)):
+            start, stop = config.block_range(split, block)
+            write_block(root, config, split, block, {k: v[start:stop] for k, v in arrays.items()})
+    return Path(path)
+
+
+def _filler(config: GenerateConfig, split: str, specs: dict) -> dict[str, np.ndarray]:
+    n = config.n_doors(split)
+    door = DoorParams.sample(np.random.default_rng(config.seed), preset=config.preset)
+    out = {}
+    for name, (shape, dtype) in specs.items():
+        field = name.removeprefix("params/")
+        if name.startswith("params/") and field in PARAM_FIELDS:
+            value = getattr(door, field)
+            value = float(value == "right") if field == "hinge_side" else value
+            out[name] = np.broadcast_to(np.asarray(value, dtype=dtype), (n, *shape)).copy()
+        elif dtype is str:
+            out[name] = np.array(["{}"] * n, dtype=object)
+        else:
+            out[name] = np.zeros((n, *shape), dtype=dtype)
+    return out
+
+
 def write_store(
     path: str | Path,
     n_train: int = 24,
@@ -113,45 +159,26 @@ def write_store(
     seed: int = 0,
 ) -> Path:
     """Write a synthetic store to ``path`` (overwriting it) and return the path."""
-    path = Path(path)
-    root = zarr.open_group(str(path), mode="w")
-    config = {
-        "preset": PRESET,
-        "n": n_train,
-        "n_test": n_test,
-        "images": images,
-        "actions": actions,
-        "resolution": resolution,
-        "seed": seed,
-        "synthetic": True,
-    }
-    root.attrs.update(
-        {
-            "schema_version": 1,
-            "config": config,
-            "seed": seed,
-            "package_version": "0.1.0",
-            "block_size": block_size,
-        }
+    config = GenerateConfig(
+        n=n_train,
+        n_test=n_test,
+        images=images,
+        actions=actions,
+        candidates=8,
+        resolution=resolution,
+        preset=PRESET,
+        seed=seed,
+        block_size=block_size,
     )
+    splits = {}
     for split, n in (("train", n_train), ("test", n_test)):
         arrays = _split_arrays(n, images, actions, resolution, seed, split)
         params = arrays.pop("params")
-        for name, value in arrays.items():
-            chunks = (block_size, *value.shape[1:])
-            root.create_array(f"{split}/{name}", data=value, chunks=chunks)
-        as_json = root.create_array(
-            f"{split}/params/json", shape=(n,), dtype=str, chunks=(block_size,)
-        )
-        as_json[:] = np.array([json.dumps(p) for p in params], dtype=object)
+        arrays["params/json"] = np.array([json.dumps(p) for p in params], dtype=object)
         for field in ("hinge_side", "handle_offset", "opening_limit"):
-            value = np.array([p[field] for p in params], dtype=np.float64)
-            root.create_array(f"{split}/params/{field}", data=value, chunks=(block_size,))
-        n_blocks = -(-n // block_size)
-        root.create_array(
-            f"{split}/block_complete", data=np.ones(n_blocks, dtype=bool), chunks=(n_blocks,)
-        )
-    return path
+            arrays[f"params/{field}"] = np.array([p[field] for p in params], dtype=np.float64)
+        splits[split] = arrays
+    return write_splits(path, config, splits)
 
 
 def main() -> None:

@@ -12,8 +12,9 @@ import json
 from pathlib import Path
 
 import numpy as np
-import zarr
+from _tiny_store import write_splits
 
+from doors.store import GenerateConfig
 from learning.config import ModelConfig, TrainConfig
 
 TINY = ModelConfig(
@@ -73,7 +74,8 @@ def write_store(
     seed: int = 0,
     real_doors: bool = False,
 ) -> list:
-    """Write a ``test`` split in the conventions' schema (8x8 images); returns the params.
+    """Write a store whose ``test`` split holds the fake doors (8x8 images), through the
+    generator's writer; returns the params.
 
     ``real_doors``: BusyBox ``doors.DoorParams`` labeled by ``planning.rewards`` (actions from
     ``planning.ActionSpace``), instead of the closed-form fake doors.
@@ -91,25 +93,26 @@ def write_store(
         params = door_params(n_doors, seed)
         draw, label, texts = sample_actions, reward, params
         optimum = [p["scale"] for p in params]
-    actions = np.stack([draw(rng, n) for _ in range(n_doors)])
-    candidates = np.stack([draw(rng, n_candidates) for _ in range(n_doors)])
-    root = zarr.open_group(str(path), mode="w")
-    test = root.create_group("test")
+    actions = np.stack([draw(rng, n) for _ in range(n_doors)]).astype(np.float32)
+    candidates = np.stack([draw(rng, n_candidates) for _ in range(n_doors)]).astype(np.float32)
     images = np.broadcast_to(
         np.arange(n_doors, dtype=np.uint8)[:, None, None, None, None], (n_doors, m, 8, 8, 3)
     )
-    test.create_array("images", data=np.ascontiguousarray(images))
-    test.create_array("actions", data=actions.astype(np.float32))
-    rewards = [label(p, a) for p, a in zip(params, actions, strict=True)]
-    test.create_array("rewards", data=np.stack(rewards).astype(np.float32))
-    test.create_array("candidates", data=candidates.astype(np.float32))
-    candidate_rewards = [label(p, c) for p, c in zip(params, candidates, strict=True)]
-    test.create_array("candidate_rewards", data=np.stack(candidate_rewards).astype(np.float32))
-    test.create_array("optimal_reward", data=np.array(optimum, np.float32))
-    text = test.create_group("params").create_array(
-        "json", shape=(n_doors,), dtype=zarr.dtype.VariableLengthUTF8()
+    test = {
+        "images": np.ascontiguousarray(images),
+        "actions": actions,
+        "rewards": np.stack([label(p, a) for p, a in zip(params, actions, strict=True)]),
+        "candidates": candidates,
+        "candidate_rewards": np.stack(
+            [label(p, c) for p, c in zip(params, candidates, strict=True)]
+        ),
+        "optimal_reward": np.array(optimum, np.float32),
+        "params/json": np.array([json.dumps(t) for t in texts], dtype=object),
+    }
+    config = GenerateConfig(
+        n=1, n_test=n_doors, images=m, actions=n, candidates=n_candidates, resolution=8
     )
-    text[:] = np.array([json.dumps(t) for t in texts], dtype=object)
+    write_splits(path, config, {"test": test})  # the training split stays empty
     return params
 
 

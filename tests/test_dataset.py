@@ -146,7 +146,7 @@ def test_store_errors(store, tmp_path):
     with pytest.raises(DatasetError, match="not a directory"):
         DoorDataset(tmp_path / "missing", "train", 0.1, 0)
     (tmp_path / "empty").mkdir()
-    with pytest.raises(DatasetError, match="not a zarr door store"):
+    with pytest.raises(DatasetError, match="not a door store"):
         open_store(tmp_path / "empty")
     with pytest.raises(DatasetError, match="split"):
         DoorDataset(store, "validation", 0.1, 0)

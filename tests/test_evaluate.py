@@ -9,6 +9,7 @@ import pytest
 from learning_fakes import StubModel, write_store
 
 import learning
+from doors.errors import DatasetError
 from learning import evaluate as ev
 
 
@@ -120,14 +121,14 @@ def test_images_per_door_comes_from_the_run_config(store):
 
 
 def test_open_test_split_names_the_problem(tmp_path):
-    with pytest.raises(ev.EvaluationError, match="does not exist"):
+    with pytest.raises(DatasetError, match="does not exist"):
         ev.open_test_split(tmp_path / "nothing")
     path = tmp_path / "partial.zarr"
     write_store(path)
     import zarr
 
     del zarr.open_group(str(path), mode="a")["test/candidates"]
-    with pytest.raises(ev.EvaluationError, match="candidates"):
+    with pytest.raises(DatasetError, match="candidates"):
         ev.open_test_split(path)
 
 

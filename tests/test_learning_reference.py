@@ -15,11 +15,15 @@ from learning_fakes import TINY, tiny_config
 
 import learning
 from doors.dataset import DoorDataset, param_columns
+from doors.store import PARAM_FIELDS
 from learning.errors import InputError
 from learning.evaluate import evaluate_run
 from learning.modules import KeypointEncoder, SpatialSoftmax, coordinate_channels
 from learning.neural_process import ActionModel
 from learning.train import train
+
+STORED_PARAMS = tuple(sorted(name for name in PARAM_FIELDS if not name.endswith("_color")))
+"""The scalar ``params/<field>`` columns every store holds (colours are (N, 3))."""
 
 
 @pytest.fixture(scope="module")
@@ -37,10 +41,11 @@ def test_dataset_reads_the_stores_scalar_params_only_when_asked(store):
     plain = DoorDataset(store, "train", 0.5, 0)
     assert "params" not in plain[0]
     ds = DoorDataset(store, "train", 0.5, 0, with_params=True)
-    assert ds.param_names == ("handle_offset", "hinge_side", "opening_limit")
+    assert ds.param_names == STORED_PARAMS
     root = zarr.open_group(str(store), mode="r")
+    column = STORED_PARAMS.index("handle_offset")
     expected = np.asarray(root["train/params/handle_offset"][[3, 5]], dtype=np.float32)
-    np.testing.assert_array_equal(ds.params([3, 5])[:, 0], expected)
+    np.testing.assert_array_equal(ds.params([3, 5])[:, column], expected)
     np.testing.assert_array_equal(ds[3]["params"].numpy(), ds.params([3])[0])
 
 
@@ -56,7 +61,7 @@ def test_param_columns_encode_door_params_as_the_store_does():
 def test_oracle_trains_loads_and_predicts_from_the_doors_params(store, tmp_path):
     out = run(store, tmp_path / "oracle", "oracle", epochs=200)
     model = learning.load(out)
-    assert model.param_names == ("handle_offset", "hinge_side", "opening_limit")
+    assert model.param_names == STORED_PARAMS
     test = zarr.open_group(str(store), mode="r")["test"]
     columns = {name: np.asarray(test[f"params/{name}"][:]) for name in model.param_names}
     queries = np.asarray(test["candidates"][:], np.float32)
@@ -81,6 +86,8 @@ def test_probe_pretrains_its_reader_on_every_door_then_freezes_it(store, tmp_pat
     summary = json.loads((out / "summary.json").read_text())
     assert summary["pretrain_seconds"] > 0 and summary["finetune_seconds"] > 0
     metrics = evaluate_run(out, store)
+    # Only the parameters that vary among the doors are scored (the tiny store's others are
+    # constant).
     assert set(metrics["param_error"]) == {"handle_offset", "hinge_side", "opening_limit"}
     assert all(np.isfinite(v) and v >= 0 for v in metrics["param_error"].values())
     model = learning.load(out)

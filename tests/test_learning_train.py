@@ -63,7 +63,7 @@ def test_configuration_errors_exit_2_with_one_line(store, tmp_path, capsys, argv
 def test_a_directory_that_is_not_a_dataset_exits_2(tmp_path, capsys):
     assert main(["--data", str(tmp_path), "--out", str(tmp_path / "run")]) == 2
     err = capsys.readouterr().err
-    assert "not a zarr door store" in err and len(err.strip().splitlines()) == 1
+    assert "not a door store" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "run").exists()
 
 

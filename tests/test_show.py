@@ -4,8 +4,9 @@ import matplotlib.image
 import pytest
 import zarr
 
-from doors.generate import GenerateConfig, generate, open_store
+from doors.generate import GenerateConfig, generate
 from doors.show import contact_sheet, door_caption, main, select_doors
+from doors.store import open_store, read_config
 
 TINY = GenerateConfig(
     n=5, n_test=2, images=3, actions=2, candidates=2, resolution=16, block_size=2, seed=4
@@ -31,7 +32,8 @@ def test_sheet_has_one_row_per_door(store, tmp_path):
 
 
 def test_only_doors_of_complete_blocks_are_shown(store, tmp_path):
-    root, config = open_store(store)
+    root = open_store(store)
+    config = read_config(root)
     assert select_doors(root, config, "train", 8) == [0, 1, 2, 3, 4]
     assert select_doors(root, config, "train", 2, start=3) == [3, 4]
     writable = zarr.open_group(str(store), mode="r+")

@@ -1,0 +1,332 @@
+"""The door store's format, in one place: its schema, its configuration, how it is created,
+opened, written block by block and read for evaluation.
+
+A store is a zarr v3 group (schema in docs/conventions.md, resuming and integrity in
+docs/dataset.md). Its root attributes hold ``schema_version`` (:data:`SCHEMA_VERSION`), the
+generator's :class:`GenerateConfig` as ``config``, ``seed``, ``package_version`` and
+``block_size``. Each split (:data:`SPLITS`) holds the per-door arrays of :func:`array_specs`,
+chunked by blocks of doors, a completion flag per block (``block_complete``) and a digest per
+block (``block_digest``, :mod:`doors.integrity`).
+
+The generator (:mod:`doors.generate`) writes through :func:`prepare_store` and
+:func:`write_block`; every reader (:mod:`doors.dataset`, :mod:`doors.inspect`,
+:mod:`doors.show`, ``learning.evaluate``, ``learning.adapt``) opens a store with
+:func:`open_store` or :func:`open_test_split`, which check the schema version and raise one
+:class:`doors.errors.DatasetError`. Nothing here renders: readers load no OpenGL.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import zarr
+from zarr.codecs import BloscCodec, BloscShuffle
+
+from doors import __version__
+from doors.cameras import ViewDistribution
+from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPreset
+from doors.integrity import DIGEST_ARRAY, block_digest, has_digests
+from doors.params import PRESETS, DoorParams
+
+SCHEMA_VERSION = 1
+SPLITS = ("train", "test")
+PARAM_FIELDS = tuple(f.name for f in dataclasses.fields(DoorParams))
+"""The ``{split}/params/<field>`` arrays: every parameter (``hinge_side`` 0 left, 1 right;
+colours (N, 3) RGB)."""
+TEST_ARRAYS = (
+    "images",
+    "actions",
+    "rewards",
+    "candidates",
+    "candidate_rewards",
+    "optimal_reward",
+    "params/json",
+)
+"""The arrays of the ``test`` split that evaluation and adaptation read."""
+
+
+# Configuration ---------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GenerateConfig:
+    """Everything that determines the store's content (stored as the root attribute ``config``).
+
+    The number of workers is not part of it: it changes nothing in the arrays.
+    """
+
+    n: int = 8000
+    """Training doors."""
+    n_test: int = 200
+    """Test doors."""
+    images: int = 10
+    """Images per door (m)."""
+    actions: int = 10
+    """Actions with rewards per door (n)."""
+    candidates: int = 100
+    """Random actions per test door on which regret is measured (C)."""
+    resolution: int = 64
+    """Image height and width [pixels]."""
+    preset: str = "busybox"
+    """Door distribution, one of ``doors.PRESETS``."""
+    seed: int = 0
+    """Root of every door's random stream."""
+    block_size: int = 100
+    """Doors per block: the unit of work, of writing, of resuming, and the chunk length."""
+    views: ViewDistribution = field(default_factory=ViewDistribution)
+    """The camera distribution (angles in radians, distances for ``busybox``)."""
+    shading: str = "flat"
+    """``flat`` (baked light) or ``lit`` (pyrender's lit shader), see doors.render."""
+
+    def __post_init__(self) -> None:
+        for name, low in (
+            ("n", 1),
+            ("n_test", 1),
+            ("images", 1),
+            ("actions", 1),
+            ("candidates", 1),
+            ("resolution", 8),
+            ("block_size", 1),
+            ("seed", 0),
+        ):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+                raise InvalidConfig(name, f"must be an integer >= {low}, got {value!r}")
+        if self.preset not in PRESETS:
+            raise UnknownPreset(self.preset, tuple(PRESETS))
+        if self.shading not in ("flat", "lit"):
+            raise InvalidConfig("shading", f"must be 'flat' or 'lit', got {self.shading!r}")
+        if isinstance(self.views, dict):  # from a stored config
+            object.__setattr__(self, "views", ViewDistribution(**_tuples(self.views)))
+
+    def n_doors(self, split: str) -> int:
+        return self.n if split == "train" else self.n_test
+
+    def n_blocks(self, split: str) -> int:
+        return -(-self.n_doors(split) // self.block_size)
+
+    def block_range(self, split: str, block: int) -> tuple[int, int]:
+        """``(start, stop)`` door indices of a block."""
+        start = block * self.block_size
+        return start, min(start + self.block_size, self.n_doors(split))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-safe (tuples as lists), as stored in the root attributes."""
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> GenerateConfig:
+        """Inverse of :meth:`to_dict`."""
+        return cls(**_tuples(data))
+
+
+def _tuples(data: dict[str, Any]) -> dict[str, Any]:
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+
+
+# Arrays ----------------------------------------------------------------------------------------
+def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int, ...], Any]]:
+    """Name -> (shape of one door's entry, dtype) of every per-door array of a split."""
+    m, n, res = config.images, config.actions, config.resolution
+    specs: dict[str, tuple[tuple[int, ...], Any]] = {
+        "images": ((m, res, res, 3), np.uint8),
+        "image_angles": ((m,), np.float32),
+        "actions": ((n, 3), np.float32),
+        "rewards": ((n,), np.float32),
+        "optimal_action": ((3,), np.float32),
+        "optimal_reward": ((), np.float32),
+        "params/json": ((), str),
+    }
+    for name in PARAM_FIELDS:
+        specs[f"params/{name}"] = ((3,) if name.endswith("_color") else (), np.float64)
+    if split == "test":
+        specs["candidates"] = ((config.candidates, 3), np.float32)
+        specs["candidate_rewards"] = ((config.candidates,), np.float32)
+    return specs
+
+
+# The store -------------------------------------------------------------------------------------
+def _compressors(dtype) -> tuple | str:
+    if dtype is str:
+        return "auto"  # zarr's vlen-utf8 + zstd
+    if dtype is np.uint8:
+        # Images are mostly flat colour: zstd alone packs a block of them ~25x; shuffling the
+        # bits of uint8 pixels only breaks up the runs (measured: ~8x bit-shuffled).
+        return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.noshuffle),)
+    return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.shuffle),)
+
+
+def is_door_store(path: str | os.PathLike) -> bool:
+    """Whether ``path`` holds a zarr group written by this generator (any schema version)."""
+    meta = Path(path) / "zarr.json"
+    try:
+        attrs = json.loads(meta.read_text(encoding="utf-8")).get("attributes", {})
+    except (OSError, ValueError):
+        return False
+    return "schema_version" in attrs and "block_size" in attrs
+
+
+def _create_store(path: Path, config: GenerateConfig) -> None:
+    """Write the empty store (metadata, attributes, all-False completion flags) at ``path``."""
+    root = zarr.open_group(str(path), mode="w", zarr_format=3)
+    root.attrs.update(
+        {
+            "schema_version": SCHEMA_VERSION,
+            "config": config.to_dict(),
+            "seed": config.seed,
+            "package_version": __version__,
+            "block_size": config.block_size,
+        }
+    )
+    for split in SPLITS:
+        n = config.n_doors(split)
+        for name, (shape, dtype) in array_specs(config, split).items():
+            root.create_array(
+                f"{split}/{name}",
+                shape=(n, *shape),
+                chunks=(config.block_size, *shape),
+                dtype=dtype,
+                compressors=_compressors(dtype),
+            )
+        # One chunk per flag (and per digest): marking a block rewrites only its own file.
+        root.create_array(
+            f"{split}/block_complete",
+            shape=(config.n_blocks(split),),
+            chunks=(1,),
+            dtype=bool,
+            fill_value=False,
+        )
+        root.create_array(
+            f"{split}/{DIGEST_ARRAY}",
+            shape=(config.n_blocks(split),),
+            chunks=(1,),
+            dtype=str,
+            fill_value="",
+        )
+
+
+def open_store(path: str | os.PathLike, mode: str = "r") -> zarr.Group:
+    """Open an existing door store (``mode`` ``"r"`` or ``"r+"``) of this schema version, or
+    raise :class:`DatasetError` saying what is wrong."""
+    path = Path(path)
+    if not path.is_dir():
+        missing = "" if path.exists() else " (it does not exist)"
+        raise DatasetError(
+            f"{path} is not a directory{missing}; generate a store with python -m doors.generate"
+        )
+    if not is_door_store(path):
+        raise DatasetError(
+            f"{path} is not a door store (no zarr group written by python -m doors.generate)"
+        )
+    try:
+        root = zarr.open_group(str(path), mode=mode)
+    except (FileNotFoundError, ValueError, TypeError, zarr.errors.BaseZarrError) as err:
+        raise DatasetError(f"{path} is not a zarr door store ({err})") from err
+    version = root.attrs.get("schema_version")
+    if version != SCHEMA_VERSION:
+        raise DatasetError(
+            f"{path} has schema_version {version!r}, expected {SCHEMA_VERSION} "
+            "(written by another version of python -m doors.generate)"
+        )
+    return root
+
+
+def read_config(root: zarr.Group) -> GenerateConfig:
+    """The configuration a store was generated with (its root attribute ``config``)."""
+    try:
+        return GenerateConfig.from_dict(dict(root.attrs["config"]))
+    except (KeyError, TypeError, InvalidConfig, UnknownPreset) as error:
+        raise DatasetError(f"{root.store} has no readable generator config ({error})") from error
+
+
+def open_test_split(path: str | os.PathLike) -> zarr.Group:
+    """The ``test`` group of a door store, checked for the arrays evaluation and adaptation
+    read (:data:`TEST_ARRAYS`)."""
+    root = open_store(path)
+    missing = [name for name in TEST_ARRAYS if f"test/{name}" not in root]
+    if missing:
+        raise DatasetError(f"dataset {path} lacks test arrays {', '.join(missing)}")
+    return root["test"]
+
+
+def prepare_store(
+    path: str | os.PathLike, config: GenerateConfig, resume: bool = False, overwrite: bool = False
+) -> zarr.Group:
+    """Open the store to write ``config`` into, creating (or replacing) it as the flags allow.
+
+    - ``path`` missing (or an empty directory): a new store is created.
+    - an existing store with ``resume``: reopened; its config must equal ``config``.
+    - an existing store with ``overwrite``: replaced by a new one (only a door store is ever
+      deleted, and only once the new one is ready).
+    - anything else existing: :class:`GenerateError`, nothing is touched.
+    """
+    path = Path(path)
+    exists = path.exists() and not (path.is_dir() and not any(path.iterdir()))
+    if exists and resume and is_door_store(path):
+        root = open_store(path, mode="r+")
+        stored = read_config(root)
+        if stored != config:
+            diff = {
+                k: (v, config.to_dict()[k])
+                for k, v in stored.to_dict().items()
+                if config.to_dict()[k] != v
+            }
+            changes = ", ".join(f"{k}: stored {a!r}, asked {b!r}" for k, (a, b) in diff.items())
+            raise GenerateError(f"cannot resume {path}: its config differs ({changes})")
+        for stale in path.rglob("*.partial"):  # left by a write that was killed midway
+            stale.unlink(missing_ok=True)
+        return root
+    if exists and not overwrite:
+        if resume:
+            raise GenerateError(f"cannot resume {path}: it exists but is not a door store")
+        raise GenerateError(
+            f"{path} exists; pass --resume to complete it or --overwrite to replace it"
+        )
+    if exists and not is_door_store(path):
+        raise GenerateError(f"refusing to overwrite {path}: it is not a door store")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".new"))
+    try:
+        _create_store(staging, config)
+        if path.exists():
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
+        os.replace(staging, path)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return zarr.open_group(str(path), mode="r+")
+
+
+def pending_blocks(root: zarr.Group, config: GenerateConfig) -> list[tuple[str, int]]:
+    """``(split, block)`` of every block not marked complete, training blocks first."""
+    return [
+        (split, int(block))
+        for split in SPLITS
+        for block in np.flatnonzero(~np.asarray(root[f"{split}/block_complete"][:]))
+    ]
+
+
+def write_block(
+    root: zarr.Group,
+    config: GenerateConfig,
+    split: str,
+    block: int,
+    arrays: dict[str, Any],
+    digest: str | None = None,
+) -> None:
+    """Write a block's arrays and its digest (computed here if not given; a store from before
+    digests gets none), then (only then) mark it complete."""
+    start, stop = config.block_range(split, block)
+    for name, value in arrays.items():
+        root[f"{split}/{name}"][start:stop] = value
+    if has_digests(root, split):
+        root[f"{split}/{DIGEST_ARRAY}"][block] = digest or block_digest(arrays)
+    root[f"{split}/block_complete"][block] = True
