@@ -14,10 +14,12 @@ from doors.errors import (
     DoorError,
     InvalidDoorParams,
     KinematicsError,
+    MissingExtra,
     UnknownPreset,
     URDFGenerationError,
 )
 from doors.kinematics import DoorKinematics
+from doors.mjcf import door_mjcf
 from doors.params import PRESETS, DoorParams, Preset, get_preset
 from doors.urdf import door_urdf, write_urdf
 
@@ -30,10 +32,12 @@ __all__ = [
     "DoorParams",
     "InvalidDoorParams",
     "KinematicsError",
+    "MissingExtra",
     "Preset",
     "URDFGenerationError",
     "UnknownPreset",
     "__version__",
+    "door_mjcf",
     "door_urdf",
     "get_preset",
     "write_urdf",

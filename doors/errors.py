@@ -53,3 +53,15 @@ class DamagedStore(DatasetError):
             f"{store}: {split} block {block} is damaged ({reason}); repair it with "
             f"python -m doors.generate --out {store} --resume --repair"
         )
+
+
+class MissingExtra(DoorError, ImportError):
+    """A feature needs an optional dependency group (a pip extra) that is not installed.
+
+    ``extra`` names the group; the message ends with the install command.
+    """
+
+    def __init__(self, feature: str, extra: str):
+        self.extra = extra
+        install = f"pip install 'ssnp-doors[{extra}]'"
+        super().__init__(f"{feature} needs the '{extra}' extra: install it with: {install}")

@@ -13,7 +13,7 @@ import yourdfpy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from doors import PRESETS, DoorParams, door_urdf
+from doors import PRESETS, DoorParams, MissingExtra, door_mjcf, door_urdf
 from doors.urdf import box_inertial, combine, cylinder_inertial
 from doors.urdf.__main__ import main
 
@@ -98,6 +98,31 @@ def test_cli_writes_the_same_urdf_as_the_library(tmp_path):
     out = tmp_path / "door.urdf"
     assert main(["--preset", "cabinet", "--seed", "3", "-o", str(out)]) == 0
     assert out.read_text() == door_urdf(sample(3, "cabinet"))
+
+
+def test_cli_writes_the_same_mjcf_as_the_library(tmp_path):
+    out = tmp_path / "door.xml"
+    assert main(["--preset", "cabinet", "--seed", "3", "--format", "mjcf", "-o", str(out)]) == 0
+    assert out.read_text() == door_mjcf(sample(3, "cabinet"))
+
+
+def test_mjcf_without_mujoco_names_the_extra(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco now raises ImportError
+    with pytest.raises(MissingExtra, match=r"pip install 'ssnp-doors\[physics\]'"):
+        door_mjcf(sample(0))
+    out = tmp_path / "door.xml"
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--format", "mjcf", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and err.count("\n") == 1 and "ssnp-doors[physics]" in err
+    assert not out.exists()
+
+
+def test_cli_unknown_format_is_one_line_exit_2(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--format", "sdf"])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and err.count("\n") == 1 and "invalid choice" in err
 
 
 def test_cli_params_round_trip(tmp_path, capsys):

@@ -1,6 +1,7 @@
-"""``python -m doors.urdf``: write the URDF of a sampled or given door.
+"""``python -m doors.urdf``: write the URDF (or MJCF) of a sampled or given door.
 
 python -m doors.urdf --preset busybox --seed 3 -o door.urdf
+python -m doors.urdf --seed 3 --format mjcf -o door.xml   # MuJoCo's MJCF (the physics extra)
 python -m doors.urdf --params params.json            # a door from a JSON parameter file
 python -m doors.urdf --seed 3 --print-params         # the sampled parameters as JSON
 """
@@ -15,27 +16,36 @@ import numpy as np
 from doors.atomic import write_text
 from doors.cli import ArgumentParser
 from doors.errors import DoorError
+from doors.mjcf import door_mjcf
 from doors.params import PRESETS, DoorParams
 from doors.urdf import door_urdf, load_params_file
+
+FORMATS = {"urdf": door_urdf, "mjcf": door_mjcf}
 
 
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m doors.urdf",
-        description="Generate the URDF of a procedural door: sampled from a preset and a seed, "
-        "or read from a JSON parameter file. Writes to stdout unless -o is given.",
+        description="Generate the URDF (or MJCF) of a procedural door: sampled from a preset and "
+        "a seed, or read from a JSON parameter file. Writes to stdout unless -o is given.",
     )
     parser.add_argument("--preset", default="busybox", help=f"one of {', '.join(PRESETS)}")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the door")
     parser.add_argument("--params", metavar="JSON", help="build this door instead of sampling")
-    parser.add_argument("-o", "--output", metavar="FILE", help="write the URDF here (atomically)")
+    parser.add_argument("-o", "--output", metavar="FILE", help="write the file here (atomically)")
     parser.add_argument(
         "--print-params",
         action="store_true",
-        help="print the door's parameters as JSON on stdout (the URDF then goes "
+        help="print the door's parameters as JSON on stdout (the URDF or MJCF then goes "
         "only to -o, if given)",
     )
-    parser.add_argument("--name", default="door", help="the URDF robot name")
+    parser.add_argument("--name", default="door", help="the URDF robot (MJCF model) name")
+    parser.add_argument(
+        "--format",
+        choices=sorted(FORMATS),
+        default="urdf",
+        help="urdf, or mjcf: MuJoCo's compilation of the URDF (needs the physics extra)",
+    )
     return parser
 
 
@@ -47,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
             params = load_params_file(args.params)
         else:
             params = DoorParams.sample(np.random.default_rng(args.seed), args.preset)
-        text = door_urdf(params, args.name)
+        text = FORMATS[args.format](params, args.name)
         if args.output:
             write_text(args.output, text)
     except (DoorError, OSError) as error:
