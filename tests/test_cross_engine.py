@@ -1,0 +1,399 @@
+"""One door, five readers: the URDF in Pinocchio, yourdfpy, PyBullet and MuJoCo, the MJCF in MuJoCo.
+
+Every reader is asked the same questions, and its answers are held against the URDF text itself
+(parsed here with ElementTree): each link's mass, centre of mass and inertia tensor (a full 3x3
+tensor about the centre of mass, in the link frame's axes, whatever the engine stores), the
+hinge's limits, axis, damping and friction; and, between Pinocchio (``doors.DoorKinematics``),
+PyBullet and MuJoCo, the handle frame's origin (the grasp point) at five hinge angles.
+What each engine does differently is in docs/urdf.md; the tests below pin each difference.
+"""
+
+from __future__ import annotations
+
+import io
+import itertools
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pybullet as p
+import pytest
+import yourdfpy
+from hypothesis import given, reject, settings
+from hypothesis import strategies as st
+
+import doors
+from doors import PRESETS, DoorParams, InvalidDoorParams, door_mjcf, door_urdf
+
+DOORS_PER_PRESET = 100
+ANGLE_FRACTIONS = np.linspace(0.0, 1.0, 5)
+"""The five hinge angles, as fractions of the opening limit (closed, ..., fully open)."""
+MERGED = "door+handle"
+"""The leaf and the handle as one rigid body: what an engine that fuses fixed links reports."""
+
+RELATIVE = 1e-9
+"""Bound on masses, centres of mass, inertias, limits, axis, damping and friction, relative to
+the quantity's scale. Every reader stores them as float64 (PyBullet's pip build is compiled in
+double precision) and parses the URDF's 12-digit numbers with strtod; the MJCF is written with 17
+digits. Measured over the 300 sampled doors: exact for yourdfpy and PyBullet, <= 3e-16 for
+Pinocchio, <= 6e-15 for the MJCF and <= 2e-14 for MuJoCo's fused URDF import (its principal-axis
+decomposition and the merge of the handle into the leaf cost a few ulps). 1e-9 is the issue's."""
+HANDLE_METRES = 1e-6
+"""Bound on the handle positions against Pinocchio [m] (1 µm, the issue's). Measured: MuJoCo
+agrees to 4e-16 m; PyBullet to 1.2e-7 m at room scale (6e-8 relative), because getLinkState
+returns positions rounded to float32 although it computes in double precision."""
+
+
+@dataclass(frozen=True)
+class Body:
+    """Mass [kg], centre of mass [m] and inertia tensor about it [kg·m²], in a link's frame."""
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class Hinge:
+    lower: float
+    upper: float
+    axis: np.ndarray
+    damping: float
+    friction: float
+
+
+@dataclass(frozen=True)
+class View:
+    """What one engine reports about one door; ``handle`` is (5, 3) [m], or None if not asked."""
+
+    bodies: dict[str, Body]
+    hinge: Hinge
+    handle: np.ndarray | None = None
+
+
+def angles(params: DoorParams) -> np.ndarray:
+    return ANGLE_FRACTIONS * params.opening_limit
+
+
+def tensor(diagonal, rotation: np.ndarray) -> np.ndarray:
+    """The full tensor of principal moments ``diagonal`` along the columns of ``rotation``."""
+    return rotation @ np.diag(diagonal) @ rotation.T
+
+
+def merge(door: Body, handle: Body, offset: np.ndarray) -> Body:
+    """The rigid union of the door and the handle whose frame is at ``offset`` in the door's."""
+    mass = door.mass + handle.mass
+    com = (door.mass * door.com + handle.mass * (handle.com + offset)) / mass
+
+    def about_com(body: Body, at: np.ndarray) -> np.ndarray:
+        d = at - com
+        return body.inertia + body.mass * (d @ d * np.eye(3) - np.outer(d, d))
+
+    return Body(mass, com, about_com(door, door.com) + about_com(handle, handle.com + offset))
+
+
+# The readers -----------------------------------------------------------------------------------
+def _numbers(element: ET.Element, attribute: str) -> np.ndarray:
+    return np.array([float(v) for v in element.get(attribute).split()])
+
+
+def reference_view(text: str) -> View:
+    """The URDF's own numbers (its inertial origins have rpy = 0, so the axes are the link's)."""
+    root = ET.fromstring(text)
+    bodies = {}
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        moments = {k: float(v) for k, v in inertial.find("inertia").attrib.items()}
+        full = np.array(
+            [
+                [moments["ixx"], moments["ixy"], moments["ixz"]],
+                [moments["ixy"], moments["iyy"], moments["iyz"]],
+                [moments["ixz"], moments["iyz"], moments["izz"]],
+            ]
+        )
+        mass = float(inertial.find("mass").get("value"))
+        bodies[link.get("name")] = Body(mass, _numbers(inertial.find("origin"), "xyz"), full)
+    mount = _numbers(root.find("joint[@name='handle_mount']/origin"), "xyz")
+    bodies[MERGED] = merge(bodies["door"], bodies["handle"], mount)
+    hinge = root.find("joint[@name='hinge']")
+    limit, dynamics = hinge.find("limit"), hinge.find("dynamics")
+    return View(
+        bodies,
+        Hinge(
+            float(limit.get("lower")),
+            float(limit.get("upper")),
+            _numbers(hinge.find("axis"), "xyz"),
+            float(dynamics.get("damping")),
+            float(dynamics.get("friction")),
+        ),
+    )
+
+
+def _pin_body(inertia) -> Body:
+    return Body(inertia.mass, np.array(inertia.lever), np.array(inertia.inertia))
+
+
+def pinocchio_view(params: DoorParams) -> View:
+    """Pinocchio merges links joined by fixed joints into their joint's body: ``base`` into the
+    universe, the handle into the hinge's body; the handle's own inertia stays on the frame of
+    its fixed joint ``handle_mount`` (whose placement is the handle link's frame)."""
+    kinematics = doors.DoorKinematics(params)
+    model, hinge = kinematics.model, kinematics.hinge_joint_id
+    bodies = {
+        "base": _pin_body(model.inertias[0]),
+        MERGED: _pin_body(model.inertias[hinge]),
+        "handle": _pin_body(model.frames[model.getFrameId("handle_mount")].inertia),
+    }
+    lower, upper = kinematics.q_limits
+    limits = Hinge(
+        lower, upper, kinematics.hinge_axis, model.damping[0], model.friction[0]
+    )  # hinge_axis: world frame, which the door link's axes are
+    return View(bodies, limits, kinematics.handle_position(angles(params)))
+
+
+def yourdfpy_view(text: str) -> View:
+    """yourdfpy (0.0.60) keeps ``<dynamics>`` damping and friction as the URDF's strings."""
+    robot = yourdfpy.URDF.load(io.StringIO(text), build_scene_graph=False, load_meshes=False)
+    bodies = {}
+    for name, link in robot.link_map.items():
+        origin = link.inertial.origin
+        rotation = origin[:3, :3]
+        inertia = rotation @ link.inertial.inertia @ rotation.T
+        bodies[name] = Body(link.inertial.mass, origin[:3, 3], inertia)
+    joint = robot.joint_map["hinge"]
+    limit, dynamics = joint.limit, joint.dynamics
+    damping, friction = float(dynamics.damping), float(dynamics.friction)
+    hinge = Hinge(limit.lower, limit.upper, joint.axis, damping, friction)
+    return View(bodies, hinge)
+
+
+def _quaternion_matrix(xyzw) -> np.ndarray:
+    return np.array(p.getMatrixFromQuaternion(xyzw)).reshape(3, 3)
+
+
+def bullet_view(client: int, path: Path, params: DoorParams) -> View:
+    """PyBullet recomputes inertias from the collision shapes unless told to read the file's
+    (URDF_USE_INERTIA_FROM_FILE); it reports a fixed base's mass and inertia as zero (the base
+    is left out here, see test_pybullet_reports_a_fixed_base_as_massless); its link frame for
+    dynamics is the inertial frame, given relative to the URDF link frame."""
+    body = p.loadURDF(
+        str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
+    )
+    try:
+        joints = [p.getJointInfo(body, j, physicsClientId=client) for j in range(2)]
+        bodies = {}
+        for info in joints:
+            mass, _, diagonal, com, orientation = p.getDynamicsInfo(
+                body, info[0], physicsClientId=client
+            )[:5]
+            rotation = _quaternion_matrix(orientation)
+            bodies[info[12].decode()] = Body(mass, np.array(com), tensor(diagonal, rotation))
+        hinge_info = next(info for info in joints if info[1] == b"hinge")
+        handle = next(info[0] for info in joints if info[12] == b"handle")
+        hinge = Hinge(*hinge_info[8:10], np.array(hinge_info[13]), *hinge_info[6:8])
+        positions = []
+        for angle in angles(params):
+            p.resetJointState(body, hinge_info[0], angle, physicsClientId=client)
+            state = p.getLinkState(body, handle, computeForwardKinematics=1, physicsClientId=client)
+            positions.append(state[4])  # the URDF link frame's origin, not the centre of mass
+        base_mass = p.getDynamicsInfo(body, -1, physicsClientId=client)[0]
+    finally:
+        p.removeBody(body, physicsClientId=client)
+    bodies["base (fixed)"] = Body(base_mass, np.zeros(3), np.zeros((3, 3)))
+    return View(bodies, hinge, np.array(positions))
+
+
+def _mujoco_body(model, name: str) -> Body:
+    body = model.body(name)
+    rotation = np.empty(9)
+    mujoco.mju_quat2Mat(rotation, body.iquat)
+    rotation = rotation.reshape(3, 3)
+    return Body(float(body.mass[0]), np.array(body.ipos), tensor(body.inertia, rotation))
+
+
+def mujoco_view(model, params: DoorParams, bodies: dict[str, str], handle: tuple[str, str]) -> View:
+    """MuJoCo stores principal moments and their axes (``body_inertia``, ``body_iquat``) about
+    the centre of mass ``body_ipos``, all in the body frame. ``bodies`` maps our names to its
+    body names; ``handle`` names the (kind, name) whose world position is the grasp point."""
+    joint = model.joint("hinge")
+    dof = joint.dofadr[0]
+    lower, upper = joint.range
+    hinge = Hinge(
+        lower, upper, np.array(joint.axis), model.dof_damping[dof], model.dof_frictionloss[dof]
+    )
+    data = mujoco.MjData(model)
+    kind, name = handle
+    positions = []
+    for angle in angles(params):
+        data.qpos[joint.qposadr[0]] = angle
+        mujoco.mj_kinematics(model, data)
+        positions.append(np.array(getattr(data, kind)(name).xpos))
+    views = {ours: _mujoco_body(model, theirs) for ours, theirs in bodies.items()}
+    return View(views, hinge, np.array(positions))
+
+
+def mujoco_urdf_view(text: str, params: DoorParams) -> View:
+    """MuJoCo's URDF import with its defaults (``fusestatic``): ``base`` is merged into the
+    world (its mass and inertia are dropped: the world is static), and ``handle`` into ``door``,
+    so the handle frame survives only as the origin of its ``bar`` geom."""
+    model = mujoco.MjModel.from_xml_string(text)
+    return mujoco_view(model, params, {MERGED: "door"}, ("geom", "bar"))
+
+
+def mujoco_mjcf_view(text: str, params: DoorParams) -> View:
+    model = mujoco.MjModel.from_xml_string(text)
+    names = {name: name for name in ("base", "door", "handle")}
+    return mujoco_view(model, params, names, ("body", "handle"))
+
+
+# Comparisons -----------------------------------------------------------------------------------
+EXPECTED_BODIES = {
+    "reference": {"base", "door", "handle", MERGED},
+    "pinocchio": {"base", "handle", MERGED},
+    "yourdfpy": {"base", "door", "handle"},
+    "pybullet": {"door", "handle", "base (fixed)"},
+    "mujoco urdf": {MERGED},
+    "mujoco mjcf": {"base", "door", "handle"},
+}
+"""The bodies each engine reports, in our names (the docstrings above say why they differ)."""
+
+
+def all_views(params: DoorParams, client: int, path: Path) -> dict[str, View]:
+    """Each engine loads the door once."""
+    text = door_urdf(params)
+    path.write_text(text)  # PyBullet reads files; a new name per door (it caches by name)
+    return {
+        "reference": reference_view(text),
+        "pinocchio": pinocchio_view(params),
+        "yourdfpy": yourdfpy_view(text),
+        "pybullet": bullet_view(client, path, params),
+        "mujoco urdf": mujoco_urdf_view(text, params),
+        "mujoco mjcf": mujoco_mjcf_view(door_mjcf(params), params),
+    }
+
+
+def disagreements(views: dict[str, View]) -> list[str]:
+    """Every way in which an engine differs from the URDF (or from Pinocchio, for the handle)
+    by more than the bounds; empty when all agree."""
+    reference, problems = views["reference"], []
+
+    def check(what: str, value, expected, scale: float, bound: float) -> None:
+        error = np.max(np.abs(np.asarray(value, dtype=float) - expected), initial=0.0)
+        if error > bound * scale:
+            problems.append(f"{what}: {value} != {expected} (error {error:.3g})")
+
+    for engine, view in views.items():
+        if set(view.bodies) != EXPECTED_BODIES[engine]:
+            problems.append(f"{engine} reports bodies {sorted(view.bodies)}")
+        for name, body in view.bodies.items():
+            if name == "base (fixed)":
+                check(f"{engine} fixed base mass", body.mass, 0.0, 1.0, 0.0)
+                continue
+            expected = reference.bodies[name]
+            size = np.max(np.abs(expected.com), initial=0.0) + 1e-3
+            check(f"{engine} {name} mass", body.mass, expected.mass, expected.mass, RELATIVE)
+            check(f"{engine} {name} com", body.com, expected.com, size, RELATIVE)
+            scale = np.max(np.abs(expected.inertia))
+            check(f"{engine} {name} inertia", body.inertia, expected.inertia, scale, RELATIVE)
+        hinge, want = view.hinge, reference.hinge
+        check(f"{engine} lower limit", hinge.lower, want.lower, 1.0, RELATIVE)
+        check(f"{engine} upper limit", hinge.upper, want.upper, want.upper, RELATIVE)
+        check(f"{engine} axis", hinge.axis, want.axis, 1.0, RELATIVE)
+        for field in ("damping", "friction"):
+            value, expected = getattr(hinge, field), getattr(want, field)
+            check(f"{engine} {field}", value, expected, max(expected, 1e-12), RELATIVE)
+        if view.handle is not None and engine != "pinocchio":
+            handle = views["pinocchio"].handle
+            check(f"{engine} handle", view.handle, handle, 1.0, HANDLE_METRES)
+    return problems
+
+
+@pytest.fixture(scope="module")
+def bullet():
+    client = p.connect(p.DIRECT)
+    yield client
+    p.disconnect(client)
+
+
+@pytest.mark.parametrize("preset", sorted(PRESETS))
+def test_sampled_doors_mean_the_same_in_every_engine(preset, bullet, tmp_path):
+    rng = np.random.default_rng(13)
+    problems = []
+    for index in range(DOORS_PER_PRESET):
+        params = DoorParams.sample(rng, preset)
+        views = all_views(params, bullet, tmp_path / f"door_{index}.urdf")
+        problems += [f"door {index}: {problem}" for problem in disagreements(views)]
+    assert not problems, "\n".join(problems[:20])
+
+
+TOP = 1.0 - 2.0**-53
+"""The largest draw of numpy's ``random()``: ``uniform(low, high)`` lies in ``[low, high)``."""
+
+
+class EdgeDraws:
+    """Stands in for the numpy Generator of ``Preset.sample``: each draw is the low end, the top
+    end or a point between of its range, as hypothesis chose (``fractions`` in [0, TOP]), with
+    numpy's own formula ``low + (high - low) * fraction``."""
+
+    def __init__(self, fractions: list[float]):
+        self._fractions = itertools.cycle(fractions)
+
+    def uniform(self, low: float, high: float) -> float:
+        return low + (high - low) * next(self._fractions)
+
+    def random(self) -> float:
+        return next(self._fractions)
+
+
+edge_fractions = st.lists(st.sampled_from([0.0, TOP]) | st.floats(0.0, TOP), min_size=32)
+
+
+@pytest.mark.parametrize("preset", sorted(PRESETS))
+@settings(max_examples=100, deadline=None)
+@given(fractions=edge_fractions)
+def test_doors_at_the_edges_of_each_preset_mean_the_same_in_every_engine(
+    preset, fractions, bullet, tmp_path_factory
+):
+    try:
+        params = PRESETS[preset].sample(EdgeDraws(fractions))
+    except InvalidDoorParams:
+        # Preset.sample itself: a handle height at the very top of its range can round past the
+        # door's top edge (height - half + half > height). Not the engines' business.
+        reject()
+    path = tmp_path_factory.mktemp("edge") / "door.urdf"
+    assert not disagreements(all_views(params, bullet, path))
+
+
+def test_pybullet_reports_a_fixed_base_as_massless(bullet, tmp_path):
+    """Its mass is in the URDF, and PyBullet reads it: loaded with a free base, it is there."""
+    params = DoorParams.sample(np.random.default_rng(0), "cabinet")
+    path = tmp_path / "door.urdf"
+    path.write_text(door_urdf(params))
+    free = p.loadURDF(str(path), flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=bullet)
+    mass = p.getDynamicsInfo(free, -1, physicsClientId=bullet)[0]
+    p.removeBody(free, physicsClientId=bullet)
+    assert mass == pytest.approx(reference_view(door_urdf(params)).bodies["base"].mass)
+
+
+def test_pybullet_recomputes_inertias_from_collision_shapes_by_default(bullet, tmp_path):
+    """Without URDF_USE_INERTIA_FROM_FILE the handle's tensor is that of its shapes' bounding
+    box, not the URDF's (the leaf, a single box, happens to agree)."""
+    params = DoorParams.sample(np.random.default_rng(0), "cabinet")
+    path = tmp_path / "door.urdf"
+    path.write_text(door_urdf(params))
+    body = p.loadURDF(str(path), useFixedBase=True, physicsClientId=bullet)
+    handle = np.array(p.getDynamicsInfo(body, 1, physicsClientId=bullet)[2])
+    p.removeBody(body, physicsClientId=bullet)
+    expected = np.diag(reference_view(door_urdf(params)).bodies["handle"].inertia)
+    assert not np.allclose(handle, expected, rtol=0.01)
+
+
+def test_the_mjcf_keeps_the_names_and_loads_with_no_other_file():
+    text = door_mjcf(DoorParams.sample(np.random.default_rng(1), "room"))
+    model = mujoco.MjModel.from_xml_string(text)
+    bodies = {model.body(i).name for i in range(model.nbody)}
+    assert bodies == {"world", "base", "door", "handle"}
+    assert model.njnt == 1 and model.joint(0).name == "hinge" and model.jnt_limited[0]
+    assert ET.fromstring(text).find(".//joint[@name='hinge']").get("frictionloss") is not None
