@@ -395,5 +395,7 @@ def test_the_mjcf_keeps_the_names_and_loads_with_no_other_file():
     model = mujoco.MjModel.from_xml_string(text)
     bodies = {model.body(i).name for i in range(model.nbody)}
     assert bodies == {"world", "base", "door", "handle"}
+    geoms = {model.geom(i).name for i in range(model.ngeom)}
+    assert geoms == {"board", "leaf", "bar", "post_0", "post_1"}  # the visual-only barrel is gone
     assert model.njnt == 1 and model.joint(0).name == "hinge" and model.jnt_limited[0]
     assert ET.fromstring(text).find(".//joint[@name='hinge']").get("frictionloss") is not None
