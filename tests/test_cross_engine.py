@@ -147,9 +147,8 @@ def pinocchio_view(params: DoorParams) -> View:
         "handle": _pin_body(model.frames[model.getFrameId("handle_mount")].inertia),
     }
     lower, upper = kinematics.q_limits
-    limits = Hinge(
-        lower, upper, kinematics.hinge_axis, model.damping[0], model.friction[0]
-    )  # hinge_axis: world frame, which the door link's axes are
+    axis = kinematics.hinge_axis  # in the world frame, whose axes the door link's frame has
+    limits = Hinge(lower, upper, axis, model.damping[0], model.friction[0])
     return View(bodies, limits, kinematics.handle_position(angles(params)))
 
 
@@ -175,14 +174,15 @@ def _quaternion_matrix(xyzw) -> np.ndarray:
 
 def bullet_view(client: int, path: Path, params: DoorParams) -> View:
     """PyBullet recomputes inertias from the collision shapes unless told to read the file's
-    (URDF_USE_INERTIA_FROM_FILE); it reports a fixed base's mass and inertia as zero (the base
-    is left out here, see test_pybullet_reports_a_fixed_base_as_massless); its link frame for
+    (URDF_USE_INERTIA_FROM_FILE); it reports a fixed base's mass as zero (checked as the body
+    ``base (fixed)``; see test_pybullet_reports_a_fixed_base_as_massless); its link frame for
     dynamics is the inertial frame, given relative to the URDF link frame."""
     body = p.loadURDF(
         str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
     )
     try:
-        joints = [p.getJointInfo(body, j, physicsClientId=client) for j in range(2)]
+        count = p.getNumJoints(body, physicsClientId=client)
+        joints = [p.getJointInfo(body, j, physicsClientId=client) for j in range(count)]
         bodies = {}
         for info in joints:
             mass, _, diagonal, com, orientation = p.getDynamicsInfo(
