@@ -8,7 +8,16 @@ Quick start::
     params = DoorParams.sample(np.random.default_rng(3), preset="busybox")
     open("door.urdf", "w").write(door_urdf(params))
     print(DoorKinematics(params).handle_position(np.deg2rad(60)))
+
+Only numpy and Jinja2 are needed to import the package and generate URDFs. ``DoorKinematics`` is
+loaded on first use (PEP 562), so Pinocchio is imported only then; without the ``sim`` extra that
+use raises :class:`doors.errors.MissingExtra`, which says what to install.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 from doors.errors import (
     DoorError,
@@ -17,9 +26,11 @@ from doors.errors import (
     UnknownPreset,
     URDFGenerationError,
 )
-from doors.kinematics import DoorKinematics
 from doors.params import PRESETS, DoorParams, Preset, get_preset
 from doors.urdf import door_urdf, write_urdf
+
+if TYPE_CHECKING:  # for type checkers and editors; at run time see __getattr__ below
+    from doors.kinematics import DoorKinematics
 
 __version__ = "0.1.0"
 
@@ -38,3 +49,14 @@ __all__ = [
     "get_preset",
     "write_urdf",
 ]
+
+_LAZY = {"DoorKinematics": "doors.kinematics"}
+"""Public names whose module needs an extra, and that module: imported on first access."""
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value

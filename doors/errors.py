@@ -2,8 +2,14 @@
 
 Callers catch :class:`DoorError` for anything this package raises on purpose, or a specific
 subclass for what they can handle. :class:`InvalidDoorParams` is also a ``ValueError`` so that code
-written against plain Python conventions keeps working.
+written against plain Python conventions keeps working. :class:`MissingExtra` (from
+:func:`require`) says which ``pip install 'ssnp-doors[extra]'`` brings a missing dependency.
 """
+
+from __future__ import annotations
+
+import importlib
+from types import ModuleType
 
 
 class DoorError(Exception):
@@ -53,3 +59,32 @@ class DamagedStore(DatasetError):
             f"{store}: {split} block {block} is damaged ({reason}); repair it with "
             f"python -m doors.generate --out {store} --resume --repair"
         )
+
+
+class MissingExtra(DoorError, ImportError):
+    """A module this feature needs is not installed: the message names the extra that brings it.
+
+    ``module`` is the missing module, ``extra`` the ``ssnp-doors`` extra that installs it. Also an
+    ``ImportError``, so code that guards optional imports in the usual way keeps working.
+    """
+
+    def __init__(self, module: str, extra: str):
+        self.module, self.extra = module, extra
+        super().__init__(
+            f"{module} is not installed; install it with: pip install 'ssnp-doors[{extra}]'",
+            name=module,
+        )
+
+
+def require(module: str, extra: str) -> ModuleType:
+    """Import ``module``, or raise :class:`MissingExtra` naming the ``extra`` that installs it.
+
+    Only the absence of ``module`` itself (or of its top-level package) is translated; a module
+    that is installed but fails to import raises its own error.
+    """
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as error:
+        if error.name is None or not (module + ".").startswith(error.name + "."):
+            raise
+        raise MissingExtra(module, extra) from None

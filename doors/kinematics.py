@@ -8,11 +8,12 @@ All queries are vectorised over arrays of joint angles ``q`` [rad].
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
-from doors.errors import KinematicsError
+from doors.errors import KinematicsError, require
 from doors.params import DoorParams
 from doors.urdf import door_urdf
+
+pin = require("pinocchio", "sim")
 
 HANDLE_FRAME = "handle"
 HINGE_JOINT = "hinge"
