@@ -16,8 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-import ruckig
 
+from doors.errors import require
 from planning.errors import PlannerError
 from planning.presets import length_scale
 
@@ -124,8 +124,10 @@ def plan_profiles(goals: np.ndarray, arm: np.ndarray, limits: GripperLimits) -> 
 
     Only the segment durations and jerks are read from Ruckig (reading its boundary states from
     Python costs more than the solve); the states are integrated from rest in numpy.
-    Raises PlannerError when Ruckig rejects an input or does not return ``Result.Working``.
+    Raises PlannerError when Ruckig rejects an input or does not return ``Result.Working``, and
+    doors.errors.MissingExtra when Ruckig (the ``sim`` extra) is not installed.
     """
+    ruckig = require("ruckig", "sim")  # here, not at the top: `import planning` needs numpy only
     goals = np.asarray(goals, dtype=np.float64)
     arm = np.asarray(arm, dtype=np.float64)
     otg = ruckig.Ruckig(1)

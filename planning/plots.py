@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import matplotlib
+from doors.errors import require
 
+matplotlib = require("matplotlib", "learning")
 matplotlib.use("Agg")  # files only; never needs a display
 
 import matplotlib.pyplot as plt  # noqa: E402

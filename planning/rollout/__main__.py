@@ -7,10 +7,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 import doors
 from doors.cli import ArgumentParser
+from doors.errors import require
 from planning.actions import ActionSpace, optimal_action
 from planning.errors import PlanningError
 from planning.rollout import Rollout, rollout
@@ -47,11 +47,12 @@ def _describe(label: str, run: Rollout, optimum: float) -> str:
 
 
 def _run(args: argparse.Namespace) -> None:
-    from planning.plots import plot_landscape, plot_rollouts  # matplotlib only for the CLI
-
+    # matplotlib (planning.plots) and tqdm only for the figures, imported before any output
     if args.histogram:
         from planning.landscape import reward_ratios
+        from planning.plots import plot_landscape
 
+        tqdm = require("tqdm", "data").tqdm
         ratios = {}
         for preset in tqdm(sorted(doors.PRESETS), desc="presets"):
             ratios[preset] = reward_ratios(preset, args.doors, args.actions, args.seed)
@@ -60,6 +61,8 @@ def _run(args: argparse.Namespace) -> None:
         plot_landscape(ratios, args.histogram)
         print(f"wrote {args.histogram}")
         return
+    if args.plot:
+        from planning.plots import plot_rollouts
     rng = np.random.default_rng(args.seed)
     params = doors.DoorParams.sample(rng, args.preset)
     space = ActionSpace(args.preset)
@@ -68,12 +71,12 @@ def _run(args: argparse.Namespace) -> None:
     else:
         runs = [("optimal", optimal_action(params))]
         runs += [(f"random {i}", a) for i, a in enumerate(space.sample(rng, args.random))]
+    options = {"preset": args.preset, "kinematics": doors.DoorKinematics(params)}
     print(
         f"door ({args.preset}, seed {args.seed}): hinge {params.hinge_side}, "
         f"offset {params.handle_offset:.4f} m, standoff {params.handle_standoff:.4f} m, "
         f"limit {params.opening_limit:.4f} rad"
     )
-    options = {"preset": args.preset, "kinematics": doors.DoorKinematics(params)}
     optimum = rollout(params, optimal_action(params), **options).displacement
     rollouts = [(label, rollout(params, action, **options)) for label, action in runs]
     for label, run in rollouts:
