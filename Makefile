@@ -10,13 +10,13 @@ export PYOPENGL_PLATFORM ?= egl
 
 .PHONY: setup test lint demo reproduce bench clean
 
-# torch==2.13.0 first: on these machines it is a local CPU build; the project's `torch>=2.3`
-# range is then already satisfied and pip pulls no multi-GB CUDA build.
+# torch==2.13.0 first: on these machines it is a local CPU build; the `torch>=2.3` range of the
+# `learning` extra (in `all`) is then already satisfied and pip pulls no multi-GB CUDA build.
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet torch==2.13.0
-	$(PY) -m pip install --quiet -e '.[dev,physics]'
+	$(PY) -m pip install --quiet -e '.[all,dev]'
 	touch $(STAMP)
 
 setup: $(STAMP)
