@@ -36,14 +36,15 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("LP_NUM_THREADS", "0")
 
 import numpy as np  # noqa: E402
-import pyrender  # noqa: E402
-import trimesh  # noqa: E402
-import yourdfpy  # noqa: E402
-from OpenGL import GL  # noqa: E402
 
-from doors.errors import DoorError  # noqa: E402
+from doors.errors import DoorError, require  # noqa: E402
 from doors.params import DoorParams, get_preset  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
+
+pyrender = require("pyrender", "render")
+trimesh = require("trimesh", "render")
+yourdfpy = require("yourdfpy", "render")
+GL = require("OpenGL.GL", "render")  # PyOpenGL comes with pyrender
 
 Range = tuple[float, float]
 
