@@ -1,6 +1,6 @@
 """The built wheel, installed into fresh venvs from the package index: without extras it carries
 urdf_templates/, generates URDFs from outside the checkout with numpy and Jinja2 only, and names the
-`sim` extra for anything more; with `[sim]` the kinematics, rewards and the rollout CLI work.
+extra (`sim`, `render`) that anything more needs; with `[sim]` the kinematics, rewards and the rollout CLI work.
 
 The wheel is built once; the two venvs take about 10 s and 15 s to install (pin is ~400 MB).
 """
@@ -81,7 +81,7 @@ def test_wheel_ships_templates_and_generates_a_urdf(core, tmp_path):
 
 
 @pytest.mark.slow
-def test_core_install_is_numpy_and_jinja2_and_names_the_sim_extra(core, tmp_path):
+def test_core_install_is_numpy_and_jinja2_and_names_the_missing_extra(core, tmp_path):
     venv = core.parents[1]
     size = sum(f.stat().st_size for f in venv.rglob("*") if f.is_file() and not f.is_symlink())
     assert size <= CORE_SIZE_LIMIT, f"the core venv is {size / 1e6:.0f} MB"
@@ -100,6 +100,10 @@ try:
     doors.DoorKinematics
 except MissingExtra as error:
     print(error)
+try:
+    import doors.render
+except MissingExtra as error:
+    print(error)
 """
     result = python_in(core, code, tmp_path)
     assert result.returncode == 0, result.stderr
@@ -107,6 +111,7 @@ except MissingExtra as error:
         "installed: []",
         "imported: []",
         f"pinocchio is not installed; {SIM_HINT}",
+        "pyrender is not installed; install it with: pip install 'ssnp-doors[render]'",
     ]
     cli = run(str(core), "-m", "planning.rollout", cwd=tmp_path)
     assert (cli.returncode, cli.stdout) == (2, "")
