@@ -1,6 +1,7 @@
 """The built wheel, installed into fresh venvs from the package index: without extras it carries
 urdf_templates/, generates URDFs from outside the checkout with numpy and Jinja2 only, and names the
-extra (`sim`, `render`) that anything more needs; with `[sim]` the kinematics, rewards and the rollout CLI work.
+extra (`sim`, `render`) that anything more needs; with `[sim]` the kinematics, rewards and the
+rollout CLI work.
 
 The wheel is built once; the two venvs take about 10 s and 15 s to install (pin is ~400 MB).
 """
