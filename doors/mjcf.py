@@ -20,20 +20,12 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from types import ModuleType
 
-from doors.errors import MissingExtra, URDFGenerationError
+from doors.errors import URDFGenerationError, require
 from doors.params import DoorParams
 from doors.urdf import door_urdf
 
 FULL_PRECISION = 17
 """Significant digits that round-trip every float64."""
-
-
-def _mujoco() -> ModuleType:
-    try:
-        import mujoco
-    except ImportError:
-        raise MissingExtra("MJCF export", "physics") from None
-    return mujoco
 
 
 @contextmanager
@@ -63,7 +55,7 @@ def _xml_precision(mujoco: ModuleType, digits: int) -> Iterator[None]:
 
 def door_mjcf(params: DoorParams, name: str = "door") -> str:
     """The MJCF text of the door described by ``params``, as MuJoCo compiles its URDF."""
-    mujoco = _mujoco()
+    mujoco = require("mujoco", "physics")
     spec = mujoco.MjSpec.from_string(door_urdf(params, name))
     spec.compiler.fusestatic = False
     try:

@@ -35,16 +35,17 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("LP_NUM_THREADS", "0")
 
 import numpy as np  # noqa: E402
-import pyrender  # noqa: E402
-import trimesh  # noqa: E402
-import yourdfpy  # noqa: E402
-from OpenGL import GL  # noqa: E402
 
 # The cameras live in doors.cameras (no OpenGL); re-exported here, where they were first.
 from doors.cameras import Camera, ViewDistribution, preset_scale, sample_views  # noqa: E402, F401
-from doors.errors import RenderError  # noqa: E402
+from doors.errors import RenderError, require  # noqa: E402
 from doors.params import DoorParams  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
+
+pyrender = require("pyrender", "render")
+trimesh = require("trimesh", "render")
+yourdfpy = require("yourdfpy", "render")
+GL = require("OpenGL.GL", "render")  # PyOpenGL comes with pyrender
 
 BAKED_LIGHT_DIRECTION = np.array([-0.4, -1.0, 0.7]) / np.linalg.norm([-0.4, -1.0, 0.7])
 """Unit vector towards the light that flat shading bakes into the face colours (world frame of the
