@@ -31,14 +31,11 @@ import numpy as np
 import pybullet as p
 
 import doors
+from bench.errors import PhysicsSetupError
 
 GRAVITY = 9.81
 """[m/s²] along -z. The hinge is vertical, so gravity does no work on the door; it is kept so
 that the joint carries the leaf's weight as it would on a real board."""
-
-
-class PhysicsSetupError(RuntimeError):
-    """PyBullet's door disagrees with the planned path (the path must start at the grasp point)."""
 
 
 @dataclass(frozen=True)

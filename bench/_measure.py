@@ -30,6 +30,8 @@ from dataclasses import dataclass
 from importlib import metadata
 from typing import Any
 
+from bench.errors import FreshProcessError
+
 LIBRARIES = (
     "numpy",
     "pin",
@@ -65,10 +67,6 @@ class FreshRun:
     """Peak resident set size of the process [MiB]."""
     children_peak_mib: float
     """Largest peak RSS of the processes it started and waited for [MiB]; 0 if none."""
-
-
-class FreshProcessError(RuntimeError):
-    """The function failed in the fresh process; the message carries its traceback's last line."""
 
 
 def _child(queue, function, args) -> None:

@@ -28,6 +28,7 @@ import numpy as np
 
 import doors
 from bench._measure import in_fresh_process, median_seconds, usable_cpus
+from bench.errors import StageSkipped
 
 PRESET = "busybox"
 """Every stage measures the paper's preset, the one the dataset uses by default."""
@@ -119,10 +120,6 @@ class Figure:
     value: float
     unit: str
     note: str = ""
-
-
-class StageSkipped(Exception):
-    """The stage cannot run here (a module is not importable, a resource is missing)."""
 
 
 def _require(module: str) -> ModuleType:

@@ -1,8 +1,12 @@
 """One error hierarchy for the door package.
 
 Callers catch :class:`DoorError` for anything this package raises on purpose, or a specific
-subclass for what they can handle. :class:`InvalidDoorParams` is also a ``ValueError`` so that code
-written against plain Python conventions keeps working. :class:`MissingExtra` (from
+subclass for what they can handle. The convention, the same in ``planning`` and ``learning``
+(docs/conventions.md): one base per package deriving from ``Exception``, every class in the
+package's ``errors.py``, and the errors about a bad value (:class:`InvalidDoorParams`,
+:class:`InvalidConfig`, :class:`DatasetError`) also ``ValueError``, so that code written against
+plain Python conventions keeps working. :class:`UnknownPreset` is the one error for an unknown
+preset, wherever it is checked. :class:`MissingExtra` (from
 :func:`require`) says which ``pip install 'ssnp-doors[extra]'`` brings a missing dependency.
 """
 

@@ -43,7 +43,7 @@ import planning
 from doors import DoorParams
 from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser
-from doors.errors import DatasetError
+from doors.errors import DoorError
 from doors.integrity import read_split
 from doors.store import open_test_split
 from learning.errors import LearningError
@@ -499,7 +499,8 @@ def main(argv: list[str] | None = None) -> int:
             seed=args.seed,
             progress=True,
         )
-    except (LearningError, DatasetError, planning.PlanningError) as exc:  # also learning.load's
+    # DoorError: a damaged store, an unknown --preset (doors.errors.UnknownPreset)
+    except (LearningError, DoorError, planning.PlanningError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(adapt_table(result))

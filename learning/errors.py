@@ -1,11 +1,15 @@
-"""The error hierarchy of the learning package (all ``ValueError``: bad input of some kind)."""
+"""The error hierarchy of the learning package (the convention is in docs/conventions.md).
+
+:class:`LearningError` is the base of every error ``learning`` raises on purpose; the errors
+about a bad value (a configuration field, arrays given to ``predict``) are also ``ValueError``.
+"""
 
 
-class LearningError(ValueError):
+class LearningError(Exception):
     """Base class of every error raised on purpose by :mod:`learning`."""
 
 
-class ConfigError(LearningError):
+class ConfigError(LearningError, ValueError):
     """A configuration value is invalid (names the field)."""
 
 
@@ -13,5 +17,25 @@ class RunDirError(LearningError):
     """A run directory is missing, incomplete, or would be overwritten."""
 
 
-class InputError(LearningError):
+class InputError(LearningError, ValueError):
     """Arrays given to ``predict``/``sample`` have the wrong shape or type."""
+
+
+class TrainingError(LearningError):
+    """Training itself failed (e.g. the loss became NaN)."""
+
+
+class EvaluationError(LearningError):
+    """A run or a dataset cannot be evaluated; the message says which and why."""
+
+
+class ExperimentError(LearningError):
+    """The grid cannot start: its runs directory belongs to another dataset or other options."""
+
+
+class RunFailed(ExperimentError):
+    """A training run of the grid failed (``learning.train`` printed why)."""
+
+
+class ReportError(LearningError):
+    """The runs directory holds nothing a report can be made of."""

@@ -41,7 +41,7 @@ from doors.cli import ArgumentParser
 from doors.errors import DatasetError
 from doors.integrity import read_split
 from doors.store import open_test_split
-from learning.errors import LearningError
+from learning.errors import EvaluationError, LearningError
 
 CI_Z = 1.96
 """Normal quantile of a two-sided 95 % confidence interval."""
@@ -49,8 +49,6 @@ DEFAULT_MAX_CONTEXT = 10
 """The paper caps the number of context actions at 10."""
 DEFAULT_BATCH_DOORS = 50
 """Test doors per ``predict`` call: bounds memory (images are the bulk) without many calls."""
-class EvaluationError(LearningError):
-    """A run or a dataset cannot be evaluated; the message says which and why."""
 
 
 class RewardModel(Protocol):

@@ -47,7 +47,7 @@ from doors.errors import DatasetError
 from doors.store import open_test_split
 from learning import adapt, evaluate, report
 from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS
-from learning.errors import LearningError
+from learning.errors import ExperimentError, LearningError, RunFailed
 
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
@@ -66,14 +66,6 @@ DEMO = {
 }
 """What ``--demo`` fills in: the whole pipeline, every model at its default epochs on 1000
 doors, in under 5 minutes on a 2-core CPU (docs/benchmarks.md)."""
-
-
-class ExperimentError(LearningError):
-    """The grid cannot start: its runs directory belongs to another dataset or other options."""
-
-
-class RunFailed(ExperimentError):
-    """A training run of the grid failed (``learning.train`` printed why)."""
 
 
 @dataclass(frozen=True)

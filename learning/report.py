@@ -29,6 +29,7 @@ import numpy as np
 
 from doors.atomic import save_figure, write_json, write_text
 from doors.cli import ArgumentParser
+from learning.errors import ReportError
 from learning.evaluate import ci95
 
 MODEL_ORDER = ("ssnp", "np", "ns", "oracle", "probe")
@@ -56,10 +57,6 @@ FIGURES = (
     "fig_images_per_door.png",
     "fig_train_time.png",
 )
-
-
-class ReportError(Exception):
-    """The runs directory holds nothing a report can be made of."""
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ from learning.data import (
     to_batch,
     with_context,
 )
-from learning.errors import ConfigError, LearningError, RunDirError
+from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
 from learning.models import MODEL_CLASSES, build_model, trains_on_params
 from learning.modules import ENCODERS
 from learning.predictor import predictive_moments
@@ -57,10 +57,6 @@ RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json
 # Fields that may change when a run is resumed; any other difference is a ConfigError.
 RESUMABLE = ("out", "epochs", "finetune_epochs", "device", "workers", "threads")
 _CONTEXT_CHUNK = 256  # doors per forward pass when encoding many doors without gradients
-
-
-class TrainingError(LearningError):
-    """Training itself failed (e.g. the loss became NaN)."""
 
 
 LossFn = Callable[[Batch, float, torch.Generator], tuple[Tensor, dict[str, Tensor]]]

@@ -1,27 +1,32 @@
-"""The error hierarchy of the planning package.
+"""The error hierarchy of the planning package (the convention is in docs/conventions.md).
 
-Every error is a ``ValueError`` so that callers that only know "bad input" can catch that,
-while callers that care can catch the specific class.
+:class:`PlanningError` is the base of every error ``planning`` raises on purpose; the errors
+about a bad value (an action, a limit, a contact parameter) are also ``ValueError``, so callers
+that only know "bad input" can catch that. An unknown preset raises the one error the project
+has for it, :class:`doors.errors.UnknownPreset`, also importable here as :data:`PresetError`.
 """
 
 from __future__ import annotations
 
-
-class PlanningError(ValueError):
-    """Base class of every error raised by ``planning``."""
+from doors.errors import UnknownPreset
 
 
-class ActionError(PlanningError):
+class PlanningError(Exception):
+    """Base class of every error raised on purpose by ``planning``."""
+
+
+class ActionError(PlanningError, ValueError):
     """An action array has the wrong shape, a non-finite entry, or a value out of bounds."""
 
 
-class PresetError(PlanningError):
-    """An unknown preset name was given."""
+PresetError = UnknownPreset
+"""An unknown preset name: :class:`doors.errors.UnknownPreset` (a ``ValueError``), wherever it
+is checked."""
 
 
-class PlannerError(PlanningError):
+class PlannerError(PlanningError, ValueError):
     """Ruckig refused the trajectory (invalid limits or targets), or the limits are invalid."""
 
 
-class ContactError(PlanningError):
+class ContactError(PlanningError, ValueError):
     """Contact-model parameters (grasp tolerance, friction coefficient) are invalid."""

@@ -9,13 +9,7 @@ from __future__ import annotations
 import math
 
 import doors
-from planning.errors import PresetError
-
-
-def _preset(name: str) -> doors.Preset:
-    if name not in doors.PRESETS:
-        raise PresetError(f"unknown preset {name!r}; expected one of {sorted(doors.PRESETS)}")
-    return doors.PRESETS[name]
+from doors.params import get_preset as _preset  # raises the one UnknownPreset
 
 
 def handle_offset_range(preset: str) -> tuple[float, float]:

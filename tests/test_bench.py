@@ -6,9 +6,10 @@ import time
 import pytest
 
 from bench.__main__ import main, run
-from bench._measure import FreshProcessError, in_fresh_process, median_seconds
+from bench._measure import in_fresh_process, median_seconds
 from bench._report import BEGIN, END, replace_generated
 from bench._stages import TINY
+from bench.errors import FreshProcessError
 
 CHEAP = ["urdf", "kinematics", "rewards", "render"]
 
