@@ -9,8 +9,11 @@ see docs/learning.md and docs/benchmarks.md.
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import inspect
 import json
+import textwrap
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -124,15 +127,20 @@ class TrainConfig:
     """One training run. ``epochs=None`` means the model's entry of DEFAULT_EPOCHS."""
 
     model: str = "ssnp"
+    """The model to train."""
     data: str = "data/doors"
+    """The door store (python -m doors.generate)."""
     labeled: float = 0.1
+    """Fraction of the training doors whose rewards are used, in (0, 1]."""
     seed: int = 0
+    """Seed of the labeled subset and of training."""
     out: str | None = None
     """Run directory; None means ``runs/{model}_k{labeled}_s{seed}``."""
     epochs: int | None = None
-    """Epochs (for ``ns``: of the pretraining phase)."""
+    """Epochs (for ``ns`` and ``probe``: of the first phase); None: the model's entry of
+    DEFAULT_EPOCHS."""
     finetune_epochs: int = DEFAULT_FINETUNE_EPOCHS
-    """Epochs of the ``ns`` finetuning phase (ignored by the other models)."""
+    """Epochs of the ``ns`` and ``probe`` finetuning phase (ignored by the other models)."""
     labeled_repeat: int | None = None
     """Visits of each labeled door per SSNP epoch; None: round(0.5 / labeled), at least 1
     (so the reward part sees each labeled door about as often as at 50 % labeled)."""
@@ -144,11 +152,13 @@ class TrainConfig:
     images_per_door: int | None = None
     """Images of each door used in training (the first m); None: all the store has."""
     device: str = "auto"
+    """Training device; ``auto``: cuda if available."""
     batch_size: int = 32
     """Doors per batch."""
     lr: float = 3e-3
     """Adam's peak learning rate; it decays by a cosine to ``lr * min_lr_fraction``."""
     min_lr_fraction: float = 0.1
+    """The learning rate's floor, as a fraction of ``lr``."""
     grad_clip: float = 5.0
     """Global gradient-norm clip (0: none)."""
     kl_anneal_fraction: float = 0.5
@@ -225,6 +235,36 @@ LEGACY_VALUES = {
     "model": {"context_prior": False, "subset_decoding": False},
 }
 """Fields added after runs were saved, with the value those runs were trained with."""
+
+
+CHOICES = {"model": MODELS, "device": DEVICES, "encoder": ENCODERS}
+"""The fields whose values are one of a fixed set."""
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """Each field's docstring (the string under it in the class body), whitespace collapsed."""
+    body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0].body
+    docs = {}
+    for node, after in zip(body, body[1:], strict=False):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(after, ast.Expr)
+            and isinstance(after.value, ast.Constant)
+            and isinstance(after.value.value, str)
+        ):
+            docs[node.target.id] = " ".join(after.value.value.split())
+    return docs
+
+
+def override(cfg: TrainConfig, values: dict[str, Any]) -> TrainConfig:
+    """``cfg`` with ``values`` (field name -> value, of TrainConfig or of its ModelConfig: the
+    names are distinct) put in; an unknown name is a ConfigError."""
+    model_names = {f.name for f in dataclasses.fields(ModelConfig)}
+    train = {k: v for k, v in values.items() if k not in model_names}
+    model = {k: tuple(v) if k == "channels" else v for k, v in values.items() if k in model_names}
+    _known(TrainConfig, train)
+    model_config = dataclasses.replace(cfg.model_config, **model)
+    return dataclasses.replace(cfg, **train, model_config=model_config)
 
 
 def _known(cls: type, values: dict[str, Any]) -> None:

@@ -46,7 +46,7 @@ from doors.cli import ArgumentParser
 from doors.errors import DatasetError
 from doors.store import open_test_split
 from learning import adapt, evaluate, report
-from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS
+from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS, TrainConfig, override
 from learning.errors import ExperimentError, LearningError, RunFailed
 
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
@@ -119,40 +119,36 @@ def run_status(run_dir: Path) -> str:
     return "interrupted" if run_dir.exists() else "new"
 
 
-def train_argv(
-    spec: RunSpec, data: Path, run_dir: Path, options: Sequence[str], resume: bool
-) -> list[str]:
-    """The ``learning.train`` command line of one run."""
-    argv = [
-        "--data",
-        str(data),
-        "--model",
-        spec.model,
-        "--labeled",
-        f"{spec.labeled:g}",
-        "--seed",
-        str(spec.seed),
-        "--out",
-        str(run_dir),
-        "--images-per-door",
-        str(spec.images_per_door),
-        *options,
-    ]
-    return [*argv, "--resume"] if resume else argv
+def train_config(spec: RunSpec, data: Path, run_dir: Path, values: dict[str, Any]) -> TrainConfig:
+    """The configuration of one run: the grid's fields, then the model's options ``values``
+    (config field -> value, as :func:`train_options` gives them)."""
+    grid = TrainConfig(
+        model=spec.model,
+        data=str(data),
+        labeled=spec.labeled,
+        seed=spec.seed,
+        out=str(run_dir),
+        images_per_door=spec.images_per_door,
+    )
+    return override(grid, values)
 
 
-def train_run(argv: list[str]) -> int:
-    """Train one run in this process (``learning.train.main``); its exit status."""
+def train_run(cfg: TrainConfig, resume: bool, progress: bool) -> None:
+    """Train one run in this process (``learning.train.train``)."""
     from learning import train
 
-    return train.main(argv)
+    train.train(cfg, resume=resume, progress=progress)
 
 
 def check_runs_dir(runs_dir: Path, record: dict[str, Any]) -> None:
     """Refuse a runs directory made for another dataset or other training options."""
     path = runs_dir / "grid.json"
+    record = json.loads(json.dumps(record))  # as it is stored: tuples become lists
     if path.exists():
         previous = json.loads(path.read_text())
+        options = previous.get("train_options", {})
+        # Runs directories made when the options were command lines: none is no option.
+        previous["train_options"] = {k: v or {} for k, v in options.items()}
         if previous != record:
             raise ExperimentError(
                 f"{runs_dir} holds runs made with {previous}, not {record}; "
@@ -182,7 +178,7 @@ def run_one(
     spec: RunSpec,
     data: Path,
     runs_dir: Path,
-    options: dict[str, list[str]],
+    options: dict[str, dict[str, Any]],
     eval_options: dict[str, Any],
     wait: bool = True,
     quiet: bool = False,
@@ -198,18 +194,13 @@ def run_one(
             return None
         status = run_status(run_dir)
         if status in ("new", "interrupted"):
-            argv = train_argv(
-                spec, data, run_dir, options.get(spec.model, []), resume=status == "interrupted"
-            )
+            cfg = train_config(spec, data, run_dir, options.get(spec.model, {}))
             try:
-                code = train_run([*argv, "--quiet"] if quiet else argv)
-            except SystemExit as exc:  # argparse inside learning.train rejecting an option
-                code = exc.code if isinstance(exc.code, int) else 2
-            if code != 0 or not (run_dir / "summary.json").exists():
-                raise RunFailed(
-                    f"training {spec.name} failed (exit status {code}): "
-                    f"python -m learning.train {shlex.join(argv)}"
-                )
+                train_run(cfg, resume=status == "interrupted", progress=not quiet)
+            except LearningError as exc:  # a DatasetError (a damaged store) goes up as it is
+                raise RunFailed(f"training {spec.name} failed: {exc}") from exc
+            if not (run_dir / "summary.json").exists():
+                raise RunFailed(f"training {spec.name} wrote no summary.json into {run_dir}")
         if status != "complete":
             metrics = evaluate.evaluate_run(
                 run_dir, data, images_per_door=spec.images_per_door, **eval_options
@@ -230,15 +221,16 @@ def run_grid(
     specs: Sequence[RunSpec],
     data: Path,
     runs_dir: Path,
-    options: dict[str, list[str]] | None = None,
+    options: dict[str, dict[str, Any]] | None = None,
     eval_options: dict[str, Any] | None = None,
     progress: bool = True,
     jobs: int = 1,
 ) -> list[report.RunResult]:
     """Complete every run of ``specs`` (skipping complete ones); their results, in order.
 
-    ``options`` are each model's extra ``learning.train`` flags; ``jobs`` runs are worked on at
-    once, in as many processes. Runs another process holds are left to the end, then waited for.
+    ``options`` are each model's configuration fields (:func:`train_options`); ``jobs`` runs
+    are worked on at once, in as many processes. Runs another process holds are left to the
+    end, then waited for.
     """
     runs_dir.mkdir(parents=True, exist_ok=True)
     bar = tqdm(total=len(specs), desc="grid", unit="run", disable=not progress)
@@ -359,7 +351,11 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--batch-size", type=int, help="doors per batch")
     train.add_argument("--device", choices=("auto", "cpu", "cuda"), help="training device")
     train.add_argument(
-        "--train-args", default="", help="further learning.train options, one quoted string"
+        "--train-args",
+        type=shlex.split,
+        default="",
+        help="further learning.train options (any TrainConfig or ModelConfig field but the "
+        "grid's own), one quoted string",
     )
     ev = parser.add_argument_group("evaluation and adaptation")
     ev.add_argument("--max-test-doors", type=int, help="evaluate on the first N test doors")
@@ -403,23 +399,38 @@ def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None
         parser.error("--images-per-door values must be positive")
 
 
-def train_options(args: argparse.Namespace) -> dict[str, list[str]]:
-    """Each model's pass-through ``learning.train`` options, in a stable order."""
-    shared = []
-    for flag in ("epochs", "max_doors", "batch_size", "device"):
-        value = getattr(args, flag)
-        if value is not None:
-            shared += [f"--{flag.replace('_', '-')}", str(value)]
-    shared += shlex.split(args.train_args)
+GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door")
+"""The TrainConfig fields each run's place in the grid sets."""
+
+
+def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+    """Each model's configuration fields beyond the grid's (field -> value): the scaled
+    epochs, then the shared flags and ``--train-args``."""
+    from learning import train
+
+    shared = {
+        flag: getattr(args, flag)
+        for flag in ("epochs", "max_doors", "batch_size", "device")
+        if getattr(args, flag) is not None
+    }
+    extra = train.build_parser()
+    extra.prog = "python -m learning.experiments --train-args"  # its errors name this flag
+    values = train.explicit_values(extra.parse_args(args.train_args))
+    grid_set = [name for name in GRID_FIELDS if name in values]
+    if grid_set:
+        flags = ", ".join(f"--{name.replace('_', '-')}" for name in grid_set)
+        extra.fail(f"cannot set {flags}: the grid sets them for each run")
+    shared.update(values)
     options = {}
     for model in MODELS:
-        scaled = []
+        scaled = {}
         if args.epoch_scale is not None:
-            scaled = ["--epochs", str(max(1, round(args.epoch_scale * DEFAULT_EPOCHS[model])))]
+            scaled["epochs"] = max(1, round(args.epoch_scale * DEFAULT_EPOCHS[model]))
             if model in ("ns", "probe"):  # the models with a finetuning phase
-                finetune = max(1, round(args.epoch_scale * DEFAULT_FINETUNE_EPOCHS))
-                scaled += ["--finetune-epochs", str(finetune)]
-        options[model] = scaled + shared
+                scaled["finetune_epochs"] = max(
+                    1, round(args.epoch_scale * DEFAULT_FINETUNE_EPOCHS)
+                )
+        options[model] = {**scaled, **shared}
     return options
 
 

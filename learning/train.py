@@ -23,6 +23,8 @@ import json
 import math
 import sys
 import time
+import types
+import typing
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,7 +38,14 @@ from tqdm import tqdm
 from doors.atomic import save_torch, write_json, write_text
 from doors.cli import ArgumentParser
 from doors.dataset import DatasetError, DoorDataset
-from learning.config import DEFAULT_EPOCHS, DEVICES, MODELS, ModelConfig, TrainConfig
+from learning.config import (
+    CHOICES,
+    DEFAULT_EPOCHS,
+    ModelConfig,
+    TrainConfig,
+    field_docs,
+    override,
+)
 from learning.data import (
     Batch,
     DoorSplits,
@@ -50,7 +59,6 @@ from learning.data import (
 )
 from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
 from learning.models import MODEL_CLASSES, build_model, trains_on_params
-from learning.modules import ENCODERS
 from learning.predictor import predictive_moments
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
@@ -506,122 +514,17 @@ def _truncate_metrics(path: Path, epoch: int) -> None:
 
 
 def build_parser() -> ArgumentParser:
-    defaults = TrainConfig()
-    model_defaults = ModelConfig()
+    """The CLI: one flag per field of TrainConfig and of its ModelConfig (:func:`config_flags`),
+    then ``--resume``, ``--overwrite`` and ``--quiet``."""
     p = ArgumentParser(
         prog="python -m learning.train",
-        formatter_class=argparse.HelpFormatter,  # the help strings name TrainConfig's defaults
-        description="Train the SSNP or a baseline (np, ns) on a door store; see docs/learning.md.",
+        formatter_class=argparse.HelpFormatter,  # the help strings name the configs' defaults
+        description="Train the SSNP, a baseline (np, ns) or a reference (oracle, probe) on a "
+        "door store; see docs/learning.md. Every option is a field of learning.config's "
+        "TrainConfig or ModelConfig.",
     )
-    # Every default is None here so that explicit flags can be told apart (for --resume);
-    # the values shown are TrainConfig's.
-    p.add_argument("--data", help=f"door store (default {defaults.data})")
-    p.add_argument("--model", choices=MODELS, help=f"model (default {defaults.model})")
-    p.add_argument(
-        "--labeled",
-        type=float,
-        help=f"fraction of labeled training doors, in (0, 1] (default {defaults.labeled})",
-    )
-    p.add_argument(
-        "--seed",
-        type=int,
-        help=f"seed of the labeled subset and of training (default {defaults.seed})",
-    )
-    p.add_argument("--out", help="run directory (default runs/{model}_k{labeled}_s{seed})")
-    p.add_argument(
-        "--epochs",
-        type=int,
-        help="epochs (ns: of pretraining); default per model: "
-        + ", ".join(f"{name} {epochs}" for name, epochs in DEFAULT_EPOCHS.items()),
-    )
-    p.add_argument(
-        "--finetune-epochs",
-        type=int,
-        help=f"ns finetuning epochs (default {defaults.finetune_epochs})",
-    )
-    p.add_argument("--images-per-door", type=int, help="images per door used (default all)")
-    p.add_argument(
-        "--labeled-repeat",
-        type=int,
-        help="visits of each labeled door per SSNP epoch (default round(0.5 / labeled))",
-    )
-    p.add_argument(
-        "--action-steps",
-        type=int,
-        help="SSNP: steps of the action model alone, on the labeled doors, after each step "
-        f"(default {defaults.action_steps})",
-    )
-    p.add_argument("--device", choices=DEVICES, help="auto: cuda if available (default auto)")
-    p.add_argument(
-        "--batch-size", type=int, help=f"doors per batch (default {defaults.batch_size})"
-    )
-    p.add_argument("--lr", type=float, help=f"peak learning rate (default {defaults.lr})")
-    p.add_argument("--max-doors", type=int, help="use only the first N training doors")
-    p.add_argument(
-        "--val-fraction",
-        type=float,
-        help=f"share of labeled doors held out for validation (default {defaults.val_fraction})",
-    )
-    p.add_argument("--workers", type=int, help=f"DataLoader workers (default {defaults.workers})")
-    p.add_argument(
-        "--threads",
-        type=int,
-        help="torch CPU threads (default: one per core; "
-        "use 1 on a machine shared with other busy jobs)",
-    )
-    p.add_argument(
-        "--image-size",
-        type=int,
-        help=f"side of the images the model reconstructs (default {model_defaults.image_size})",
-    )
-    p.add_argument(
-        "--encoder-size",
-        type=int,
-        help="side of the images the image encoder sees (default: --image-size)",
-    )
-    p.add_argument(
-        "--encoder",
-        choices=ENCODERS,
-        help=f"image encoder block (default {model_defaults.encoder})",
-    )
-    p.add_argument(
-        "--keypoints",
-        type=int,
-        help=f"keypoints of the keypoints encoder (default {model_defaults.keypoints})",
-    )
-    p.add_argument(
-        "--posterior-sees-context",
-        type=_boolean,
-        metavar="{true,false}",
-        help="SSNP: q(c_a | A, R, c) instead of q(c_a | A, R) "
-        f"(default {str(model_defaults.posterior_sees_context).lower()})",
-    )
-    for name, text in (
-        ("context-prior", "p(c_a | c) as c_a's prior; the decoder does not see c"),
-        ("subset-decoding", "also decode the rewards from c_a given a subset of the pairs"),
-    ):
-        default = str(getattr(model_defaults, name.replace("-", "_"))).lower()
-        p.add_argument(
-            f"--{name}", type=_boolean, metavar="{true,false}", help=f"{text} (default {default})"
-        )
-    p.add_argument(
-        "--context-subsets",
-        type=_boolean,
-        metavar="{true,false}",
-        help="SSNP training: c for the reward decoder from a random subset of the images "
-        f"(default {str(model_defaults.context_subsets).lower()})",
-    )
-    p.add_argument(
-        "--context-dropout",
-        type=float,
-        help="SSNP training: dropout rate of c for the reward decoder "
-        f"(default {model_defaults.context_dropout})",
-    )
-    p.add_argument(
-        "--reward-weight",
-        type=float,
-        help=f"SSNP: weight of the reward loss (default {model_defaults.reward_weight})",
-    )
+    config_flags(p.add_argument_group("training (TrainConfig)"), TrainConfig())
+    config_flags(p.add_argument_group("model (ModelConfig)"), ModelConfig())
     group = p.add_mutually_exclusive_group()
     group.add_argument("--resume", action="store_true", help="continue from RUN/last.pt")
     group.add_argument("--overwrite", action="store_true", help="replace an existing run")
@@ -629,19 +532,45 @@ def build_parser() -> ArgumentParser:
     return p
 
 
-MODEL_FLAGS = (
-    "image_size",
-    "encoder_size",
-    "encoder",
-    "keypoints",
-    "posterior_sees_context",
-    "reward_weight",
-    "context_subsets",
-    "context_dropout",
-    "context_prior",
-    "subset_decoding",
-)
-"""The ModelConfig fields that have a flag of their own."""
+SPECIAL_DEFAULTS = {
+    "epochs": "per model: " + ", ".join(f"{m} {n}" for m, n in DEFAULT_EPOCHS.items()),
+}
+"""Defaults the help states in words, where the field's default is None."""
+
+
+def config_flags(parser: argparse._ActionsContainer, defaults: Any) -> None:
+    """Add ``--field-name`` for every field of the dataclass ``defaults`` (nested dataclasses
+    aside): its type from the annotation, its help from the field's docstring and default.
+    Every flag defaults to None, so that the flags given explicitly can be told apart (what
+    ``--resume`` applies on top of a saved run)."""
+    docs = field_docs(type(defaults))
+    hints = typing.get_type_hints(type(defaults))
+    for f in dataclasses.fields(defaults):
+        if dataclasses.is_dataclass(hints[f.name]):
+            continue
+        value = getattr(defaults, f.name)
+        base = _base_type(hints[f.name])
+        options: dict[str, Any] = {"choices": CHOICES.get(f.name)}
+        if base is bool:
+            options.update(type=_boolean, metavar="{true,false}")
+            shown = str(value).lower()
+        elif typing.get_origin(base) is tuple:
+            options.update(type=typing.get_args(base)[0], nargs="+")
+            shown = " ".join(map(str, value))
+        else:
+            options["type"] = base
+            shown = SPECIAL_DEFAULTS.get(f.name, value)
+        default = "" if shown is None else f" (default: {shown})"
+        help_text = (docs.get(f.name, "") + default).replace("%", "%%")
+        parser.add_argument(f"--{f.name.replace('_', '-')}", help=help_text, **options)
+
+
+def _base_type(annotation: Any) -> Any:
+    """``int`` of ``int | None``; anything else as it is."""
+    args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType) and len(args) == 1:
+        return args[0]
+    return annotation
 
 
 def _boolean(text: str) -> bool:
@@ -652,24 +581,21 @@ def _boolean(text: str) -> bool:
     raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
 
 
+def explicit_values(args: argparse.Namespace) -> dict[str, Any]:
+    """The configuration fields set by flags (of TrainConfig and ModelConfig alike)."""
+    names = [f.name for cls in (TrainConfig, ModelConfig) for f in dataclasses.fields(cls)]
+    return {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
+
+
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
     """The TrainConfig of parsed flags; with --resume, the saved run's config with the flags
     given explicitly applied on top."""
-    flags = {
-        f.name: getattr(args, f.name)
-        for f in dataclasses.fields(TrainConfig)
-        if f.name != "model_config" and getattr(args, f.name, None) is not None
-    }
-    model_flags = {
-        name: getattr(args, name) for name in MODEL_FLAGS if getattr(args, name, None) is not None
-    }
-    cfg = TrainConfig(**flags)
+    values = explicit_values(args)
+    cfg = override(TrainConfig(), values)
     saved_path = Path(cfg.run_dir) / "config.json"
     if args.resume and saved_path.is_file():
-        saved = TrainConfig.from_dict(json.loads(saved_path.read_text()))
-        cfg = dataclasses.replace(saved, **flags)
-    model_cfg = dataclasses.replace(cfg.model_config, **model_flags)
-    return dataclasses.replace(cfg, model_config=model_cfg)
+        cfg = override(TrainConfig.from_dict(json.loads(saved_path.read_text())), values)
+    return cfg
 
 
 def main(argv: list[str] | None = None) -> int:

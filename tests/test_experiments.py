@@ -11,13 +11,15 @@ from learning_fakes import fake_metrics, fake_summary, write_store
 
 from learning import experiments as ex
 from learning import report
+from learning.config import TrainConfig
+from learning.errors import TrainingError
 
 
 class FakeTraining:
     """Stands in for learning.train and learning.evaluate; counts what the grid asks of them."""
 
     def __init__(self, monkeypatch, fail: bool = False):
-        self.trained: list[list[str]] = []
+        self.trained: list[tuple[TrainConfig, bool]] = []  # (configuration, resume)
         self.evaluated: list[str] = []
         self.fail = fail
         monkeypatch.setattr(ex, "train_run", self.train)
@@ -28,17 +30,15 @@ class FakeTraining:
             ex.report, "write_report", lambda results, out, **kw: self.reported.append(len(results))
         )
 
-    def train(self, argv):
-        self.trained.append(argv)
+    def train(self, cfg, resume, progress):
+        self.trained.append((cfg, resume))
         if self.fail:
-            return 1
-        opts = dict(zip(argv[::2], argv[1::2], strict=False))
-        run = ex.Path(opts["--out"])
+            raise TrainingError("the loss became NaN")
+        run = ex.Path(cfg.out)
         run.mkdir(parents=True, exist_ok=True)
         (run / "last.pt").write_text("checkpoint")
-        summary = fake_summary(opts["--model"], float(opts["--labeled"]), int(opts["--seed"]))
+        summary = fake_summary(cfg.model, cfg.labeled, cfg.seed)
         (run / "summary.json").write_text(json.dumps(summary))
-        return 0
 
     def evaluate(self, run_dir, data, images_per_door, **options):
         self.evaluated.append(ex.Path(run_dir).name)
@@ -89,8 +89,8 @@ def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path, 
     assert ex.main(grid_argv(store, out)) == 0
     n_runs = len(ex.MODELS) * 2 * 2 + 2 * 2  # main grid + SSNP at 1 image per door
     assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
-    first = fake.trained[0]
-    assert first[first.index("--images-per-door") + 1] == "3" and "--resume" not in first
+    first, resumed = fake.trained[0]
+    assert first.images_per_door == 3 and not resumed
 
     assert ex.main(grid_argv(store, out)) == 0  # nothing finished is redone
     assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
@@ -100,8 +100,8 @@ def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path, 
     (runs / "np_k0.5_s1_m3" / "metrics.json").unlink()
     (runs / "ssnp_k0.1_s0_m1" / "metrics.json").unlink()  # killed during evaluation
     assert ex.main(grid_argv(store, out)) == 0
-    assert len(fake.trained) == n_runs + 1 and fake.trained[-1][-1] == "--resume"
-    assert fake.trained[-1][fake.trained[-1].index("--out") + 1].endswith("np_k0.5_s1_m3")
+    last, resumed = fake.trained[-1]
+    assert len(fake.trained) == n_runs + 1 and resumed and last.out.endswith("np_k0.5_s1_m3")
     assert fake.evaluated[n_runs:] == ["np_k0.5_s1_m3", "ssnp_k0.1_s0_m1"]
     assert fake.reported == [n_runs] * 3
 
@@ -110,12 +110,11 @@ def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp
     fake = FakeTraining(monkeypatch)
     argv = grid_argv(store, tmp_path / "r", "--epoch-scale", "0.25", "--max-doors", "40")
     assert ex.main([*argv, "--models", "np", "ns", "--images-per-door", "3"]) == 0
-    flags = {a[a.index("--model") + 1]: a for a in fake.trained}
-    epochs = {m: int(a[a.index("--epochs") + 1]) for m, a in flags.items()}
+    configs = {cfg.model: cfg for cfg, _ in fake.trained}
+    epochs = {m: cfg.epochs for m, cfg in configs.items()}
     assert epochs == {m: round(0.25 * ex.DEFAULT_EPOCHS[m]) for m in ("np", "ns")}
-    ns = flags["ns"]
-    assert ns[ns.index("--finetune-epochs") + 1] == str(round(0.25 * ex.DEFAULT_FINETUNE_EPOCHS))
-    assert all(a[a.index("--max-doors") + 1] == "40" for a in fake.trained)
+    assert configs["ns"].finetune_epochs == round(0.25 * ex.DEFAULT_FINETUNE_EPOCHS)
+    assert all(cfg.max_doors == 40 for cfg, _ in fake.trained)
 
 
 def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch, capsys):
@@ -125,10 +124,9 @@ def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch
     # one seed, the demo's fractions; the SSNP also at 1 image per door
     fractions = len(ex.DEMO["fractions"])
     assert len(fake.trained) == (len(ex.MODELS) + 1) * fractions
-    assert {a[a.index("--seed") + 1] for a in fake.trained} == {"0"}
-    ssnp = fake.trained[0]
-    epochs = round(ex.DEMO["epoch_scale"] * ex.DEFAULT_EPOCHS["ssnp"])
-    assert ssnp[ssnp.index("--epochs") + 1] == str(epochs)
+    assert {cfg.seed for cfg, _ in fake.trained} == {0}
+    ssnp = fake.trained[0][0]
+    assert ssnp.epochs == round(ex.DEMO["epoch_scale"] * ex.DEFAULT_EPOCHS["ssnp"])
     monkeypatch.chdir(tmp_path)  # where there is no data/demo
     with pytest.raises(SystemExit):
         ex.main(["--demo"])
@@ -152,11 +150,11 @@ def test_grid_stops_on_a_failed_run(store, tmp_path, monkeypatch, capsys):
 def test_an_interrupted_grid_says_so_in_one_line_and_resumes(store, tmp_path, monkeypatch, capsys):
     fake = FakeTraining(monkeypatch)
 
-    def interrupted(argv):  # Ctrl-C during the second run's training
+    def interrupted(cfg, resume, progress):  # Ctrl-C during the second run's training
         if len(fake.trained) == 1:
-            fake.trained.append(argv)
+            fake.trained.append((cfg, resume))
             raise KeyboardInterrupt
-        return FakeTraining.train(fake, argv)
+        FakeTraining.train(fake, cfg, resume, progress)
 
     monkeypatch.setattr(ex, "train_run", interrupted)
     out = tmp_path / "r"
@@ -178,10 +176,9 @@ def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path, m
             held.set()
             release.wait(30)
 
-    def train(argv):  # the holder lets go once the grid has done everything else
-        code = FakeTraining.train(fake, argv)
+    def train(cfg, resume, progress):  # the holder lets go once the grid has done the rest
+        FakeTraining.train(fake, cfg, resume, progress)
         release.set()
-        return code
 
     holder = threading.Thread(target=other_process)
     holder.start()
@@ -189,7 +186,7 @@ def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path, m
     monkeypatch.setattr(ex, "train_run", train)
     results = ex.run_grid(specs, store, runs, progress=False)
     holder.join()
-    trained = [a[a.index("--out") + 1].rsplit("/", 1)[-1] for a in fake.trained]
+    trained = [ex.Path(cfg.out).name for cfg, _ in fake.trained]
     assert trained == [specs[1].name, specs[0].name]
     assert [r.name for r in results] == [s.name for s in specs]
 
@@ -200,7 +197,7 @@ def test_jobs_train_in_parallel_processes_as_a_serial_grid_does(tmp_path, monkey
     argv += ["--images-per-door", "4", "--epochs", "1", "--adapt-models"]
     argv += ["--train-args", "--threads 1"]
     with monkeypatch.context() as patch:  # this process must not train: its workers do
-        patch.setattr(ex, "train_run", lambda argv: pytest.fail("trained in the parent"))
+        patch.setattr(ex, "train_run", lambda *args: pytest.fail("trained in the parent"))
         assert ex.main([*argv, "--out", str(tmp_path / "parallel"), "--jobs", "2"]) == 0
     assert ex.main([*argv, "--out", str(tmp_path / "serial")]) == 0
     for run in ("np_k0.5_s0_m4", "np_k0.5_s1_m4"):
@@ -334,3 +331,25 @@ def test_report_cli_regenerates_from_a_runs_dir(tmp_path, capsys):
     assert (tmp_path / "rep" / "fig4_regret.png").exists()
     assert report.main(["--runs-dir", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
     assert "no evaluated runs" in capsys.readouterr().err
+
+
+def test_train_args_set_config_fields_but_not_the_grids(store, tmp_path, monkeypatch, capsys):
+    fake = FakeTraining(monkeypatch)
+    argv = grid_argv(store, tmp_path / "r", "--models", "np", "--images-per-door", "3")
+    assert ex.main([*argv, "--train-args", "--lr 0.01 --channels 8 16"]) == 0
+    assert {(cfg.lr, cfg.model_config.channels) for cfg, _ in fake.trained} == {(0.01, (8, 16))}
+    capsys.readouterr()
+    for extra, message in (("--seed 3", "cannot set --seed"), ("--bogus 1", "--bogus")):
+        with pytest.raises(SystemExit) as exit_info:
+            ex.main([*argv, "--out", str(tmp_path / "x"), "--train-args", extra])
+        err = capsys.readouterr().err
+        assert exit_info.value.code == 2 and message in err and err.count("\n") == 1
+
+
+def test_a_runs_dir_from_when_options_were_command_lines_is_still_accepted(tmp_path):
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    (runs / "grid.json").write_text(json.dumps({"data": "d", "train_options": {"np": []}}))
+    ex.check_runs_dir(runs, {"data": "d", "train_options": {"np": {}}})
+    with pytest.raises(ex.ExperimentError, match="another --out"):
+        ex.check_runs_dir(runs, {"data": "d", "train_options": {"np": {"epochs": 3}}})

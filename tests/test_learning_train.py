@@ -3,6 +3,7 @@ reproducibility, the NS freeze, unlabeled rewards, overfitting, predict/sample."
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -15,6 +16,7 @@ from learning_fakes import tiny_config
 import learning
 import learning.train
 from doors.dataset import labeled_mask
+from learning.config import ModelConfig, TrainConfig, field_docs
 from learning.train import build_parser, config_from_args, main, train
 
 
@@ -38,6 +40,24 @@ def test_bare_command_trains_the_ssnp_at_ten_percent_on_data_doors():
     cfg = config_from_args(build_parser().parse_args([]))
     assert (cfg.model, cfg.labeled, cfg.seed, cfg.data) == ("ssnp", 0.1, 0, "data/doors")
     assert cfg.run_dir == "runs/ssnp_k0.1_s0"
+
+
+def test_every_config_field_has_a_flag_with_its_docstring_that_sets_it():
+    parser = build_parser()
+    for cls in (TrainConfig, ModelConfig):
+        docs = field_docs(cls)
+        for field in dataclasses.fields(cls):
+            if field.name == "model_config":
+                continue
+            action = parser._option_string_actions["--" + field.name.replace("_", "-")]
+            assert action.help.startswith(docs[field.name].replace("%", "%%")), field.name
+    argv = ["--lr", "0.01", "--channels", "8", "16", "--context-prior", "false"]
+    argv += ["--encoder", "keypoints", "--max-doors", "5", "--grad-clip", "0"]
+    cfg = config_from_args(parser.parse_args(argv))
+    assert (cfg.lr, cfg.max_doors, cfg.grad_clip) == (0.01, 5, 0.0)
+    model = cfg.model_config
+    assert (model.channels, model.context_prior, model.encoder) == ((8, 16), False, "keypoints")
+    assert config_from_args(parser.parse_args([])) == TrainConfig()
 
 
 @pytest.mark.parametrize(
