@@ -65,6 +65,8 @@ DEFAULT_BETA = 1.0
 """UCB's weight on the predicted standard deviation."""
 STEPS = 10
 """Interactions per door reported step by step (the paper's x = 0..10)."""
+CANDIDATES = 100
+"""Fresh random candidate actions each strategy chooses from at each interaction."""
 MOSES_REFERENCE = (
     ("GP-UCB without a learned prior", "≈ 67"),
     ("random search", "100 (the cap)"),
@@ -140,7 +142,7 @@ def run_episodes(
     *,
     steps: int = STEPS,
     cap: int = CAP,
-    n_candidates: int = 100,
+    n_candidates: int = CANDIDATES,
     threshold: float = THRESHOLD,
     beta: float = DEFAULT_BETA,
     seed: int = 0,
@@ -390,10 +392,10 @@ def adapt_run(
         "seed": int(model.seed),
         "images_per_door": int(doors.images.shape[1]),
         "n_doors": len(doors.params),
-        "steps": options.get("steps", 10),
+        "steps": options.get("steps", STEPS),
         "cap": cap,
         "threshold": options.get("threshold", THRESHOLD),
-        "n_candidates": options.get("n_candidates", 100),
+        "n_candidates": options.get("n_candidates", CANDIDATES),
         "beta": options.get("beta", DEFAULT_BETA),
         "strategies": strategies_out,
         "reference_moses_2020": dict(MOSES_REFERENCE),
@@ -462,7 +464,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--steps", type=int, default=STEPS, help="reported interactions per door")
     parser.add_argument("--cap", type=int, default=CAP, help="attempts counted before giving up")
     parser.add_argument("--threshold", type=float, default=THRESHOLD, help="success regret")
-    parser.add_argument("--candidates", type=int, default=100, help="fresh candidates per step")
+    parser.add_argument(
+        "--candidates", type=int, default=CANDIDATES, help="fresh candidates per step"
+    )
     parser.add_argument("--beta", type=float, default=DEFAULT_BETA, help="UCB's weight on std")
     parser.add_argument("--seed", type=int, default=0, help="candidate and choice streams")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
