@@ -219,13 +219,45 @@ def train(
     return execute(prepare(cfg, resume, overwrite), progress)
 
 
+@dataclass
+class Run:
+    """A run being trained: what all its phases share."""
+
+    plan: Plan
+    model: nn.Module
+    featurize: Featurizer
+    val: Batch | None
+    """The validation doors (None when none are held out)."""
+    data_info: dict[str, Any]
+    """What the checkpoints record about the data."""
+    state: dict[str, Any]
+    """``epoch`` (done so far), ``best_val_rmse``, ``best_epoch`` and ``seconds`` per phase."""
+
+
 def execute(plan: Plan, progress: bool = True) -> Path:
     """Run a prepared plan: train phase by phase, checkpoint each epoch, write the summary."""
-    cfg, out, device, dataset, ckpt = plan.cfg, plan.out, plan.device, plan.dataset, plan.checkpoint
-    featurize = Featurizer(dataset.preset)
+    cfg, ckpt = plan.cfg, plan.checkpoint
+    featurize = Featurizer(plan.dataset.preset)
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)  # the initial weights
+    run = _start(plan, featurize)
+    first = 0
+    for phase in phases(run.model, cfg):
+        last = first + phase.epochs
+        if run.state["epoch"] < last:
+            resume_optimizer = ckpt is not None and ckpt["phase"] == phase.name
+            optimizer_state = ckpt["optimizer"] if resume_optimizer else None
+            _run_phase(run, phase, first, optimizer_state, progress)
+        first = last
+    write_json(plan.out / "summary.json", _summary(run))
+    return plan.out
+
+
+def _start(plan: Plan, featurize: Featurizer) -> Run:
+    """The model, fresh (its scales fitted, the run directory started) or from the checkpoint
+    being resumed, with the validation doors and the training state."""
+    cfg, out, device, dataset, ckpt = plan.cfg, plan.out, plan.device, plan.dataset, plan.checkpoint
     param_names = dataset.param_names if dataset.with_params else ()
     model = build_model(cfg.model, cfg.model_config, featurize.dim, len(param_names)).to(device)
     if ckpt is None:
@@ -252,25 +284,12 @@ def execute(plan: Plan, progress: bool = True) -> Path:
         "param_names": list(param_names),
     }
     val = load_doors(dataset, plan.splits.val, featurize, device) if len(plan.splits.val) else None
-    first = 0
-    for phase in phases(model, cfg):
-        last = first + phase.epochs
-        if state["epoch"] < last:
-            resume_optimizer = ckpt is not None and ckpt["phase"] == phase.name
-            _run_phase(
-                plan,
-                model,
-                phase,
-                first,
-                state,
-                featurize,
-                val,
-                data_info,
-                ckpt["optimizer"] if resume_optimizer else None,
-                progress,
-            )
-        first = last
-    seconds = state["seconds"]
+    return Run(plan, model, featurize, val, data_info, state)
+
+
+def _summary(run: Run) -> dict[str, Any]:
+    """``summary.json``: what was trained, for how long, and its best validation epoch."""
+    cfg, state, seconds = run.plan.cfg, run.state, run.state["seconds"]
     summary = {
         "model": cfg.model,
         "labeled": cfg.labeled,
@@ -279,116 +298,153 @@ def execute(plan: Plan, progress: bool = True) -> Path:
         "epochs": state["epoch"],
         "best_epoch": state["best_epoch"],
         "best_val_rmse": state["best_val_rmse"],
-        "device": str(device),
-        **{k: v for k, v in data_info.items() if k.startswith("n_")},
+        "device": str(run.plan.device),
+        **{k: v for k, v in run.data_info.items() if k.startswith("n_")},
     }
     if cfg.model in ("ns", "probe"):  # the models with an image phase and a reward phase
         summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)
         summary["finetune_seconds"] = seconds.get("finetune", 0.0)
-    write_json(out / "summary.json", summary)
-    return out
+    return summary
 
 
 def _run_phase(
-    plan: Plan,
-    model: nn.Module,
-    phase: Phase,
-    first: int,
-    state: dict,
-    featurize: Featurizer,
-    val: Batch | None,
-    data_info: dict,
-    optimizer_state: dict | None,
-    progress: bool,
+    run: Run, phase: Phase, first: int, optimizer_state: dict | None, progress: bool
 ) -> None:
-    cfg, device = plan.cfg, plan.device
-    phase_started = time.perf_counter()
-    if phase.frozen is not None:
-        phase.frozen.requires_grad_(False)
-    optimizer = torch.optim.Adam(phase.parameters, lr=cfg.lr)
-    if optimizer_state is not None:
-        optimizer.load_state_dict(optimizer_state)
-    if phase.doors == "all":
-        loader = door_loader(
-            plan.dataset,
-            epoch_doors(plan.splits, phase.labeled_repeat),
-            cfg.batch_size,
-            shuffle=True,
-            seed=cfg.seed,
-            workers=cfg.workers,
-        )
-        steps_per_epoch = len(loader)
-
-        def batches(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
-            loader.sampler.set_epoch(epoch)
-            return (to_batch(item, featurize, device) for item in loader)
-    else:
-        # A frozen statistician's view of each door is computed once, as it is loaded.
-        encode = (lambda images: _contexts(model, images)) if phase.frozen is not None else None
-        doors = load_doors(plan.dataset, plan.splits.labeled, featurize, device, encode)
-        steps_per_epoch = math.ceil(len(doors) / cfg.batch_size)
-
-        def batches(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
-            return doors.shuffled(cfg.batch_size, generator)
-
-    if val is not None and phase.frozen is not None:
-        val = with_context(val, _contexts(model, val.images))
-    # The labeled doors' images, held in memory for the action model's own steps.
-    action_doors = (
-        load_doors(plan.dataset, plan.splits.labeled, featurize, device)
-        if phase.action_steps
-        else None
-    )
-    total_steps = phase.epochs * steps_per_epoch
+    """The epochs of ``phase`` not done yet (it spans epochs ``first ..``): each trains,
+    validates, then records its metrics and checkpoints."""
+    started = time.perf_counter()
+    training = PhaseTraining(run, phase, first, optimizer_state)
+    epochs = range(run.state["epoch"], first + phase.epochs)
     bar = tqdm(
-        total=(first + phase.epochs - state["epoch"]) * steps_per_epoch,
-        desc=f"{cfg.model} {phase.name}",
+        total=len(epochs) * training.steps_per_epoch,
+        desc=f"{run.plan.cfg.model} {phase.name}",
         disable=not progress,
         dynamic_ncols=True,
     )
-    setup_seconds = time.perf_counter() - phase_started
-    for epoch in range(state["epoch"], first + phase.epochs):
+    setup_seconds = time.perf_counter() - started  # counted in the first epoch's time
+    for epoch in epochs:
         epoch_started = time.perf_counter()
-        generator = epoch_generator(cfg.seed, epoch, device)
-        step = (epoch - first) * steps_per_epoch
+        metrics, counts = training.train_epoch(epoch, bar)
+        metrics.update(training.validate())
+        seconds = time.perf_counter() - epoch_started + setup_seconds
+        setup_seconds = 0.0
+        training.record(epoch, metrics, seconds, counts)
+        if "val_rmse" in metrics:
+            bar.set_postfix(
+                epoch=epoch + 1,
+                loss=f"{metrics['loss']:.4f}",
+                val_rmse=f"{metrics['val_rmse']:.4f}",
+            )
+    bar.close()
+
+
+class PhaseTraining:
+    """One phase of a run: its optimiser, its batches, and the three steps of each epoch
+    (:meth:`train_epoch`, :meth:`validate`, :meth:`record`)."""
+
+    def __init__(self, run: Run, phase: Phase, first: int, optimizer_state: dict | None):
+        self.run, self.phase, self.first = run, phase, first
+        cfg, plan = run.plan.cfg, run.plan
+        if phase.frozen is not None:
+            phase.frozen.requires_grad_(False)
+        self.optimizer = torch.optim.Adam(phase.parameters, lr=cfg.lr)
+        if optimizer_state is not None:
+            self.optimizer.load_state_dict(optimizer_state)
+        self._batches, self.steps_per_epoch = self._phase_batches()
+        self.val = run.val
+        if self.val is not None and phase.frozen is not None:
+            self.val = with_context(self.val, _contexts(run.model, self.val.images))
+        # The labeled doors' images, held in memory for the action model's own steps.
+        self.action_doors = (
+            load_doors(plan.dataset, plan.splits.labeled, run.featurize, plan.device)
+            if phase.action_steps
+            else None
+        )
+
+    def _phase_batches(self) -> tuple[Callable[[int, torch.Generator], Iterable[Batch]], int]:
+        """``(batches(epoch, generator), steps per epoch)`` of the phase's doors."""
+        run, phase = self.run, self.phase
+        plan, cfg = run.plan, run.plan.cfg
+        if phase.doors == "all":
+            loader = door_loader(
+                plan.dataset,
+                epoch_doors(plan.splits, phase.labeled_repeat),
+                cfg.batch_size,
+                shuffle=True,
+                seed=cfg.seed,
+                workers=cfg.workers,
+            )
+
+            def streamed(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
+                loader.sampler.set_epoch(epoch)
+                return (to_batch(item, run.featurize, plan.device) for item in loader)
+
+            return streamed, len(loader)
+        # A frozen statistician's view of each door is computed once, as it is loaded.
+        frozen = phase.frozen is not None
+        encode = (lambda images: _contexts(run.model, images)) if frozen else None
+        doors = load_doors(plan.dataset, plan.splits.labeled, run.featurize, plan.device, encode)
+
+        def in_memory(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
+            return doors.shuffled(cfg.batch_size, generator)
+
+        return in_memory, math.ceil(len(doors) / cfg.batch_size)
+
+    def train_epoch(self, epoch: int, bar: tqdm) -> tuple[dict[str, float], dict[str, int]]:
+        """One epoch of optimiser steps: the mean of each loss term, the final learning rate
+        and KL weight, and the images and doors seen."""
+        cfg, model, phase = self.run.plan.cfg, self.run.model, self.phase
+        generator = epoch_generator(cfg.seed, epoch, self.run.plan.device)
+        step = (epoch - self.first) * self.steps_per_epoch
+        total_steps = phase.epochs * self.steps_per_epoch
         action_batches = (
-            _action_batches(model, action_doors, cfg.batch_size, generator)
-            if action_doors is not None
+            _action_batches(model, self.action_doors, cfg.batch_size, generator)
+            if self.action_doors is not None
             else None
         )
         model.train()
         sums: dict[str, float] = {}
-        counts: dict[str, int] = {}
-        n_images = n_doors = 0
-        for i, batch in enumerate(batches(epoch, generator)):
+        terms_seen: dict[str, int] = {}
+        counts = {"images": 0, "doors": 0}
+        for i, batch in enumerate(self._batches(epoch, generator)):
             lr = learning_rate(step + i, total_steps, cfg)
             beta = kl_weight(step + i, total_steps, cfg.kl_anneal_fraction)
-            for group in optimizer.param_groups:
+            for group in self.optimizer.param_groups:
                 group["lr"] = lr
             loss, terms = phase.loss(batch, beta, generator)
             if not torch.isfinite(loss):
                 raise TrainingError(f"loss is {loss.item()} at epoch {epoch + 1}, step {i}")
-            _step(loss, optimizer, phase.parameters, cfg.grad_clip)
+            _step(loss, self.optimizer, phase.parameters, cfg.grad_clip)
             for _ in range(phase.action_steps):
                 action_loss, _ = model.action_loss(next(action_batches), beta, generator)
-                _step(action_loss, optimizer, phase.parameters, cfg.grad_clip)
+                _step(action_loss, self.optimizer, phase.parameters, cfg.grad_clip)
             for name, value in {"loss": loss, **terms}.items():
                 sums[name] = sums.get(name, 0.0) + float(value.detach())
-                counts[name] = counts.get(name, 0) + 1
-            n_images += batch.n_images
-            n_doors += len(batch)
+                terms_seen[name] = terms_seen.get(name, 0) + 1
+            counts["images"] += batch.n_images
+            counts["doors"] += len(batch)
             bar.update()
             bar.set_postfix(epoch=epoch + 1, loss=f"{loss.item():.4f}")
-        metrics = {k: sums[k] / counts[k] for k in sums}
-        metrics.update(lr=lr, beta=beta)
-        if phase.predicts and val is not None:
-            metrics.update(validate(model, val, cfg.model_config.predict_samples, cfg.seed))
-        seconds = time.perf_counter() - epoch_started + setup_seconds
-        setup_seconds = 0.0
+        metrics = {k: total / terms_seen[k] for k, total in sums.items()}
+        return {**metrics, "lr": lr, "beta": beta}, counts
+
+    def validate(self) -> dict[str, float]:
+        """The validation RMSE and NLL, after the phases whose model predicts rewards."""
+        if not self.phase.predicts or self.val is None:
+            return {}
+        cfg = self.run.plan.cfg
+        return validate(self.run.model, self.val, cfg.model_config.predict_samples, cfg.seed)
+
+    def record(
+        self, epoch: int, metrics: dict[str, float], seconds: float, counts: dict[str, int]
+    ) -> None:
+        """Update the state (epoch, time, best epoch), append the metrics line, then write
+        ``best.pt`` (if the epoch is the best so far) and ``last.pt``."""
+        state, phase, out = self.run.state, self.phase, self.run.plan.out
         state["epoch"] = epoch + 1
         state["seconds"][phase.name] = state["seconds"].get(phase.name, 0.0) + seconds
         improved = phase.predicts and (
-            val is None
+            self.val is None
             or state["best_val_rmse"] is None
             or metrics["val_rmse"] < state["best_val_rmse"]
         )
@@ -401,31 +457,24 @@ def _run_phase(
             "epoch": epoch + 1,
             "phase": phase.name,
             "seconds": seconds,
-            "images_per_second": n_images / seconds,
-            "doors_per_second": n_doors / seconds,
+            "images_per_second": counts["images"] / seconds,
+            "doors_per_second": counts["doors"] / seconds,
             **metrics,
         }
-        with open(plan.out / "metrics.jsonl", "a") as f:
+        with open(out / "metrics.jsonl", "a") as f:
             f.write(json.dumps(record) + "\n")
         checkpoint = {
-            "model": model.state_dict(),
-            "optimizer": optimizer.state_dict(),
+            "model": self.run.model.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
             "epoch": epoch + 1,
             "phase": phase.name,
-            "config": cfg.to_dict(),
-            "data": data_info,
+            "config": self.run.plan.cfg.to_dict(),
+            "data": self.run.data_info,
             **{k: state[k] for k in ("best_val_rmse", "best_epoch", "seconds")},
         }
         if improved:  # best before last: a resumed run redoes an epoch, never skips one
-            save_torch(checkpoint, plan.out / "best.pt")
-        save_torch(checkpoint, plan.out / "last.pt")
-        if "val_rmse" in metrics:
-            bar.set_postfix(
-                epoch=epoch + 1,
-                loss=f"{metrics['loss']:.4f}",
-                val_rmse=f"{metrics['val_rmse']:.4f}",
-            )
-    bar.close()
+            save_torch(checkpoint, out / "best.pt")
+        save_torch(checkpoint, out / "last.pt")
 
 
 def _step(loss: Tensor, optimizer: torch.optim.Optimizer, parameters, grad_clip: float) -> None:
