@@ -507,9 +507,24 @@ def render_markdown(
     adapt_section: str = "",
     command: str | None = None,
 ) -> str:
+    """``report.md``: what ran, the claims, the figures, training times, the probe's
+    parameter errors, the adaptive deployment and every run."""
+    lines = [
+        *_header_lines(g, command),
+        *_claims_lines(claim_list),
+        *FIGURE_LINES,
+        *_time_lines(g, time_rows),
+        *probe_section(g),
+        *([adapt_section, ""] if adapt_section else []),
+        *_runs_lines(g),
+    ]
+    return "\n".join(line for line in lines if line is not None)
+
+
+def _header_lines(g: Grid, command: str | None) -> list[str]:
     first = g.results[0].metrics
     seeds = sorted({r.metrics["seed"] for r in g.results})
-    lines = [
+    return [
         "# Semi-supervised neural processes on doors: the paper's experiments",
         "",
         f"Produced by `{command}`." if command else "",
@@ -529,6 +544,11 @@ def render_markdown(
         "labeled actions in the model's context. Regret is `(r* - r(a_hat)) / r*` with `r*` "
         "the best of the door's candidates (the paper's), or its true optimum.",
         "",
+    ]
+
+
+def _claims_lines(claim_list: list[Claim]) -> list[str]:
+    return [
         "## Claims",
         "",
         _md_table(
@@ -539,22 +559,32 @@ def render_markdown(
             ],
         ),
         "",
-        "## Figure 4: regret against labeled actions",
-        "",
-        "![regret](fig4_regret.png)",
-        "",
-        "Regret against each door's true optimum instead of its best candidate:",
-        "",
-        "![regret against the optimum](fig4_regret_optimum.png)",
-        "",
-        "## Appendix: reward RMSE against labeled actions",
-        "",
-        "![rmse](fig_rmse.png)",
-        "",
-        "## Appendix: images per door (SSNP)",
-        "",
-        "![images per door](fig_images_per_door.png)",
-        "",
+    ]
+
+
+FIGURE_LINES = [
+    "## Figure 4: regret against labeled actions",
+    "",
+    "![regret](fig4_regret.png)",
+    "",
+    "Regret against each door's true optimum instead of its best candidate:",
+    "",
+    "![regret against the optimum](fig4_regret_optimum.png)",
+    "",
+    "## Appendix: reward RMSE against labeled actions",
+    "",
+    "![rmse](fig_rmse.png)",
+    "",
+    "## Appendix: images per door (SSNP)",
+    "",
+    "![images per door](fig_images_per_door.png)",
+    "",
+]
+"""The figures' section of ``report.md`` (the figures are written next to it)."""
+
+
+def _time_lines(g: Grid, time_rows: list[dict[str, Any]]) -> list[str]:
+    return [
         "## Training wall time [s] (mean ± std over seeds)",
         "",
         _md_table(
@@ -579,11 +609,11 @@ def render_markdown(
         "![training time](fig_train_time.png)",
         "",
     ]
-    lines += probe_section(g)
-    if adapt_section:
-        lines += [adapt_section, ""]
-    last = len(first["x"]) - 1
-    lines += [
+
+
+def _runs_lines(g: Grid) -> list[str]:
+    last = len(g.results[0].metrics["x"]) - 1
+    return [
         "## Runs",
         "",
         _md_table(
@@ -611,7 +641,6 @@ def render_markdown(
         ),
         "",
     ]
-    return "\n".join(line for line in lines if line is not None)
 
 
 def write_report(
@@ -630,6 +659,19 @@ def write_report(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     g = Grid(results)
+    write_figures(g, out)
+    time_rows = train_time_rows(g)
+    plot_train_time(time_rows, g.fractions, out / "fig_train_time.png")
+    claim_list = claims(g)
+    write_text(out / "report.md", render_markdown(g, claim_list, time_rows, adapt_section, command))
+    summary = report_summary(g, claim_list, time_rows, adapt_summary or [])
+    write_json(out / "summary.json", summary)
+    return summary
+
+
+def write_figures(g: Grid, out: Path) -> None:
+    """Figure 4 (against the best candidate and the true optimum), the RMSE and the
+    images-per-door figures."""
     random = None if g.random_regret is None else (g.random_regret, "random candidate")
     plot_models(
         g,
@@ -650,11 +692,29 @@ def write_report(
         g, "rmse", "reward RMSE [m]", "Reward RMSE against labeled actions", out / "fig_rmse.png"
     )
     plot_images_per_door(g, out / "fig_images_per_door.png")
-    time_rows = train_time_rows(g)
-    plot_train_time(time_rows, g.fractions, out / "fig_train_time.png")
-    claim_list = claims(g)
-    text = render_markdown(g, claim_list, time_rows, adapt_section, command)
-    write_text(out / "report.md", text)
+
+
+RUN_FIELDS = (
+    "model",
+    "labeled",
+    "seed",
+    "images_per_door",
+    "regret",
+    "regret_optimum",
+    "rmse",
+    "eval_seconds",
+)
+"""The fields of each run's ``metrics.json`` that ``summary.json`` repeats."""
+
+
+def report_summary(
+    g: Grid,
+    claim_list: list[Claim],
+    time_rows: list[dict[str, Any]],
+    adapt_summary: list[dict[str, Any]],
+) -> dict[str, Any]:
+    """``summary.json``: the claims, every curve (mean and band per model, fraction and
+    images per door), training times, each run's numbers and the adaptive deployment's."""
     curves = []
     for model, fraction, images in sorted(g.groups):
         for metric in ("regret", "regret_optimum", "rmse"):
@@ -670,37 +730,20 @@ def write_report(
                     "ci": c.ci.tolist(),
                 }
             )
-    summary = {
+    runs = [
+        {"name": r.name, **{k: r.metrics[k] for k in RUN_FIELDS}, "train_seconds": r.train_seconds}
+        for r in g.results
+    ]
+    return {
         "main_images_per_door": g.main_images,
         "reward_std": g.reward_std,
         "random_regret": g.random_regret,
         "claims": [asdict(c) for c in claim_list],
         "curves": curves,
         "train_time": time_rows,
-        "runs": [
-            {
-                "name": r.name,
-                **{
-                    k: r.metrics[k]
-                    for k in (
-                        "model",
-                        "labeled",
-                        "seed",
-                        "images_per_door",
-                        "regret",
-                        "regret_optimum",
-                        "rmse",
-                        "eval_seconds",
-                    )
-                },
-                "train_seconds": r.train_seconds,
-            }
-            for r in g.results
-        ],
-        "adapt": adapt_summary or [],
+        "runs": runs,
+        "adapt": adapt_summary,
     }
-    write_json(out / "summary.json", summary)
-    return summary
 
 
 def build_parser() -> argparse.ArgumentParser:
