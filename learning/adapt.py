@@ -167,36 +167,27 @@ def run_episodes(
         # Drawn for every door whatever is active, so all strategies see the same candidates.
         candidates = sample_candidates(np.random.default_rng([seed, 0, t]), n * n_candidates)
         candidates = np.asarray(candidates, np.float32).reshape(n, n_candidates, 3)
-        choice = np.concatenate(
-            [
-                choose(
-                    strategy,
-                    model,
-                    doors.images[idx],
-                    ctx_actions[idx],
-                    ctx_rewards[idx],
-                    candidates[idx],
-                    pick_rng,
-                    beta,
-                    seed=seed * 1_000_003 + t,
-                    params=[doors.params[i] for i in idx],
-                )
-                for idx in np.array_split(active, -(-len(active) // batch_doors))
-            ]
+        context = (ctx_actions, ctx_rewards)
+        step_seed = seed * 1_000_003 + t
+        choice = _choose_active(
+            strategy,
+            model,
+            doors,
+            active,
+            context,
+            candidates,
+            pick_rng,
+            beta,
+            step_seed,
+            batch_doors,
         )
         executed = candidates[active, choice]
         reward = np.array(
             [float(simulate(doors.params[i], executed[j : j + 1])[0]) for j, i in enumerate(active)]
         )
-        ref = optimum[active]
-        regret = np.where(ref > 0, (ref - reward) / np.where(ref > 0, ref, 1.0), 0.0)
-        # Doors that are no longer active keep NaN entries they never read again.
-        new_actions = np.full((n, 1, 3), np.nan, np.float32)
-        new_actions[active, 0] = executed
-        new_rewards = np.full((n, 1), np.nan, np.float32)
-        new_rewards[active, 0] = reward
-        ctx_actions = np.concatenate([ctx_actions, new_actions], axis=1)
-        ctx_rewards = np.concatenate([ctx_rewards, new_rewards], axis=1)
+        regret = _regret(optimum[active], reward)
+        ctx_actions = _append(ctx_actions, active, executed)
+        ctx_rewards = _append(ctx_rewards, active, reward)
         if t < steps:
             rewards[active, t], regrets[active, t] = reward, regret
         success = active[(regret < threshold) & ~solved[active]]
@@ -204,6 +195,53 @@ def run_episodes(
             interactions[success] = t + 1
             solved[success] = True
     return Episodes(strategy, rewards, regrets, interactions, solved)
+
+
+def _choose_active(
+    strategy: str,
+    model: RewardModel,
+    doors: Doors,
+    active: np.ndarray,
+    context: tuple[np.ndarray, np.ndarray],
+    candidates: np.ndarray,
+    pick_rng: np.random.Generator,
+    beta: float,
+    seed: int,
+    batch_doors: int,
+) -> np.ndarray:
+    """:func:`choose` for the ``active`` doors, ``batch_doors`` at a time: the index of each
+    one's chosen candidate."""
+    actions, rewards = context
+    return np.concatenate(
+        [
+            choose(
+                strategy,
+                model,
+                doors.images[idx],
+                actions[idx],
+                rewards[idx],
+                candidates[idx],
+                pick_rng,
+                beta,
+                seed=seed,
+                params=[doors.params[i] for i in idx],
+            )
+            for idx in np.array_split(active, -(-len(active) // batch_doors))
+        ]
+    )
+
+
+def _regret(optimum: np.ndarray, reward: np.ndarray) -> np.ndarray:
+    """``(r* - r) / r*``, 0 for a door whose optimum is 0."""
+    return np.where(optimum > 0, (optimum - reward) / np.where(optimum > 0, optimum, 1.0), 0.0)
+
+
+def _append(context: np.ndarray, active: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``context`` (n, k, ...) with a (k+1)-th entry: ``values`` for the ``active`` doors,
+    NaN for the others (doors no longer active never read their context again)."""
+    column = np.full((context.shape[0], 1, *context.shape[2:]), np.nan, context.dtype)
+    column[active, 0] = values
+    return np.concatenate([context, column], axis=1)
 
 
 def summarise(episodes: Episodes, cap: int = CAP) -> dict[str, Any]:

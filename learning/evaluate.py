@@ -231,6 +231,33 @@ def summarise(scores: DoorScores) -> dict[str, Any]:
     return out
 
 
+def score_doors(
+    model: RewardModel,
+    split: zarr.Group,
+    n_doors: int,
+    images_per_door: int,
+    max_context: int,
+    batch_doors: int,
+    progress: bool = False,
+) -> DoorScores:
+    """:func:`score_batch` over the first ``n_doors`` test doors, ``batch_doors`` at a time."""
+    param_names = tuple(getattr(model, "param_names", ()))
+    batches = iter_batches(split, n_doors, images_per_door, batch_doors, param_names)
+    parts = [
+        score_batch(model, batch, max_context)
+        for batch in tqdm(
+            batches,
+            total=-(-n_doors // batch_doors),
+            desc="evaluate",
+            unit="batch",
+            disable=not progress,
+            leave=False,
+        )
+    ]
+    fields = [f.name for f in dataclasses.fields(DoorScores)]
+    return DoorScores(*(np.concatenate([getattr(p, name) for p in parts]) for name in fields))
+
+
 def evaluate(
     model: RewardModel,
     split: zarr.Group,
@@ -257,20 +284,7 @@ def evaluate(
         raise EvaluationError(f"images per door must lie in [1, {stored_images}], got {m}")
     max_context = min(max_context, split["actions"].shape[1])
     start = time.perf_counter()
-    parts = []
-    param_names = tuple(getattr(model, "param_names", ()))
-    batches = iter_batches(split, n_doors, m, batch_doors, param_names)
-    for batch in tqdm(
-        batches,
-        total=-(-n_doors // batch_doors),
-        desc="evaluate",
-        unit="batch",
-        disable=not progress,
-        leave=False,
-    ):
-        parts.append(score_batch(model, batch, max_context))
-    fields = [f.name for f in dataclasses.fields(DoorScores)]
-    scores = DoorScores(*(np.concatenate([getattr(p, name) for p in parts]) for name in fields))
+    scores = score_doors(model, split, n_doors, m, max_context, batch_doors, progress)
     seconds = time.perf_counter() - start
     candidates = read_split(split, "candidate_rewards", slice(n_doors))
     rewards = read_split(split, "rewards", slice(n_doors))
