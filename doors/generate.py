@@ -118,13 +118,15 @@ def _generate_door(
     # Rewards of actions stored as float32 are computed from the float32 values, so that a
     # stored action and its stored reward always agree.
     batch = np.concatenate(batch).astype(np.float32)
-    rewards = planning.rewards(params, batch.astype(np.float64)).astype(np.float32)
+    rewards, outcomes = planning.rewards(params, batch.astype(np.float64), outcomes=True)
+    rewards = rewards.astype(np.float32)
     n = config.actions
     door: dict[str, Any] = {
         "images": renderer.render_views(params, angles, cameras),
         "image_angles": angles,
         "actions": batch[:n],
         "rewards": rewards[:n],
+        "outcomes": outcomes[:n],
         "optimal_action": batch[n],
         "optimal_reward": rewards[n],
         "params/json": json.dumps(params.to_dict()),
@@ -135,6 +137,7 @@ def _generate_door(
     if split == "test":
         door["candidates"] = batch[n + 1 :]
         door["candidate_rewards"] = rewards[n + 1 :]
+        door["candidate_outcomes"] = outcomes[n + 1 :]
     return door
 
 

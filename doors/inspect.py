@@ -37,6 +37,7 @@ from doors.store import (
     open_store,
     read_config,
 )
+from planning.contact import OUTCOMES
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 ZERO_REWARD = 1e-6
@@ -57,6 +58,13 @@ def _stats(values: np.ndarray) -> dict[str, Any]:
             str(q): float(v) for q, v in zip(QUANTILES, np.quantile(values, QUANTILES), strict=True)
         },
     }
+
+
+def outcome_shares(codes: np.ndarray) -> dict[str, float]:
+    """The share of the actions that ended in each outcome (``planning.contact.OUTCOMES``)."""
+    counts = np.bincount(np.asarray(codes, dtype=np.int64).ravel(), minlength=len(OUTCOMES))
+    total = max(int(counts.sum()), 1)
+    return {name: float(counts[code]) / total for code, name in enumerate(OUTCOMES)}
 
 
 def _reward_stats(rewards: np.ndarray) -> dict[str, Any]:
@@ -127,10 +135,16 @@ def _split_report(
         report["optimal_action"] = {
             name: _stats(optimal_action[:, k]) for k, name in enumerate(("psi", "radius", "goal"))
         }
+    outcomes = read("outcomes")
+    if outcomes is not None:
+        report["outcomes"] = outcome_shares(outcomes)
     if split == "test":
         candidate_rewards = read("candidate_rewards")
         if candidate_rewards is not None:
             report["candidate_rewards"] = _reward_stats(candidate_rewards)
+        candidate_outcomes = read("candidate_outcomes")
+        if candidate_outcomes is not None:
+            report["candidate_outcomes"] = outcome_shares(candidate_outcomes)
     ranges = {}
     for name in PARAM_FIELDS:
         values = read(f"params/{name}")
@@ -197,6 +211,10 @@ def inspect_store(
     return report
 
 
+def _fmt_shares(shares: dict[str, float]) -> str:
+    return ", ".join(f"{name} {100 * share:.1f} %" for name, share in shares.items())
+
+
 def _fmt(stats: dict[str, Any]) -> str:
     if not stats.get("count"):
         return "none (no complete block)"
@@ -243,8 +261,12 @@ def format_report(report: dict[str, Any]) -> str:
         if "optimal_action" in part:
             for name, stats in part["optimal_action"].items():
                 lines.append(f"  optimal {name}: {_fmt(stats)}")
+        if "outcomes" in part:
+            lines.append(f"  outcomes of the actions: {_fmt_shares(part['outcomes'])}")
         if "candidate_rewards" in part:
             lines.append(f"  candidate rewards [m]: {_fmt(part['candidate_rewards'])}")
+        if "candidate_outcomes" in part:
+            lines.append(f"  outcomes of the candidates: {_fmt_shares(part['candidate_outcomes'])}")
         if part.get("params"):
             lines.append("  parameters (min .. max):")
             for name, span in part["params"].items():

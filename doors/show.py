@@ -26,20 +26,27 @@ from doors.cli import ArgumentParser  # noqa: E402
 from doors.errors import DatasetError, DoorError  # noqa: E402
 from doors.integrity import read_split  # noqa: E402
 from doors.store import SPLITS, GenerateConfig, open_store, read_config  # noqa: E402
+from planning.contact import OUTCOMES  # noqa: E402
 
 IMAGE_INCHES = 1.1
 """Size of one image on the sheet [inches]."""
 
 
-def door_caption(params: dict, rewards: np.ndarray, optimal_reward: float) -> str:
-    """Two lines: the door's kinematics and size, then its actions' rewards [cm]."""
+def door_caption(
+    params: dict, rewards: np.ndarray, optimal_reward: float, outcomes: np.ndarray
+) -> str:
+    """Two lines: the door's kinematics and size, then its actions' rewards [cm], each marked
+    with its outcome's initial (c completed, s slipped, j jammed, l limit)."""
     kinematics = (
         f"{params['hinge_side']} hinge, handle {100 * params['handle_offset']:.1f} cm from it, "
         f"limit {math.degrees(params['opening_limit']):.0f}°, door "
         f"{100 * params['width']:.1f}×{100 * params['height']:.1f} cm"
     )
-    shown = " ".join(f"{100 * r:.1f}" for r in rewards)
-    return f"{kinematics}\nrewards [cm]: {shown}  (optimum {100 * optimal_reward:.1f})"
+    shown = " ".join(
+        f"{100 * r:.1f}{OUTCOMES[o][0]}" for r, o in zip(rewards, outcomes, strict=True)
+    )
+    legend = "/".join(f"{name[0]} {name}" for name in OUTCOMES)
+    return f"{kinematics}\nrewards [cm]: {shown}  (optimum {100 * optimal_reward:.1f}; {legend})"
 
 
 def select_doors(
@@ -71,6 +78,7 @@ def contact_sheet(
     images = read_split(group, "images", rows)
     angles = read_split(group, "image_angles", rows)
     rewards = read_split(group, "rewards", rows)
+    outcomes = read_split(group, "outcomes", rows)
     optimal = read_split(group, "optimal_reward", rows)
     texts = read_split(group, "params/json", rows)
 
@@ -87,7 +95,8 @@ def contact_sheet(
         fig.text(
             gap / width,
             (top - 0.02) / height,
-            f"{split} door {index}: " + door_caption(params, rewards[row], float(optimal[row])),
+            f"{split} door {index}: "
+            + door_caption(params, rewards[row], float(optimal[row]), outcomes[row]),
             fontsize=7,
             va="top",
             ha="left",

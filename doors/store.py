@@ -36,7 +36,9 @@ from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPres
 from doors.integrity import DIGEST_ARRAY, block_digest, has_digests
 from doors.params import PRESETS, DoorParams
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""2 added ``outcomes`` and ``test/candidate_outcomes``; stores of version 1 must be
+regenerated (``python -m doors.generate ... --overwrite``)."""
 SPLITS = ("train", "test")
 PARAM_FIELDS = tuple(f.name for f in dataclasses.fields(DoorParams))
 """The ``{split}/params/<field>`` arrays: every parameter (``hinge_side`` 0 left, 1 right;
@@ -141,6 +143,7 @@ def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int
         "image_angles": ((m,), np.float32),
         "actions": ((n, 3), np.float32),
         "rewards": ((n,), np.float32),
+        "outcomes": ((n,), np.int8),
         "optimal_action": ((3,), np.float32),
         "optimal_reward": ((), np.float32),
         "params/json": ((), str),
@@ -150,6 +153,7 @@ def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int
     if split == "test":
         specs["candidates"] = ((config.candidates, 3), np.float32)
         specs["candidate_rewards"] = ((config.candidates,), np.float32)
+        specs["candidate_outcomes"] = ((config.candidates,), np.int8)
     return specs
 
 
@@ -232,9 +236,15 @@ def open_store(path: str | os.PathLike, mode: str = "r") -> zarr.Group:
         raise DatasetError(f"{path} is not a zarr door store ({err})") from err
     version = root.attrs.get("schema_version")
     if version != SCHEMA_VERSION:
+        older = isinstance(version, int) and version < SCHEMA_VERSION
+        remedy = (
+            f"regenerate it: python -m doors.generate --out {path} --overwrite ..."
+            if older
+            else "read it with the newer ssnp-doors that wrote it"
+        )
         raise DatasetError(
-            f"{path} has schema_version {version!r}, expected {SCHEMA_VERSION} "
-            "(written by another version of python -m doors.generate)"
+            f"{path} has schema_version {version!r}, this ssnp-doors reads {SCHEMA_VERSION} "
+            f"({'an older' if older else 'a newer'} store format); {remedy}"
         )
     return root
 

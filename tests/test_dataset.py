@@ -16,6 +16,7 @@ from doors.dataset import (
     labeled_mask,
     open_store,
 )
+from doors.store import SCHEMA_VERSION
 
 
 @pytest.fixture(scope="module")
@@ -154,10 +155,10 @@ def test_store_errors(store, tmp_path):
         DoorDataset(store, "train", 0.0, 0)
     other = write_store(tmp_path / "v2", n_train=6, n_test=2, block_size=3)
     root = zarr.open_group(str(other), mode="r+")
-    root.attrs["schema_version"] = 2
+    root.attrs["schema_version"] = 99
     with pytest.raises(DatasetError, match="schema_version"):
         DoorDataset(other, "train", 0.5, 0)
-    root.attrs["schema_version"] = 1
+    root.attrs["schema_version"] = SCHEMA_VERSION
     root["train/block_complete"][1] = False
     with pytest.raises(DatasetError, match=r"blocks \[1\] are incomplete"):
         DoorDataset(other, "train", 0.5, 0)

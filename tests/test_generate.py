@@ -54,7 +54,7 @@ def reference(tmp_path_factory) -> Path:
 
 def test_schema_and_attributes(reference):
     root = zarr.open_group(str(reference), mode="r")
-    assert root.attrs["schema_version"] == 1
+    assert root.attrs["schema_version"] == gen.SCHEMA_VERSION == 2
     assert root.attrs["config"] == TINY.to_dict()
     assert GenerateConfig.from_dict(root.attrs["config"]) == TINY
     assert root.attrs["seed"] == 7 and root.attrs["block_size"] == 2
@@ -65,6 +65,7 @@ def test_schema_and_attributes(reference):
             "image_angles": ((n, 2), np.float32),
             "actions": ((n, 3, 3), np.float32),
             "rewards": ((n, 3), np.float32),
+            "outcomes": ((n, 3), np.int8),
             "optimal_action": ((n, 3), np.float32),
             "optimal_reward": ((n,), np.float32),
             "params/hinge_side": ((n,), np.float64),
@@ -74,6 +75,7 @@ def test_schema_and_attributes(reference):
         if split == "test":
             expected["candidates"] = ((n, 4, 3), np.float32)
             expected["candidate_rewards"] = ((n, 4), np.float32)
+            expected["candidate_outcomes"] = ((n, 4), np.int8)
         for name, (shape, dtype) in expected.items():
             array = root[f"{split}/{name}"]
             assert array.shape == shape and array.dtype == dtype, name
@@ -98,9 +100,12 @@ def test_labels_are_the_simulators(reference):
                 else:
                     np.testing.assert_array_equal(stored, value)
             actions = root[f"{split}/actions"][i].astype(np.float64)
-            np.testing.assert_allclose(
-                root[f"{split}/rewards"][i], planning.rewards(params, actions), atol=1e-6
-            )
+            rewards, outcomes = planning.rewards(params, actions, outcomes=True)
+            np.testing.assert_allclose(root[f"{split}/rewards"][i], rewards, atol=1e-6)
+            np.testing.assert_array_equal(root[f"{split}/outcomes"][i], outcomes)
+            # Each stored outcome is the one the simulator's rollout of that action ends in.
+            for action, code in zip(actions, outcomes, strict=True):
+                assert planning.rollout(params, action).outcome == planning.OUTCOMES[code]
             optimal = planning.optimal_action(params)
             np.testing.assert_allclose(root[f"{split}/optimal_action"][i], optimal, rtol=1e-6)
             np.testing.assert_allclose(

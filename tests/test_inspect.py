@@ -9,6 +9,7 @@ import zarr
 
 from doors.generate import GenerateConfig, generate
 from doors.inspect import inspect_store, main
+from planning import OUTCOMES
 
 TINY = GenerateConfig(
     n=5, n_test=2, images=2, actions=4, candidates=3, resolution=16, block_size=2, seed=3
@@ -48,12 +49,18 @@ def test_report_of_a_complete_store(store):
     assert train["params"]["width"] == [widths.min(), widths.max()]
     sides = root["train/params/hinge_side"][:]
     assert train["params"]["hinge_side"]["right_fraction"] == pytest.approx(sides.mean())
+    codes = np.asarray(root["test/candidate_outcomes"][:])
+    shares = report["splits"]["test"]["candidate_outcomes"]
+    assert list(shares) == list(OUTCOMES) and sum(shares.values()) == pytest.approx(1.0)
+    assert shares["completed"] == pytest.approx((codes == 0).mean())
+    assert set(train["outcomes"]) == set(OUTCOMES)
 
 
 def test_cli_text_and_json(store, capsys):
     assert main([str(store)]) == 0
     text = capsys.readouterr().out
     assert "[train] 5 doors" in text and "integrity: complete" in text and "zero:" in text
+    assert "outcomes of the candidates: completed" in text
     assert main([str(store), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["complete"] is True and report["splits"]["test"]["doors"] == 2

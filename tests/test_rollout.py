@@ -7,7 +7,14 @@ import numpy as np
 import pytest
 
 import doors
-from planning import ActionError, ActionSpace, ContactModel, PresetError, optimal_action
+from planning import (
+    OUTCOMES,
+    ActionError,
+    ActionSpace,
+    ContactModel,
+    PresetError,
+    optimal_action,
+)
 from planning.landscape import reward_ratios
 from planning.presets import infer_preset
 from planning.rollout import rewards, rollout
@@ -112,6 +119,11 @@ def test_vectorised_rewards_equal_rollout_displacements(monkeypatch):
     batch = rewards(params, actions)
     single = np.array([rollout(params, action).displacement for action in actions])
     np.testing.assert_allclose(batch, single, rtol=0, atol=1e-12)
+    # With outcomes: the same rewards, bit for bit, and each action's rollout outcome.
+    same, codes = rewards(params, actions, outcomes=True)
+    assert codes.dtype == np.int8 and np.array_equal(same, batch)
+    assert [OUTCOMES[c] for c in codes] == [rollout(params, a).outcome for a in actions]
+    assert len(set(codes.tolist())) > 1  # the sample exercises more than one outcome
 
 
 def test_rollout_records_a_consistent_history():

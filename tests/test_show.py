@@ -52,9 +52,9 @@ def test_caption_names_the_kinematics_and_rewards():
         "width": 0.12,
         "height": 0.1,
     }
-    text = door_caption(params, [0.012, 0.0], 0.15)
+    text = door_caption(params, [0.012, 0.0], 0.15, [0, 2])
     assert "left hinge" in text and "8.1 cm" in text and "115°" in text
-    assert "rewards [cm]: 1.2 0.0" in text and "optimum 15.0" in text
+    assert "rewards [cm]: 1.2c 0.0j" in text and "optimum 15.0" in text and "j jammed" in text
 
 
 def test_cli(store, tmp_path, capsys):

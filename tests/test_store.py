@@ -53,6 +53,19 @@ def test_open_store_names_what_is_wrong(store, tmp_path):
         zarr.open_group(str(store), mode="r+").attrs["schema_version"] = SCHEMA_VERSION
 
 
+def test_a_store_of_another_schema_version_says_what_to_do(store):
+    root = zarr.open_group(str(store), mode="r+")
+    try:
+        root.attrs["schema_version"] = SCHEMA_VERSION - 1
+        with pytest.raises(DatasetError, match=r"older store format\); regenerate it"):
+            open_store(store)
+        root.attrs["schema_version"] = SCHEMA_VERSION + 1
+        with pytest.raises(DatasetError, match="a newer store format"):
+            open_store(store)
+    finally:
+        root.attrs["schema_version"] = SCHEMA_VERSION
+
+
 def test_the_writer_refuses_arrays_the_schema_does_not_have(tmp_path):
     config = GenerateConfig(n=2, n_test=2, images=1, actions=1, candidates=1, resolution=8)
     with pytest.raises(KeyError, match="not in the store's schema"):

@@ -71,8 +71,9 @@ class Setup:
         arc = arcs(actions, self.grasp_point, self.handle_base)
         return arc, plan_profiles(actions[:, 2], arc.arm, self.limits)
 
-    def final_angles(self, actions: np.ndarray) -> np.ndarray:
-        """The angle (N,) [rad] the door is left at by validated actions (N, 3).
+    def final_states(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The angle (N,) [rad] the door is left at by validated actions (N, 3), and each
+        action's outcome (N,) as int8 codes into ``planning.contact.OUTCOMES``.
 
         Actions are grouped by duration before they are chunked, so that little time is spent
         on the padding of short trajectories; the arcs are evaluated directly in the circle's
@@ -81,15 +82,18 @@ class Setup:
         arc, profiles = self.plan(actions)
         local = arc.in_frame(self.circle.centre, self.circle.frame)
         total = profiles.total
-        out = np.empty(len(actions))
+        q_final = np.empty(len(actions))
+        outcomes = np.empty(len(actions), dtype=np.int8)
         order = np.argsort(total, kind="stable")
         for start in range(0, len(actions), CHUNK):
             index = order[start : start + CHUNK]
             chunk = profiles.select(index)
             phi = chunk.at(sample_times(chunk.total, self.limits))
             u, w, z = local.select(index).components(phi)
-            out[index] = simulate_local(self.circle, u, w, z, self.contact).q_final
-        return out
+            contact = simulate_local(self.circle, u, w, z, self.contact)
+            q_final[index] = contact.q_final
+            outcomes[index] = contact.outcome
+        return q_final, outcomes
 
     def displacement(self, q: np.ndarray) -> np.ndarray:
         """Distance of the grasp point at ``q`` from where it is when the door is closed [m]."""
@@ -105,8 +109,11 @@ def rewards(
     limits: GripperLimits | None = None,
     contact: ContactModel | None = None,
     kinematics: doors.DoorKinematics | None = None,
-) -> np.ndarray:
-    """Rewards (N,) [m] of raw actions (N, 3) on one door.
+    outcomes: bool = False,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """Rewards (N,) [m] of raw actions (N, 3) on one door; with ``outcomes``, also why each
+    action ended: ``(rewards, codes)``, codes (N,) int8 into ``planning.OUTCOMES``
+    (``completed``, ``slipped``, ``jammed``, ``limit``).
 
     ``preset`` sets the action bounds and the default limits and contact model; None infers it
     from the door (``planning.presets.infer_preset``). Pass ``kinematics`` to reuse a built model.
@@ -114,7 +121,9 @@ def rewards(
     """
     setup = Setup.build(params, preset, limits, contact, kinematics)
     actions = setup.space.validate(actions, ndim=2)
-    return setup.displacement(setup.final_angles(actions))
+    q_final, codes = setup.final_states(actions)
+    reward = setup.displacement(q_final)
+    return (reward, codes) if outcomes else reward
 
 
 @dataclass(frozen=True)
