@@ -53,3 +53,15 @@ class DamagedStore(DatasetError):
             f"{store}: {split} block {block} is damaged ({reason}); repair it with "
             f"python -m doors.generate --out {store} --resume --repair"
         )
+
+
+class EngineError(DoorError):
+    """An engine (doors.engine) could not run the work it was given."""
+
+
+class EngineUnavailable(EngineError):
+    """The engine asked for cannot start: Ray is not installed, or its cluster is unreachable."""
+
+
+class TaskFailed(EngineError):
+    """A unit of work kept failing on the Ray engine, after its retries; the message names it."""
