@@ -6,8 +6,9 @@ docs/conventions.md, the image distribution, resuming and cluster use in docs/da
 
 The unit of work is :func:`generate_block`, a pure function of ``(config, split, start, stop)``:
 every door draws its random numbers from its own stream, seeded by ``(seed, split, index)``, so
-the arrays do not depend on which process computes which block, nor in which order. The local
-driver maps it with a process pool; a cluster engine can map it instead (docs/dataset.md).
+the arrays do not depend on which process computes which block, nor in which order. The driver
+maps it with an engine (:mod:`doors.engine`: a local process pool, or Ray tasks on a cluster,
+docs/distributed.md) and writes each block it gets back.
 
 Interruption safety: the store's metadata is written into a temporary directory and moved into
 place whole; each block's arrays are written (each chunk atomically, by zarr's local store), and
@@ -17,10 +18,8 @@ blocks that are not marked.
 
 from __future__ import annotations
 
-import concurrent.futures
 import dataclasses
 import json
-import multiprocessing
 import os
 import shutil
 import sys
@@ -28,6 +27,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +38,7 @@ from zarr.codecs import BloscCodec, BloscShuffle
 
 import planning
 from doors import __version__
+from doors import engine as engines
 from doors.cli import ArgumentParser
 from doors.errors import DoorError
 from doors.integrity import (
@@ -415,27 +416,17 @@ def run_block(
     return split, block, arrays, block_digest(arrays)
 
 
-def _results(config, blocks, workers) -> Iterator[tuple[str, int, dict[str, Any], str]]:
-    """Computed blocks as they finish: in this process for one worker, else from a pool."""
-    if workers == 1:
-        for split, block in blocks:
-            yield run_block(config, split, block)
-        return
-    # spawn, not fork: a worker must create its own GL context, and must not inherit one.
-    context = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(workers, mp_context=context) as pool:
-        pending = {pool.submit(run_block, config, split, block) for split, block in blocks}
-        try:
-            while pending:
-                # Only unfinished futures are kept: a finished one holds its block's arrays.
-                done, pending = concurrent.futures.wait(
-                    pending, return_when=concurrent.futures.FIRST_COMPLETED
-                )
-                for future in done:
-                    yield future.result()
-        finally:
-            for future in pending:
-                future.cancel()
+def _run_block(config: GenerateConfig, block: tuple[str, int]):
+    return run_block(config, *block)
+
+
+def _results(
+    config, blocks, engine: engines.Engine
+) -> Iterator[tuple[str, int, dict[str, Any], str]]:
+    """Computed blocks as they finish, from ``engine``."""
+    work = partial(_run_block, config)
+    for _, result in engine.map_unordered(work, blocks, lambda b: f"{b[0]} block {b[1]}"):
+        yield result
 
 
 def resolve_workers(workers: int | str, n_blocks: int) -> int:
@@ -485,8 +476,13 @@ def generate(
     max_blocks: int | None = None,
     progress: bool = True,
     repair: bool = False,
+    engine: str = "local",
+    address: str | None = None,
 ) -> Summary:
     """Write (or complete) the store at ``path``; ``max_blocks`` stops after that many blocks.
+
+    ``engine`` (``local`` or ``ray``, at the Ray cluster ``address`` if given) computes the
+    blocks, ``workers`` of them at once at most on this machine; this process writes them.
 
     ``repair`` (with ``resume``) first verifies every complete block (:mod:`doors.integrity`)
     and unmarks the damaged ones, so they are computed again: generation being deterministic,
@@ -502,8 +498,12 @@ def generate(
     workers = resolve_workers(workers, max(len(todo), 1))
     began = time.perf_counter()
     done_doors = done_blocks = 0
-    with tqdm(total=n_doors, unit=" doors", disable=not progress, dynamic_ncols=True) as bar:
-        for split, block, arrays, digest in _results(config, todo, workers):
+    runner = engines.make_engine(engine, workers, address)
+    with (
+        runner,
+        tqdm(total=n_doors, unit=" doors", disable=not progress, dynamic_ncols=True) as bar,
+    ):
+        for split, block, arrays, digest in _results(config, todo, runner):
             write_block(root, config, split, block, arrays, digest)
             size = len(arrays["images"])
             done_doors += size
@@ -591,6 +591,7 @@ def build_parser() -> ArgumentParser:
         default=None,
         help="stop after writing this many blocks (complete later with --resume)",
     )
+    engines.add_arguments(parser, "--workers")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     mode = parser.add_mutually_exclusive_group()
     mode.add_argument(
@@ -620,6 +621,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.fail(f"--workers must be at least 1, got {args.workers}")
     if args.max_blocks is not None and args.max_blocks < 1:
         parser.fail(f"--max-blocks must be at least 1, got {args.max_blocks}")
+    engines.check_arguments(parser, args)
     try:
         config = GenerateConfig(
             n=args.n,
@@ -650,6 +652,8 @@ def main(argv: list[str] | None = None) -> int:
             max_blocks=args.max_blocks,
             progress=not args.no_progress,
             repair=args.repair,
+            engine=args.engine,
+            address=args.ray_address,
         )
     except (DoorError, OSError) as error:
         parser.fail(str(error))
