@@ -20,6 +20,11 @@ so runs of different settings are never mixed in one report.
 holds ``RUNS/.{run}.lock`` while it works on a run, so several invocations on one machine may
 share a runs directory (say, one per seed): each skips the runs another holds and waits for them
 at the end. The operating system drops the lock of a killed process.
+
+``--engine ray`` makes each run (train, then evaluate) and each adaptive deployment a Ray task
+of one CPU (and one GPU under ``--device cuda``), on the cluster at ``--ray-address`` or on a
+Ray instance started here with ``--jobs`` CPUs; the runs directory and the dataset must then be
+on a filesystem every node sees (docs/distributed.md). This process writes the report.
 """
 
 from __future__ import annotations
@@ -27,12 +32,10 @@ from __future__ import annotations
 import argparse
 import fcntl
 import json
-import multiprocessing
 import os
 import shlex
 import sys
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import partial
@@ -41,9 +44,10 @@ from typing import Any
 
 from tqdm import tqdm
 
+from doors import engine as engines
 from doors.atomic import write_json
 from doors.cli import ArgumentParser
-from doors.errors import DatasetError
+from doors.errors import DatasetError, EngineError, TaskFailed
 from learning import adapt, evaluate, report
 from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS
 from learning.errors import LearningError
@@ -233,6 +237,22 @@ def _set_threads(threads: int) -> None:
     torch.set_num_threads(threads)
 
 
+def grid_engine(
+    jobs: int, kind: str = "local", address: str | None = None, device: str | None = None
+) -> engines.Engine:
+    """``jobs`` runs at once: local processes of ``cores / jobs`` torch threads each, or Ray
+    tasks of one CPU each (one GPU too under ``device`` ``cuda``), see :mod:`doors.engine`."""
+    threads = max(1, (os.cpu_count() or 1) // jobs)
+    return engines.make_engine(
+        kind,
+        jobs,
+        address,
+        initializer=_set_threads,
+        initargs=(threads,),
+        num_gpus=int(device == "cuda"),
+    )
+
+
 def run_grid(
     specs: Sequence[RunSpec],
     data: Path,
@@ -241,28 +261,26 @@ def run_grid(
     eval_options: dict[str, Any] | None = None,
     progress: bool = True,
     jobs: int = 1,
+    engine: engines.Engine | None = None,
 ) -> list[report.RunResult]:
     """Complete every run of ``specs`` (skipping complete ones); their results, in order.
 
     ``options`` are each model's extra ``learning.train`` flags; ``jobs`` runs are worked on at
-    once, in as many processes. Runs another process holds are left to the end, then waited for.
+    once, in as many processes, or on ``engine`` if given. Runs another process holds are left
+    to the end, then waited for.
     """
     runs_dir.mkdir(parents=True, exist_ok=True)
+    engine = engine or grid_engine(jobs)
     bar = tqdm(total=len(specs), desc="grid", unit="run", disable=not progress)
-    pool = None
-    if jobs > 1:
-        threads = max(1, (os.cpu_count() or 1) // jobs)
-        spawn = multiprocessing.get_context("spawn")  # torch is not fork-safe
-        pool = ProcessPoolExecutor(jobs, spawn, initializer=_set_threads, initargs=(threads,))
 
     def serial(work, pending):  # the bar names the run being worked on
         for spec in pending:
             bar.set_postfix_str(f"{spec.name} ({run_status(runs_dir / spec.name)})")
-            yield work(spec)
+            yield spec, work(spec)
 
     metrics: dict[str, dict[str, Any]] = {}
     pending = list(specs)
-    try:
+    with engine, bar:
         for wait in (False, True):
             work = partial(
                 run_one,
@@ -271,21 +289,20 @@ def run_grid(
                 options=options or {},
                 eval_options=eval_options or {},
                 wait=wait,
-                quiet=pool is not None,
+                quiet=not engine.in_process,
             )
             deferred = []
-            results = (pool.map if pool else serial)(work, pending)
-            for spec, result in zip(pending, results, strict=True):
+            if engine.in_process:
+                results = serial(work, pending)
+            else:
+                results = engine.map_unordered(work, pending, lambda spec: spec.name)
+            for spec, result in results:
                 if result is None:
                     deferred.append(spec)
                 else:
                     metrics[spec.name] = result
                     bar.update()
             pending = deferred
-    finally:
-        if pool:
-            pool.shutdown(cancel_futures=True)
-        bar.close()
     return [
         report.RunResult(
             spec.name,
@@ -297,13 +314,36 @@ def run_grid(
 
 
 def adapt_runs(
-    specs: Sequence[RunSpec], data: Path, runs_dir: Path, out: Path, options: dict[str, Any]
+    specs: Sequence[RunSpec],
+    data: Path,
+    runs_dir: Path,
+    out: Path,
+    options: dict[str, Any],
+    engine: engines.Engine | None = None,
 ) -> None:
-    """Run the adaptive deployment loop on each run of ``specs`` unless its outputs exist."""
-    for spec in specs:
-        target = out / "adapt" / spec.name
-        if not (target / "adapt.json").exists():
-            adapt.adapt_run_dir(runs_dir / spec.name, data, target, progress=True, **options)
+    """Run the adaptive deployment loop on each run of ``specs`` unless its outputs exist: one
+    after the other in this process, or on ``engine``."""
+    engine = engine or engines.LocalEngine()
+    todo = [spec for spec in specs if not (out / "adapt" / spec.name / "adapt.json").exists()]
+    work = partial(
+        adapt_one,
+        data=data,
+        runs_dir=runs_dir,
+        out=out,
+        options=options,
+        progress=engine.in_process,
+    )
+    with engine:
+        for _ in engine.map_unordered(work, todo, lambda spec: f"adapting {spec.name}"):
+            pass
+
+
+def adapt_one(
+    spec: RunSpec, data: Path, runs_dir: Path, out: Path, options: dict[str, Any], progress: bool
+) -> None:
+    """The adaptive deployment loop on one run, into ``OUT/adapt/{run}``."""
+    target = out / "adapt" / spec.name
+    adapt.adapt_run_dir(runs_dir / spec.name, data, target, progress=progress, **options)
 
 
 def _words(value: Any) -> str:
@@ -353,6 +393,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="runs trained at once, each in its own process with cores/JOBS torch threads "
         "(default: %(default)s; on a 2-core CPU, 2 gives 1.2-1.4x the throughput)",
     )
+    engines.add_arguments(parser, "--jobs")
     train = parser.add_argument_group("passed to learning.train (quick runs)")
     length = train.add_mutually_exclusive_group()
     length.add_argument("--epochs", type=int, help="epochs of every model (default: the model's)")
@@ -440,6 +481,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.epochs is not None:
             args.epoch_scale = None
     _validate(parser, args)
+    engines.check_arguments(parser, args)
     data = Path(args.data).resolve()
     try:
         stored = evaluate.open_test_split(data)["images"].shape[1]
@@ -458,20 +500,23 @@ def main(argv: list[str] | None = None) -> int:
         for model in args.adapt_models
         if model in args.models
     ]
+    engine = grid_engine(args.jobs, args.engine, args.ray_address, args.device)
     try:
         check_runs_dir(runs_dir, {"data": str(data), "train_options": options})
-        results = run_grid(specs, data, runs_dir, options, eval_options, jobs=args.jobs)
-        adapt_runs(
-            adapt_specs,
-            data,
-            runs_dir,
-            out,
-            {
-                "steps": args.adapt_steps,
-                "cap": args.adapt_cap,
-                "max_doors": args.adapt_doors,
-            },
-        )
+        with engine:  # one pool or Ray session for the runs and the adaptive deployments
+            results = run_grid(specs, data, runs_dir, options, eval_options, engine=engine)
+            adapt_runs(
+                adapt_specs,
+                data,
+                runs_dir,
+                out,
+                {
+                    "steps": args.adapt_steps,
+                    "cap": args.adapt_cap,
+                    "max_doors": args.adapt_doors,
+                },
+                engine=engine if args.engine == "ray" else None,
+            )
         section, numbers = adapt.load_adapt_section(out / "adapt", out)
         report.write_report(
             results,
@@ -480,9 +525,9 @@ def main(argv: list[str] | None = None) -> int:
             adapt_summary=numbers,
             command=f"python -m learning.experiments {shlex.join(argv)}",
         )
-    except (LearningError, DatasetError) as exc:  # DatasetError: a damaged store
+    except (LearningError, DatasetError, EngineError) as exc:  # DatasetError: a damaged store
         print(f"error: {exc}", file=sys.stderr)
-        return 1 if isinstance(exc, RunFailed) else 2
+        return 1 if isinstance(exc, (RunFailed, TaskFailed)) else 2
     except KeyboardInterrupt:  # finished runs are kept; an interrupted one resumes
         print(f"interrupted; run the same command again to resume {runs_dir}", file=sys.stderr)
         return 130
