@@ -298,14 +298,12 @@ def test_ctrl_c_stops_the_grid_in_one_line_and_the_run_resumes(faults, grid, tmp
     assert grid(*one_run, "--adapt-models") == 130
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == f"interrupted; run the same command again to resume {runs}"
-    started = {run.name for run in runs.iterdir() if run.is_dir()}
-    assert started and all(ex.run_status(runs / name) == "interrupted" for name in started)
+    started = [run.name for run in runs.iterdir() if run.is_dir()]
+    assert started == ["np_k0.1_s0_m3"] and ex.run_status(runs / started[0]) == "interrupted"
     (runs / "hold").unlink()
     assert grid(*one_run, "--adapt-models") == 0
-    assert [t.split()[0] for t in lines(runs / "trained.log") if "--resume" in t] == [
-        "np_k0.1_s0_m3"
-    ]
-    assert started == {"np_k0.1_s0_m3"} and grid.reports == [1]
+    resumed = [t.split()[0] for t in lines(runs / "trained.log") if "--resume" in t]
+    assert resumed == started and grid.reports == [1]
 
 
 # Without Ray, and the flags --------------------------------------------------------------------
