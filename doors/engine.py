@@ -20,6 +20,7 @@ import argparse
 import concurrent.futures
 import multiprocessing
 import os
+from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any, TypeVar
 
@@ -37,7 +38,7 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 
-class Engine:
+class Engine(ABC):
     """Maps a function over items; the subclasses say where."""
 
     in_process = False
@@ -57,25 +58,27 @@ class Engine:
         if self._depth == 0:
             self._stop()
 
+    @abstractmethod
     def _start(self) -> None:
         """Acquire the workers (a pool, a Ray session)."""
 
+    @abstractmethod
     def _stop(self) -> None:
         """Release them, cancelling what is still pending."""
 
+    @abstractmethod
     def map_unordered(
         self, fn: Callable[[T], R], items: Iterable[T], describe: Callable[[T], str] = str
     ) -> Iterator[tuple[T, R]]:
         """``(item, fn(item))`` for every item, as each finishes; ``describe`` names an item in
         errors. Leaving the loop early (an exception, Ctrl-C) cancels the items not started."""
-        raise NotImplementedError
 
 
 class LocalEngine(Engine):
     """This process for one worker, else a pool of ``workers`` spawned processes, each set up
     by ``initializer(*initargs)``."""
 
-    def __init__(self, workers: int = 1, initializer: Callable | None = None, initargs=()):
+    def __init__(self, workers: int = 1, initializer: Callable | None = None, initargs: tuple = ()):
         super().__init__()
         self.workers = workers
         self.in_process = workers == 1
@@ -96,7 +99,9 @@ class LocalEngine(Engine):
             self._pool.shutdown(cancel_futures=True)
             self._pool = None
 
-    def map_unordered(self, fn, items, describe=str):
+    def map_unordered(
+        self, fn: Callable[[T], R], items: Iterable[T], describe: Callable[[T], str] = str
+    ) -> Iterator[tuple[T, R]]:
         if self._pool is None:
             for item in items:
                 yield item, fn(item)
@@ -115,7 +120,7 @@ class LocalEngine(Engine):
                 future.cancel()
 
 
-def import_ray():
+def import_ray() -> Any:
     """The ``ray`` module; :class:`EngineUnavailable` naming the extra if it is not installed."""
     try:
         import ray
@@ -133,8 +138,8 @@ class RayEngine(Engine):
     """Each item a Ray task needing ``num_cpus`` CPUs and ``num_gpus`` GPUs.
 
     Entering connects to the cluster at ``address`` or, without one, starts a Ray instance here
-    with ``workers`` CPUs; a Ray session this process already holds is used as it is (and left
-    running). Workers get :data:`FORWARDED_ENV` from this process.
+    with ``workers`` CPUs (at most the machine's); a Ray session this process already holds is
+    used as it is (and left running). Workers get :data:`FORWARDED_ENV` from this process.
     """
 
     def __init__(
@@ -155,7 +160,8 @@ class RayEngine(Engine):
         if self.ray.is_initialized():
             return
         env = {name: os.environ[name] for name in FORWARDED_ENV if name in os.environ}
-        local = {} if self.address else {"num_cpus": self.workers, "include_dashboard": False}
+        cpus = min(self.workers, os.cpu_count() or 1)
+        local = {} if self.address else {"num_cpus": cpus, "include_dashboard": False}
         try:
             self.ray.init(
                 address=self.address or "local",  # "local": never join a cluster by accident
@@ -173,7 +179,9 @@ class RayEngine(Engine):
             self.ray.shutdown()
             self._owned = False
 
-    def map_unordered(self, fn, items, describe=str):
+    def map_unordered(
+        self, fn: Callable[[T], R], items: Iterable[T], describe: Callable[[T], str] = str
+    ) -> Iterator[tuple[T, R]]:
         ray = self.ray
         task = ray.remote(_apply).options(
             max_retries=self.max_retries, retry_exceptions=True, **self.resources
@@ -207,7 +215,7 @@ def make_engine(
     address: str | None = None,
     *,
     initializer: Callable | None = None,
-    initargs=(),
+    initargs: tuple = (),
     num_cpus: float = 1,
     num_gpus: float = 0,
 ) -> Engine:
