@@ -1,9 +1,10 @@
 """The Ray engine (doors.engine) behind doors.generate and learning.experiments.
 
-One local Ray instance (2 CPUs) serves the whole file. Its workers run ``install_fakes`` at
-start: the grid's training and evaluation become the fakes below (which log to files in the
-runs directory what they were asked, from which process, with which resources), and a door
-block named by a file in the faults directory fails (raises, or kills its worker once).
+One local Ray instance (2 CPUs) serves the whole file, and is stopped after it. Its workers
+run ``install_fakes`` at start: the grid's training and evaluation become the fakes below
+(which log to files in the runs directory what they were asked, from which process, with which
+resources), and a door block named by a file in the faults directory fails (raises, or kills
+its worker once).
 """
 
 from __future__ import annotations
@@ -96,9 +97,10 @@ def fake_adapt(run_dir, data, target, progress, **options):
 
 
 # Fixtures and helpers --------------------------------------------------------------------------
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def faults(tmp_path_factory):
-    """The local Ray instance of this file; yields the faults directory its workers read."""
+    """The local Ray instance of this file (stopped after it); yields the faults directory its
+    workers read."""
     ray = pytest.importorskip("ray")
     directory = tmp_path_factory.mktemp("faults")
     env = {
