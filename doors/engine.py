@@ -183,6 +183,7 @@ class RayEngine(Engine):
         self, fn: Callable[[T], R], items: Iterable[T], describe: Callable[[T], str] = str
     ) -> Iterator[tuple[T, R]]:
         ray = self.ray
+        self._check_resources()
         task = ray.remote(_apply).options(
             max_retries=self.max_retries, retry_exceptions=True, **self.resources
         )
@@ -197,6 +198,17 @@ class RayEngine(Engine):
         finally:
             for ref in pending:
                 ray.cancel(ref, force=True)
+
+    def _check_resources(self) -> None:
+        """:class:`EngineUnavailable` if no task could ever be scheduled (it would wait forever),
+        say one GPU per task on a cluster without GPUs."""
+        have = self.ray.cluster_resources()
+        for option, name in (("num_cpus", "CPU"), ("num_gpus", "GPU")):
+            need, there = self.resources[option], have.get(name, 0)
+            if need > there:
+                raise EngineUnavailable(
+                    f"each task needs {need:g} {name}, the Ray cluster has {there:g}"
+                )
 
     def _result(self, ref: Any, name: str) -> Any:
         try:

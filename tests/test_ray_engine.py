@@ -332,6 +332,9 @@ def test_engine_ray_without_ray_is_a_one_line_error_naming_the_extra(
     assert not out.exists()
 
 
-def test_grid_tasks_ask_for_a_gpu_under_device_cuda(faults):
+def test_grid_tasks_ask_for_a_gpu_under_device_cuda_and_none_is_refused(faults, grid, capsys):
     assert ex.grid_engine(2, "ray", device="cuda").resources == {"num_cpus": 1, "num_gpus": 1}
     assert ex.grid_engine(2, "ray", device="auto").resources == {"num_cpus": 1, "num_gpus": 0}
+    assert grid("--device", "cuda", "--adapt-models") == 2  # this instance has no GPU
+    last = capsys.readouterr().err.strip().splitlines()[-1]  # after the progress bar
+    assert last == "error: each task needs 1 GPU, the Ray cluster has 0"
