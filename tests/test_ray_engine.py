@@ -147,6 +147,14 @@ def flags(path: Path, split: str) -> list[bool]:
     return zarr.open_group(str(path), mode="r")[f"{split}/block_complete"][:].tolist()
 
 
+def worker_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"  # a zombie is dead
+
+
 def lines(path: Path) -> list[str]:
     return path.read_text().splitlines() if path.exists() else []
 
@@ -302,6 +310,11 @@ def test_ctrl_c_stops_the_grid_in_one_line_and_the_run_resumes(faults, grid, tmp
     assert err[-1] == f"interrupted; run the same command again to resume {runs}"
     started = [run.name for run in runs.iterdir() if run.is_dir()]
     assert started == ["np_k0.1_s0_m3"] and ex.run_status(runs / started[0]) == "interrupted"
+    worker = int(lines(runs / "trained.log")[0].split()[1].removeprefix("pid="))
+    deadline = time.monotonic() + 30
+    while worker_alive(worker):  # the cancelled task's worker is killed (Ray does it shortly)
+        assert time.monotonic() < deadline, "the interrupted run's worker was not killed"
+        time.sleep(0.05)
     (runs / "hold").unlink()
     assert grid(*one_run, "--adapt-models") == 0
     resumed = [t.split()[0] for t in lines(runs / "trained.log") if "--resume" in t]
