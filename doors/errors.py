@@ -109,3 +109,15 @@ def require(module: str, extra: str) -> ModuleType:
         if error.name is None or not (module + ".").startswith(error.name + "."):
             raise
         raise MissingExtra(module, extra) from None
+
+
+class EngineError(DoorError):
+    """An engine (doors.engine) could not run the work it was given."""
+
+
+class EngineUnavailable(EngineError):
+    """The engine asked for cannot start: Ray is not installed, or its cluster is unreachable."""
+
+
+class TaskFailed(EngineError):
+    """A unit of work kept failing on the Ray engine, after its retries; the message names it."""
