@@ -303,7 +303,9 @@ def disagreements(views: dict[str, View]) -> list[str]:
         check(f"{engine} axis", hinge.axis, want.axis, 1.0, RELATIVE)
         for field in ("damping", "friction"):
             value, expected = getattr(hinge, field), getattr(want, field)
-            check(f"{engine} {field}", value, expected, max(expected, 1e-12), RELATIVE)
+            # Relative, with a floor of 1e-6 (N m s, N m) for a zero: MuJoCo's MJCF of a door
+            # with no friction was found to hold 2.2e-17 (a rounding of its own conversion).
+            check(f"{engine} {field}", value, expected, max(expected, 1e-6), RELATIVE)
         if view.handle is not None and engine != "pinocchio":
             handle = views["pinocchio"].handle
             check(f"{engine} handle", view.handle, handle, 1.0, HANDLE_METRES)
