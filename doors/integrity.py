@@ -16,16 +16,17 @@ that names the store, the split, the block and the repair command.
 
 from __future__ import annotations
 
-import concurrent.futures
 import hashlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import zarr
 
+from doors.engine import LocalEngine
 from doors.errors import DamagedStore, DoorError
 
 DIGEST_ARRAY = "block_digest"
@@ -120,14 +121,14 @@ def iter_checks(
 ) -> Iterator[BlockCheck]:
     """:func:`check_block` of each block, in this process or in ``workers`` processes (the
     decoding and hashing are CPU-bound), as they finish."""
-    if workers <= 1:
-        for split, block in blocks:
-            yield check_block(path, split, block, block_size)
-        return
-    with concurrent.futures.ProcessPoolExecutor(workers) as pool:
-        futures = [pool.submit(check_block, path, split, b, block_size) for split, b in blocks]
-        for future in concurrent.futures.as_completed(futures):
-            yield future.result()
+    check = partial(_check, path, block_size)
+    with LocalEngine(max(1, workers)) as engine:
+        for _, result in engine.map_unordered(check, blocks):
+            yield result
+
+
+def _check(path: str | Path, block_size: int, block: tuple[str, int]) -> BlockCheck:
+    return check_block(path, *block, block_size)
 
 
 def summarise_checks(checks: Iterable[BlockCheck], splits: Iterable[str], root) -> dict[str, Any]:
