@@ -28,6 +28,7 @@ door needs more than 10 interactions; the set encoders' mean-pooling accepts any
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -54,6 +55,8 @@ from learning.evaluate import (
     ci95,
     configured_images_per_door,
 )
+from learning.predictor import derive_seed
+from learning.residual_gp import Kernel, ResidualGP
 from planning.presets import infer_preset
 
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
@@ -67,6 +70,10 @@ STEPS = 10
 """Interactions per door reported step by step (the paper's x = 0..10)."""
 CANDIDATES = 100
 """Fresh random candidate actions each strategy chooses from at each interaction."""
+RESIDUALS = ("gp", "none")
+DEFAULT_RESIDUAL = "gp"
+"""How the model is deployed: behind a GP on its residuals at the door's tries
+(:mod:`learning.residual_gp`), or as it is."""
 MOSES_REFERENCE = (
     ("GP-UCB without a learned prior", "≈ 67"),
     ("random search", "100 (the cap)"),
@@ -114,11 +121,13 @@ def choose(
     candidates: np.ndarray,
     rng: np.random.Generator,
     beta: float = DEFAULT_BETA,
-    seed: int = 0,
+    seed: int | Sequence[int] = 0,
     params: Sequence[Any] | None = None,
 ) -> np.ndarray:
     """Index (B,) of the candidate (B, C, 3) each door executes next under ``strategy``;
-    ``params`` (the doors' ``DoorParams``) is read only by the ``oracle``."""
+    ``seed`` is Thompson sampling's, one per door or one for the batch
+    (``learning.predictor.door_seeds``); ``params`` (the doors' ``DoorParams``) is read only
+    by the ``oracle``."""
     if strategy not in STRATEGIES:
         raise EvaluationError(f"unknown strategy {strategy!r}; expected one of {STRATEGIES}")
     if strategy == "random":
@@ -223,7 +232,8 @@ def _choose_active(
                 candidates[idx],
                 pick_rng,
                 beta,
-                seed=seed,
+                # Each door's own Thompson draw, from the step's seed and the door's index.
+                seed=[derive_seed(seed, i) for i in idx],
                 params=[doors.params[i] for i in idx],
             )
             for idx in np.array_split(active, -(-len(active) // batch_doors))
@@ -357,6 +367,8 @@ def adapt_markdown(result: dict[str, Any], image: str) -> str:
             "",
             adapt_table(result),
             "",
+            breakdown_markdown(result),
+            "",
             f"![adaptive deployment]({image})",
         ]
     )
@@ -384,7 +396,7 @@ def load_adapt_section(adapt_dir: Path, report_dir: Path) -> tuple[str, list[dic
         {k: result[k] for k in ("run", "model", "labeled", "seed", "threshold", "cap")}
         | {
             "strategies": {
-                name: {k: v for k, v in s.items() if k != "interactions"}
+                name: {k: v for k, v in s.items() if k not in ("interactions", "solved")}
                 for name, s in result["strategies"].items()
             }
         }
@@ -410,19 +422,28 @@ def adapt_run(
     strategies: Sequence[str],
     simulate: Simulator,
     sample_candidates: Sampler,
+    residual: str = DEFAULT_RESIDUAL,
+    kernel: Kernel | None = None,
     **options: Any,
 ) -> dict[str, Any]:
     """Run every strategy on the doors; returns the ``adapt.json`` dictionary.
 
+    ``residual="gp"`` deploys the model behind :class:`learning.residual_gp.ResidualGP`
+    (``kernel``, default :class:`~learning.residual_gp.Kernel`), ``"none"`` as it is;
     ``options`` are :func:`run_episodes`'s keywords.
     """
+    if residual not in RESIDUALS:
+        raise EvaluationError(f"unknown residual {residual!r}; expected one of {RESIDUALS}")
     start = time.perf_counter()
+    kernel = kernel or Kernel()
+    deployed = ResidualGP(model, kernel) if residual == "gp" else model
     cap = options.get("cap", CAP)
     strategies_out = {}
     for strategy in strategies:
-        episodes = run_episodes(model, doors, strategy, simulate, sample_candidates, **options)
+        episodes = run_episodes(deployed, doors, strategy, simulate, sample_candidates, **options)
         strategies_out[strategy] = summarise(episodes, cap) | {
-            "interactions": episodes.interactions.tolist()
+            "interactions": episodes.interactions.tolist(),
+            "solved": episodes.solved.tolist(),
         }
     return {
         "model": model.model_name,
@@ -435,10 +456,96 @@ def adapt_run(
         "threshold": options.get("threshold", THRESHOLD),
         "n_candidates": options.get("n_candidates", CANDIDATES),
         "beta": options.get("beta", DEFAULT_BETA),
+        "residual": residual,
+        "kernel": dataclasses.asdict(kernel) if residual == "gp" else None,
         "strategies": strategies_out,
+        "doors": door_table(doors.params),
         "reference_moses_2020": dict(MOSES_REFERENCE),
         "seconds": time.perf_counter() - start,
     }
+
+
+DOOR_FIELDS = ("handle_offset", "hinge_side", "width", "opening_limit")
+"""The parameters of each test door that ``adapt.json`` keeps (``doors``), to tell which doors a
+strategy fails: the hinge-to-handle distance the radius must match, the side, the size, the
+limit the goal must reach."""
+
+
+def door_table(params: Sequence[Any]) -> dict[str, list] | None:
+    """The doors' :data:`DOOR_FIELDS` as columns, or None for doors that are not
+    ``doors.DoorParams`` (the tests' closed-form doors)."""
+    if not all(isinstance(p, DoorParams) for p in params):
+        return None
+    return {name: [getattr(p, name) for p in params] for name in DOOR_FIELDS}
+
+
+def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
+    """Solved share per strategy by handle-offset quintile and by hinge side, and the doors no
+    strategy solved, from an ``adapt.json`` dictionary (None without ``doors``)."""
+    table = result.get("doors")
+    if not table:
+        return None
+    offsets = np.asarray(table["handle_offset"])
+    edges = np.quantile(offsets, [0.2, 0.4, 0.6, 0.8])
+    quintile = np.searchsorted(edges, offsets, side="right")
+    bounds = np.concatenate([[offsets.min()], edges, [offsets.max()]])
+    sides = np.asarray(table["hinge_side"])
+    solved = {name: np.asarray(s["solved"]) for name, s in result["strategies"].items()}
+    never = ~np.any(list(solved.values()), axis=0)
+
+    def share(x: np.ndarray, mask: np.ndarray) -> float:
+        return float(x[mask].mean()) if mask.any() else float("nan")
+
+    return {
+        "quintile_bounds": bounds.tolist(),
+        "by_quintile": {
+            name: [share(x, quintile == q) for q in range(5)] for name, x in solved.items()
+        },
+        "by_side": {
+            name: {side: share(x, sides == side) for side in ("left", "right")}
+            for name, x in solved.items()
+        },
+        "unsolved": [
+            {"door": int(i)} | {name: table[name][i] for name in DOOR_FIELDS}
+            for i in np.flatnonzero(never)
+        ],
+    }
+
+
+def breakdown_markdown(result: dict[str, Any]) -> str:
+    """Markdown tables of :func:`breakdown` (empty without door parameters)."""
+    info = breakdown(result)
+    if info is None:
+        return ""
+    mm = np.asarray(info["quintile_bounds"]) * 1000
+    heads = [f"{mm[q]:.0f}–{mm[q + 1]:.0f} mm" for q in range(5)]
+    lines = [
+        "Doors solved within the cap, by handle offset (hinge axis → handle; quintiles of the "
+        "test doors) and by hinge side:",
+        "",
+        f"| strategy | {' | '.join(heads)} | left | right |",
+        "|---|" + "---|" * 7,
+    ]
+    for name, shares in info["by_quintile"].items():
+        side = info["by_side"][name]
+        cells = [
+            "–" if np.isnan(x) else f"{100 * x:.0f} %"
+            for x in (*shares, side["left"], side["right"])
+        ]
+        lines.append(f"| {name} | {' | '.join(cells)} |")
+    lines += ["", f"Doors no strategy solved: {len(info['unsolved'])}."]
+    if info["unsolved"]:
+        lines += [
+            "",
+            "| door | handle offset [mm] | hinge side | width [mm] | opening limit [deg] |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {d['door']} | {1000 * d['handle_offset']:.1f} | {d['hinge_side']} "
+            f"| {1000 * d['width']:.1f} | {np.degrees(d['opening_limit']):.1f} |"
+            for d in info["unsolved"]
+        ]
+    return "\n".join(lines)
 
 
 def doors_preset(params: Sequence[DoorParams]) -> str:
@@ -506,6 +613,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--candidates", type=int, default=CANDIDATES, help="fresh candidates per step"
     )
     parser.add_argument("--beta", type=float, default=DEFAULT_BETA, help="UCB's weight on std")
+    parser.add_argument(
+        "--residual",
+        choices=RESIDUALS,
+        default=DEFAULT_RESIDUAL,
+        help="gp: a Gaussian process on the model's residuals at the door's tries "
+        "(learning.residual_gp); none: the model as it is (default: %(default)s)",
+    )
     parser.add_argument("--seed", type=int, default=0, help="candidate and choice streams")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")
@@ -538,6 +652,7 @@ def main(argv: list[str] | None = None) -> int:
             n_candidates=args.candidates,
             threshold=args.threshold,
             beta=args.beta,
+            residual=args.residual,
             seed=args.seed,
             progress=True,
         )

@@ -30,6 +30,7 @@ Options (``ModelConfig``), all off in the paper's form:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import torch
@@ -171,15 +172,22 @@ class ActionModel(nn.Module):
         ctx_rewards: Tensor,
         query_features: Tensor,
         n_samples: int,
-        generator: torch.Generator | None,
+        generator: torch.Generator | Sequence[torch.Generator] | None,
     ) -> tuple[Tensor, Tensor]:
-        """Decoder Normals [m], each (n_samples, B, q), under draws c_a ~ q(c_a | context)."""
+        """Decoder Normals [m], each (n_samples, B, q), under draws c_a ~ q(c_a | context).
+
+        One ``generator``: the same standard-normal draws for every door (so that a door's
+        prediction does not depend on which other doors share its batch); one generator per
+        door: each door's own draws (Thompson sampling, independent across doors).
+        """
         q = self.posterior(ctx_features, self.reward_scale.normalise(ctx_rewards), context=context)
-        # The same standard-normal draws for every door, so that a door's prediction does not
-        # depend on which other doors share its batch.
-        eps = torch.randn(
-            n_samples, 1, self.ca_dim, generator=generator, device=q.loc.device, dtype=q.loc.dtype
-        )
+        like = {"device": q.loc.device, "dtype": q.loc.dtype}
+        if isinstance(generator, Sequence):
+            eps = torch.stack(
+                [torch.randn(n_samples, self.ca_dim, generator=g, **like) for g in generator], 1
+            )
+        else:
+            eps = torch.randn(n_samples, 1, self.ca_dim, generator=generator, **like)
         loc, scale = self.decode(q.loc + q.scale * eps, context, query_features)
         return self.reward_scale.denormalise(loc, scale)
 

@@ -27,6 +27,23 @@ DoorParamsInput = Sequence[Any] | Mapping[str, np.ndarray] | None
 """Doors' true parameters: ``doors.DoorParams`` objects or the store's ``params/`` columns."""
 
 
+def derive_seed(*entropy: int) -> int:
+    """A 32-bit seed derived from integers (``numpy.random.SeedSequence``): distinct tuples
+    give unrelated streams."""
+    return int(np.random.SeedSequence([int(e) for e in entropy]).generate_state(1)[0])
+
+
+def door_seeds(seed: int | Sequence[int], batch: int) -> list[int]:
+    """One random seed per door of a batch: ``seed`` itself when it is a sequence of ``batch``
+    seeds, else :func:`derive_seed` ``(seed, row)`` for each row."""
+    if isinstance(seed, (int, np.integer)):
+        return [derive_seed(seed, row) for row in range(batch)]
+    seeds = [int(s) for s in seed]
+    if len(seeds) != batch:
+        raise InputError(f"seed must be one int or {batch} seeds, one per door, got {len(seeds)}")
+    return seeds
+
+
 def predictive_moments(
     model: nn.Module,
     context: Tensor | None,
@@ -102,20 +119,26 @@ class Predictor:
         ctx_rewards: np.ndarray,
         query_actions: np.ndarray,
         n_samples: int,
-        seed: int = 0,
+        seed: int | Sequence[int] = 0,
         params: DoorParamsInput = None,
     ) -> np.ndarray:
         """Reward functions for Thompson sampling: (n_samples, B, q) decoder means [m].
 
         Each draw takes c_a ~ q(c_a | context) (the prior N(0, I) when k = 0) and returns the
-        decoder's mean rewards under it. ``ns`` has no latent over reward functions: every
-        draw is its predictive mean (Thompson sampling with it is greedy).
+        decoder's mean rewards under it, independently for every door: ``seed`` is one seed
+        per door, or one int from which row i's seed is derived (:func:`door_seeds`), so a
+        door's draws depend on its own seed only, never on the rest of its batch. ``ns`` has
+        no latent over reward functions: every draw is its predictive mean (Thompson sampling
+        with it is greedy).
         """
         if n_samples < 1:
             raise InputError(f"n_samples must be at least 1, got {n_samples}")
         inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions, params)
-        generator = torch.Generator(self.device).manual_seed(int(seed))
-        loc, _ = self.model.reward_distribution(*inputs, n_samples, generator)
+        generators = [
+            torch.Generator(self.device).manual_seed(s)
+            for s in door_seeds(seed, len(query_actions))
+        ]
+        loc, _ = self.model.reward_distribution(*inputs, n_samples, generators)
         return loc.expand(n_samples, *loc.shape[1:]).cpu().numpy()
 
     @torch.inference_mode()

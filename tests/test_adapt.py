@@ -180,7 +180,10 @@ def test_cli_runs_every_strategy_in_the_simulator(tmp_path, monkeypatch, capsys)
         assert len(s["regret"]) == 3 and all(1 <= k <= 5 for k in s["interactions"])
         assert np.all(np.diff(s["cumulative_reward"]) >= 0)
     assert (out / "adapt.png").stat().st_size > 5000
-    assert "Moses et al. 2020" in (out / "adapt.md").read_text()
+    assert result["residual"] == "gp" and result["kernel"]["radius"] > 0
+    assert len(result["doors"]["handle_offset"]) == 3
+    markdown = (out / "adapt.md").read_text()
+    assert "Moses et al. 2020" in markdown and "by handle offset" in markdown
     assert "random search" in capsys.readouterr().out
 
 
@@ -190,3 +193,42 @@ def test_cli_errors(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         adapt.main(["--run", str(tmp_path), "--threshold", "2"])
     assert exc.value.code == 2
+
+
+def test_breakdown_by_handle_offset_quintile_and_side_and_the_doors_never_solved():
+    offsets = np.arange(1, 11) / 100.0  # 10 doors: two per quintile
+    result = {
+        "doors": {
+            "handle_offset": offsets.tolist(),
+            "hinge_side": ["left", "right"] * 5,
+            "width": (offsets + 0.05).tolist(),
+            "opening_limit": [2.3] * 10,
+        },
+        "strategies": {
+            "greedy": {"solved": [True] * 8 + [False, False]},
+            "random": {"solved": [False, True] * 5},
+        },
+    }
+    info = adapt.breakdown(result)
+    assert info["by_quintile"]["greedy"] == [1.0, 1.0, 1.0, 1.0, 0.0]
+    assert info["by_quintile"]["random"] == [0.5] * 5
+    assert info["by_side"]["random"] == {"left": 0.0, "right": 1.0}
+    assert [d["door"] for d in info["unsolved"]] == [8]  # door 9 was solved at random
+    assert info["unsolved"][0]["handle_offset"] == pytest.approx(0.09)
+    markdown = adapt.breakdown_markdown(result)
+    assert "| greedy | 100 % | 100 % | 100 % | 100 % | 0 % | 80 % | 80 % |" in markdown
+    assert "| 8 | 90.0 | left |" in markdown
+    assert adapt.breakdown({"strategies": {}}) is None
+
+
+def test_adapt_run_deploys_behind_the_residual_gp_or_as_it_is():
+    doors = fake_doors(n=4)
+    model = StubModel(doors.params, "constant")
+    for residual in adapt.RESIDUALS:
+        result = adapt.adapt_run(
+            model, doors, ["greedy"], reward, sample_actions, residual, steps=2, cap=3
+        )
+        assert result["residual"] == residual and result["doors"] is None
+        assert (result["kernel"] is None) == (residual == "none")
+    with pytest.raises(adapt.EvaluationError, match="unknown residual"):
+        adapt.adapt_run(model, doors, ["greedy"], reward, sample_actions, "bogus")

@@ -262,6 +262,14 @@ def test_load_predict_and_sample(store, tmp_path):
         draws, model.sample(images, actions[:, :2], rewards[:, :2], queries, n_samples=5, seed=1)
     )
     assert not np.allclose(draws[0], draws[1])
+    # Thompson draws are each door's own: two doors with identical inputs draw differently,
+    # and a door with its seed draws the same alone as within a batch.
+    twins = [np.repeat(a[:1], 2, axis=0) for a in (images, actions[:, :2], rewards[:, :2])]
+    pair = model.sample(*twins, np.repeat(queries[:1], 2, axis=0), n_samples=2, seed=[5, 6])
+    assert not np.allclose(pair[:, 0], pair[:, 1])
+    alone = model.sample(images[1:2], actions[1:2, :2], rewards[1:2, :2], queries[1:2], 5, [7])
+    batched = model.sample(images, actions[:, :2], rewards[:, :2], queries, 5, seed=[3, 7, 9])
+    assert np.allclose(alone[:, 0], batched[:, 1], atol=1e-5)
     # One door alone gets the same prediction as within a batch.
     one, _ = model.predict(images[1:2], actions[1:2, :4], rewards[1:2, :4], queries[1:2])
     batched, _ = model.predict(images, actions[:, :4], rewards[:, :4], queries)
