@@ -1,6 +1,10 @@
-"""doors.atomic: a file appears whole or not at all, and a failed write leaves nothing behind."""
+"""doors.atomic: a file appears whole or not at all, a failed write leaves nothing behind and
+names the target, and files get the umask's permissions (an overwritten one keeps its mode)."""
 
+import errno
 import json
+import os
+import stat
 
 import matplotlib
 
@@ -63,3 +67,61 @@ def _broken_figure():
 
     fig.savefig = savefig
     return fig
+
+
+WRITERS = {
+    "write_text": lambda path: write_text(path, "text\n"),
+    "write_json": lambda path: write_json(path, [1]),
+    "save_torch": lambda path: save_torch({"w": torch.ones(1)}, path),
+    "save_figure": lambda path: save_figure(plt.figure(), path),
+}
+
+
+@pytest.fixture()
+def umask():
+    """``umask(mask)`` sets the process's umask for the test; the old one is restored after."""
+    old = os.umask(0o022)
+    os.umask(old)
+    yield os.umask
+    os.umask(old)
+
+
+def mode(path):
+    return stat.S_IMODE(path.stat().st_mode)
+
+
+@pytest.mark.parametrize("writer", sorted(WRITERS))
+@pytest.mark.parametrize("mask", [0o022, 0o002, 0o077], ids=oct)
+def test_a_new_file_has_the_permissions_the_umask_gives(tmp_path, umask, writer, mask):
+    umask(mask)
+    target = tmp_path / "out.png"
+    WRITERS[writer](target)
+    assert mode(target) == 0o666 & ~mask  # what open() gives; mkstemp's 0o600 ignored the umask
+
+
+def test_an_overwritten_file_keeps_its_mode(tmp_path, umask):
+    umask(0o077)
+    target = tmp_path / "door.urdf"
+    target.write_text("old")
+    for permissions in (0o644, 0o640, 0o444):  # read-only too: the rename replaces it
+        target.chmod(permissions)
+        write_text(target, f"new {permissions:o}")
+        assert mode(target) == permissions
+        assert target.read_text() == f"new {permissions:o}"
+    assert leftovers(tmp_path) == []
+
+
+def test_a_umask_without_owner_write_still_writes(tmp_path, umask):
+    umask(0o277)
+    write_text(tmp_path / "x.txt", "readable")
+    assert (tmp_path / "x.txt").read_text() == "readable" and mode(tmp_path / "x.txt") == 0o400
+
+
+def test_a_failed_write_names_the_target_not_the_temporary_file(tmp_path):
+    target = tmp_path / "door.urdf"
+    target.mkdir()  # the rename onto a folder fails
+    with pytest.raises(IsADirectoryError) as caught:
+        write_text(target, "text")
+    assert caught.value.filename == str(target) and caught.value.filename2 is None
+    assert str(caught.value) == f"[Errno {errno.EISDIR}] Is a directory: '{target}'"
+    assert leftovers(tmp_path) == []
