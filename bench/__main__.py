@@ -19,12 +19,14 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
+from doors.cli import ArgumentParser, needs_extra, run_cli
+
+with needs_extra(__name__, "data"):  # the stages that need more skip themselves
+    from tqdm import tqdm
 
 from bench._measure import machine, now
 from bench._report import load_record, write_markdown, write_record
 from bench._stages import FULL, QUICK, STAGES, Sizes, run_stage
-from doors.cli import ArgumentParser
 
 
 def run(
@@ -116,4 +118,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "data")

@@ -18,17 +18,19 @@ from __future__ import annotations
 
 import shutil
 import statistics
-import sys
 import time
 from functools import partial
 from pathlib import Path
 
 import numpy as np
-import zarr
 
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.engine import ENGINES, Engine, make_engine
-from doors.generate import GenerateConfig, generate, run_block
+
+with needs_extra(__name__, "data"):
+    import zarr
+
+    from doors.generate import GenerateConfig, generate, run_block
 
 
 def timed_generate(path: Path, config: GenerateConfig, workers: int, engine: str) -> float:
@@ -103,4 +105,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "data")

@@ -39,10 +39,12 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from doors.cli import ArgumentParser  # noqa: E402
-from doors.generate import GenerateConfig, door_streams, generate  # noqa: E402
+from doors.cli import ArgumentParser, needs_extra, run_cli  # noqa: E402
 from doors.params import get_preset  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
+
+with needs_extra(__name__, "data"):
+    from doors.generate import GenerateConfig, door_streams, generate
 
 FULL_DOORS = GenerateConfig().n + GenerateConfig().n_test
 
@@ -307,4 +309,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_cli(main, "data")

@@ -22,7 +22,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 import doors  # noqa: E402
-from doors.cli import ArgumentParser  # noqa: E402
+from doors.cli import ArgumentParser, run_cli  # noqa: E402
 from planning import ActionSpace, rewards  # noqa: E402
 from planning.rollout import Setup  # noqa: E402
 
@@ -94,4 +94,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    run_cli(main, "sim")

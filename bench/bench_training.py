@@ -27,14 +27,17 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-import torch
 
-from doors.cli import ArgumentParser
-from learning.config import ModelConfig, TrainConfig
-from learning.data import Batch
-from learning.models import build_model
-from learning.predictor import Predictor
-from learning.train import main as train_main
+from doors.cli import ArgumentParser, needs_extra, run_cli
+
+with needs_extra(__name__, "learning"):
+    import torch
+
+    from learning.config import ModelConfig, TrainConfig
+    from learning.data import Batch
+    from learning.models import build_model
+    from learning.predictor import Predictor
+    from learning.train import main as train_main
 
 
 def timed(fn: Callable[[], object], repeats: int, warmup: int) -> tuple[float, float]:
@@ -145,4 +148,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    run_cli(main, "learning")

@@ -18,24 +18,29 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import sys
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
-from scipy.stats import spearmanr
-from tqdm import tqdm
 
 import doors
-from bench._bullet import BulletDoorSim, BulletResult, GripperConstants
-from bench._physics_report import plot, summary_table, worst_table
 from doors.atomic import write_text
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli, seed
 from planning import ActionSpace, optimal_action
 from planning.contact import ContactModel
 from planning.rollout import Rollout, Setup, rewards, rollout
+
+EXTRAS = "data,physics,dev"
+"""What the cross-check needs: Pinocchio and tqdm (data), PyBullet (physics), scipy (dev)."""
+
+with needs_extra(__name__, EXTRAS):
+    import pinocchio as pin
+    from scipy.stats import spearmanr
+    from tqdm import tqdm
+
+    from bench._bullet import BulletDoorSim, BulletResult, GripperConstants
+    from bench._physics_report import plot, summary_table, worst_table
 
 SUCCESS_FRACTION = 0.5
 """An action succeeds when its reward exceeds this fraction of the door's optimum reward."""
@@ -338,7 +343,7 @@ def build_parser() -> ArgumentParser:
     )
     parser.add_argument("--pairs", type=int, default=300, help="random (door, action) pairs")
     parser.add_argument("--preset", default="busybox", help=f"one of {', '.join(doors.PRESETS)}")
-    parser.add_argument("--seed", type=int, default=0, help="random seed of doors and actions")
+    parser.add_argument("--seed", type=seed, default=0, help="random seed of doors and actions")
     parser.add_argument("--out", default="docs/physics.png", help="scatter plot (PNG)")
     parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     parser.add_argument("--worst", type=int, default=5, help="disagreements to list")
@@ -389,4 +394,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, EXTRAS)

@@ -29,32 +29,35 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import zarr
-from tqdm import tqdm
 
 import planning
 from doors import engine as engines
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.errors import DoorError, GenerateError, InvalidConfig, UnknownPreset
-from doors.integrity import block_digest, complete_blocks, iter_checks
 from doors.params import PRESETS, get_preset
-from doors.render import DoorRenderer, sample_views, shared_renderer
 
-# The store's format lives in doors.store; these names are re-exported here, where the
-# generator's users have always found them.
-from doors.store import (  # noqa: F401
-    PARAM_FIELDS,
-    SCHEMA_VERSION,
-    SPLITS,
-    GenerateConfig,
-    array_specs,
-    is_door_store,
-    open_store,
-    pending_blocks,
-    prepare_store,
-    read_config,
-    write_block,
-)
+with needs_extra(__name__, "data"):  # without it, python -m doors.generate says so in one line
+    import zarr
+    from tqdm import tqdm
+
+    from doors.integrity import block_digest, complete_blocks, iter_checks
+    from doors.render import DoorRenderer, sample_views, shared_renderer
+
+    # The store's format lives in doors.store; these names are re-exported here, where the
+    # generator's users have always found them.
+    from doors.store import (  # noqa: F401
+        PARAM_FIELDS,
+        SCHEMA_VERSION,
+        SPLITS,
+        GenerateConfig,
+        array_specs,
+        is_door_store,
+        open_store,
+        pending_blocks,
+        prepare_store,
+        read_config,
+        write_block,
+    )
 
 SPLIT_IDS = {"train": 0, "test": 1}
 """The split's entry in each door's seed: ``SeedSequence([seed, SPLIT_IDS[split], index])``."""
@@ -403,4 +406,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "data")

@@ -12,32 +12,34 @@ cover the complete blocks only; without ``--verify`` images are not decoded.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import zarr
-from tqdm import tqdm
 
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.errors import DoorError
-from doors.integrity import (
-    DamagedStore,
-    complete_blocks,
-    iter_checks,
-    read_rows,
-    summarise_checks,
-)
-from doors.store import (
-    PARAM_FIELDS,
-    SPLITS,
-    GenerateConfig,
-    array_specs,
-    open_store,
-    read_config,
-)
 from planning.contact import OUTCOMES
+
+with needs_extra(__name__, "data"):  # without it, python -m doors.inspect says so in one line
+    import zarr
+    from tqdm import tqdm
+
+    from doors.integrity import (
+        DamagedStore,
+        complete_blocks,
+        iter_checks,
+        read_rows,
+        summarise_checks,
+    )
+    from doors.store import (
+        PARAM_FIELDS,
+        SPLITS,
+        GenerateConfig,
+        array_specs,
+        open_store,
+        read_config,
+    )
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
 ZERO_REWARD = 1e-6
@@ -333,4 +335,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "data")

@@ -10,23 +10,25 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")  # files only, never a window
+from doors.atomic import save_figure
+from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.errors import DatasetError, DoorError
+from planning.contact import OUTCOMES
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import zarr  # noqa: E402
+with needs_extra(__name__, "learning"):  # without it, python -m doors.show says so in one line
+    import matplotlib
 
-from doors.atomic import save_figure  # noqa: E402
-from doors.cli import ArgumentParser  # noqa: E402
-from doors.errors import DatasetError, DoorError  # noqa: E402
-from doors.integrity import read_split  # noqa: E402
-from doors.store import SPLITS, GenerateConfig, open_store, read_config  # noqa: E402
-from planning.contact import OUTCOMES  # noqa: E402
+    matplotlib.use("Agg")  # files only, never a window
+
+    import matplotlib.pyplot as plt
+    import zarr
+
+    from doors.integrity import read_split
+    from doors.store import SPLITS, GenerateConfig, open_store, read_config
 
 IMAGE_INCHES = 1.1
 """Size of one image on the sheet [inches]."""
@@ -146,4 +148,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

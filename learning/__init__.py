@@ -6,11 +6,22 @@ Train with ``python -m learning.train`` (see docs/learning.md); use a run with::
     model = learning.load("runs/ssnp_k0.1_s0")
     mean, std = model.predict(images, ctx_actions, ctx_rewards, query_actions)  # (B, q) [m]
     draws = model.sample(images, ctx_actions, ctx_rewards, query_actions, n_samples=8)
+
+``import learning`` needs nothing beyond the core install; the names that need torch (the
+``learning`` extra) are imported on first use (PEP 562), so that ``python -m learning.train``
+and the other CLIs can say in one line that the extra is missing.
 """
 
-from learning.config import ModelConfig, TrainConfig
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from learning.errors import ConfigError, InputError, LearningError, RunDirError
-from learning.predictor import Predictor, load
+
+if TYPE_CHECKING:  # for type checkers and editors; at run time see __getattr__ below
+    from learning.config import ModelConfig, TrainConfig
+    from learning.predictor import Predictor, load
 
 __all__ = [
     "ConfigError",
@@ -22,3 +33,19 @@ __all__ = [
     "TrainConfig",
     "load",
 ]
+
+_LAZY = {
+    "ModelConfig": "learning.config",
+    "TrainConfig": "learning.config",
+    "Predictor": "learning.predictor",
+    "load": "learning.predictor",
+}
+"""Public names whose module needs torch, and that module: imported on first access."""
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value

@@ -37,24 +37,27 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import planning
 from doors import DoorParams
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.errors import DoorError
-from doors.integrity import read_split
-from doors.store import open_test_split
 from learning.errors import LearningError
-from learning.evaluate import (
-    DEFAULT_BATCH_DOORS,
-    EvaluationError,
-    RewardModel,
-    ci95,
-    configured_images_per_door,
-)
 from planning.presets import infer_preset
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
+    from tqdm import tqdm
+
+    from doors.integrity import read_split
+    from doors.store import open_test_split
+    from learning.evaluate import (
+        DEFAULT_BATCH_DOORS,
+        EvaluationError,
+        RewardModel,
+        ci95,
+        configured_images_per_door,
+    )
 
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
 THRESHOLD = 0.05
@@ -551,4 +554,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

@@ -33,15 +33,18 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-import zarr
-from tqdm import tqdm
 
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.errors import DatasetError
-from doors.integrity import read_split
-from doors.store import open_test_split
 from learning.errors import EvaluationError, LearningError
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.evaluate says so
+    import zarr
+    from tqdm import tqdm
+
+    from doors.integrity import read_split
+    from doors.store import open_test_split
 
 CI_Z = 1.96
 """Normal quantile of a two-sided 95 % confidence interval."""
@@ -440,4 +443,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

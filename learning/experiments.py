@@ -42,16 +42,24 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from doors import engine as engines
 from doors.atomic import write_json
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.errors import DatasetError, EngineError, TaskFailed
-from doors.store import open_test_split
-from learning import adapt, evaluate, report
-from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS, TrainConfig, override
 from learning.errors import ExperimentError, LearningError, RunFailed
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.experiments says so
+    from tqdm import tqdm
+
+    from doors.store import open_test_split
+    from learning import adapt, evaluate, report
+    from learning.config import (
+        DEFAULT_EPOCHS,
+        DEFAULT_FINETUNE_EPOCHS,
+        MODELS,
+        TrainConfig,
+        override,
+    )
 
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
@@ -539,4 +547,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

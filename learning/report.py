@@ -28,9 +28,11 @@ from typing import Any
 import numpy as np
 
 from doors.atomic import save_figure, write_json, write_text
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from learning.errors import ReportError
-from learning.evaluate import ci95
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.report says so
+    from learning.evaluate import ci95
 
 MODEL_ORDER = ("ssnp", "np", "ns", "oracle", "probe")
 MODEL_LABELS = {
@@ -778,4 +780,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

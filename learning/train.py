@@ -31,35 +31,38 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
-from torch import Tensor, nn
-from tqdm import tqdm
 
 from doors.atomic import save_torch, write_json, write_text
-from doors.cli import ArgumentParser
-from doors.dataset import DatasetError, DoorDataset
-from learning.config import (
-    CHOICES,
-    DEFAULT_EPOCHS,
-    ModelConfig,
-    TrainConfig,
-    field_docs,
-    override,
-)
-from learning.data import (
-    Batch,
-    DoorSplits,
-    Featurizer,
-    door_loader,
-    epoch_doors,
-    load_doors,
-    split_doors,
-    to_batch,
-    with_context,
-)
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
-from learning.models import MODEL_CLASSES, build_model, trains_on_params
-from learning.predictor import predictive_moments
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.train says so
+    import torch
+    from torch import Tensor, nn
+    from tqdm import tqdm
+
+    from doors.dataset import DatasetError, DoorDataset
+    from learning.config import (
+        CHOICES,
+        DEFAULT_EPOCHS,
+        ModelConfig,
+        TrainConfig,
+        field_docs,
+        override,
+    )
+    from learning.data import (
+        Batch,
+        DoorSplits,
+        Featurizer,
+        door_loader,
+        epoch_doors,
+        load_doors,
+        split_doors,
+        to_batch,
+        with_context,
+    )
+    from learning.models import MODEL_CLASSES, build_model, trains_on_params
+    from learning.predictor import predictive_moments
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
 # Fields that may change when a run is resumed; any other difference is a ConfigError.
@@ -669,4 +672,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

@@ -47,6 +47,20 @@ def test_import_doors_and_planning_loads_no_extra():
     assert json.loads(result.stdout) == []
 
 
+def test_import_learning_loads_no_extra_and_its_public_names_on_first_use():
+    """So that ``python -m learning.train`` without torch gets as far as naming the extra."""
+    code = (
+        "import sys, json, learning; "
+        f"before = [m for m in {HEAVY!r} if m in sys.modules]; "
+        "from learning.config import TrainConfig; from learning.predictor import load; "
+        "print(json.dumps([before, learning.TrainConfig is TrainConfig, learning.load is load, "
+        "sorted(n for n in learning.__all__ if not hasattr(learning, n))]))"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == [[], True, True, []]
+
+
 def test_door_kinematics_is_loaded_on_first_use():
     from doors.kinematics import DoorKinematics
 

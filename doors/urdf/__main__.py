@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 from doors.atomic import write_text
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, run_cli
 from doors.errors import DoorError
 from doors.mjcf import door_mjcf
 from doors.params import PRESETS, DoorParams
@@ -70,4 +70,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main)

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
 import doors
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, run_cli, seed
 from doors.errors import require
 from planning.actions import ActionSpace, optimal_action
 from planning.errors import PlanningError
@@ -95,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         "door's optimal action and a few random ones.",
     )
     parser.add_argument("--preset", default="busybox", choices=sorted(doors.PRESETS))
-    parser.add_argument("--seed", type=int, default=0, help="seed of the door (and actions)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the door (and actions)")
     parser.add_argument(
         "--action", metavar="psi=..,radius=..,goal=..", help="one action [rad, m, rad]"
     )
@@ -126,4 +125,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "sim")
