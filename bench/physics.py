@@ -26,7 +26,7 @@ import numpy as np
 
 import doors
 from doors.atomic import write_text
-from doors.cli import ArgumentParser, needs_extra, run_cli, seed
+from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
 from planning import ActionSpace, optimal_action
 from planning.contact import ContactModel
 from planning.rollout import Rollout, Setup, rewards, rollout
@@ -343,7 +343,9 @@ def build_parser() -> ArgumentParser:
     )
     parser.add_argument("--pairs", type=int, default=300, help="random (door, action) pairs")
     parser.add_argument("--preset", default="busybox", help=f"one of {', '.join(doors.PRESETS)}")
-    parser.add_argument("--seed", type=seed, default=0, help="random seed of doors and actions")
+    parser.add_argument(
+        "--seed", type=random_seed, default=0, help="random seed of doors and actions"
+    )
     parser.add_argument("--out", default="docs/physics.png", help="scatter plot (PNG)")
     parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
     parser.add_argument("--worst", type=int, default=5, help="disagreements to list")

@@ -63,7 +63,7 @@ def fail(prog: str, message: str) -> NoReturn:
     sys.exit(2)
 
 
-def seed(text: str) -> int:
+def random_seed(text: str) -> int:
     """``argparse`` type of a random seed: a non-negative integer, of any size (what numpy's
     ``default_rng`` and ``SeedSequence`` accept)."""
     try:

@@ -4,10 +4,10 @@ Callers catch :class:`DoorError` for anything this package raises on purpose, or
 subclass for what they can handle. The convention, the same in ``planning`` and ``learning``
 (docs/conventions.md): one base per package deriving from ``Exception``, every class in the
 package's ``errors.py``, and the errors about a bad value (:class:`InvalidDoorParams`,
-:class:`InvalidConfig`, :class:`DatasetError`) also ``ValueError``, so that code written against
-plain Python conventions keeps working. :class:`UnknownPreset` is the one error for an unknown
-preset, wherever it is checked. :class:`MissingExtra` (from
-:func:`require`) says which ``pip install 'ssnp-doors[extra]'`` brings a missing dependency.
+:class:`InvalidName`, :class:`InvalidConfig`, :class:`DatasetError`) also ``ValueError``, so that
+code written against plain Python conventions keeps working. :class:`UnknownPreset` is the one
+error for an unknown preset, wherever it is checked. :class:`MissingExtra` (from :func:`require`)
+says which ``pip install 'ssnp-doors[extra]'`` brings a missing dependency.
 """
 
 from __future__ import annotations
@@ -41,6 +41,17 @@ class UnknownPreset(InvalidDoorParams):
 
 class URDFGenerationError(DoorError):
     """The URDF template could not be found or rendered."""
+
+
+class InvalidName(URDFGenerationError, ValueError):
+    """The robot (MJCF: model) name of a URDF is not an XML name (``doors.urdf.is_xml_name``)."""
+
+    def __init__(self, name: object):
+        self.value = name
+        super().__init__(
+            f"name {name!r} is not an XML name (a letter, '_' or ':' first, then also digits, "
+            "'-' and '.'; no spaces, quotes or '<&>')"
+        )
 
 
 class RenderError(DoorError):

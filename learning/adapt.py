@@ -41,7 +41,7 @@ import numpy as np
 import planning
 from doors import DoorParams
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
 from doors.errors import DoorError
 from learning.errors import LearningError
 from planning.presets import infer_preset
@@ -509,7 +509,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--candidates", type=int, default=CANDIDATES, help="fresh candidates per step"
     )
     parser.add_argument("--beta", type=float, default=DEFAULT_BETA, help="UCB's weight on std")
-    parser.add_argument("--seed", type=int, default=0, help="candidate and choice streams")
+    parser.add_argument("--seed", type=random_seed, default=0, help="candidate and choice streams")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")
     parser.add_argument("--preset", help="action-space preset (default: the doors')")

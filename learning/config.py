@@ -177,6 +177,7 @@ class TrainConfig:
     def __post_init__(self) -> None:
         _check(self.model in MODELS, "model", f"must be one of {', '.join(MODELS)}")
         _check(0.0 < self.labeled <= 1.0, "labeled", "must lie in (0, 1]")
+        _check(self.seed >= 0, "seed", "must be a non-negative integer")
         _check(self.device in DEVICES, "device", f"must be one of {', '.join(DEVICES)}")
         _check(self.epochs is None or self.epochs >= 1, "epochs", "must be at least 1")
         _check(self.finetune_epochs >= 1, "finetune_epochs", "must be at least 1")

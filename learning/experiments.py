@@ -44,7 +44,7 @@ from typing import Any
 
 from doors import engine as engines
 from doors.atomic import write_json
-from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
 from doors.errors import DatasetError, EngineError, TaskFailed
 from learning.errors import ExperimentError, LearningError, RunFailed
 
@@ -369,7 +369,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="labeled fractions of the training doors (default: %(default)s)",
     )
     parser.add_argument(
-        "--seeds", nargs="+", type=int, default=list(DEFAULT_SEEDS), help="default: %(default)s"
+        "--seeds",
+        nargs="+",
+        type=random_seed,
+        default=list(DEFAULT_SEEDS),
+        help="default: %(default)s",
     )
     parser.add_argument(
         "--images-per-door",

@@ -13,7 +13,7 @@ from types import ModuleType
 
 import pytest
 
-from doors.cli import CLOSED_STDOUT, fail, needs_extra, run_cli, seed
+from doors.cli import CLOSED_STDOUT, fail, needs_extra, random_seed, run_cli
 from doors.errors import MissingExtra, require
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -132,7 +132,7 @@ def test_fail_prints_one_line_and_exits_2(capsys):
 
 @pytest.mark.parametrize("text", ["0", "3", "123456789012345678901234567890"])
 def test_a_seed_is_any_non_negative_integer(text):
-    assert seed(text) == int(text)
+    assert random_seed(text) == int(text)
 
 
 @pytest.mark.parametrize(
@@ -141,7 +141,7 @@ def test_a_seed_is_any_non_negative_integer(text):
 )
 def test_a_bad_seed_is_refused(text, message):
     with pytest.raises(argparse.ArgumentTypeError, match=re.escape(message)):
-        seed(text)
+        random_seed(text)
 
 
 def missing(name):

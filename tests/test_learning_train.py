@@ -67,6 +67,7 @@ def test_every_config_field_has_a_flag_with_its_docstring_that_sets_it():
         (["--labeled", "0"], "labeled must lie in (0, 1]"),
         (["--labeled", "1.5"], "labeled must lie in (0, 1]"),
         (["--epochs", "0"], "epochs must be at least 1"),
+        (["--seed", "-1"], "seed must be a non-negative integer"),
     ],
 )
 def test_configuration_errors_exit_2_with_one_line(store, tmp_path, capsys, argv, message):

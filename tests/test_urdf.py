@@ -2,9 +2,11 @@
 
 import io
 import json
+import os
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -14,8 +16,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from doors import PRESETS, DoorParams, MissingExtra, door_mjcf, door_urdf
-from doors.urdf import box_inertial, combine, cylinder_inertial
+from doors.errors import InvalidName
+from doors.urdf import box_inertial, combine, cylinder_inertial, is_xml_name
 from doors.urdf.__main__ import main
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def sample(seed=0, preset="busybox"):
@@ -134,8 +139,13 @@ def test_cli_params_round_trip(tmp_path, capsys):
 
 
 def run_cli(*args, cwd=None):
+    """``python -m doors.urdf`` of this checkout, wherever the package is installed from."""
     return subprocess.run(
-        [sys.executable, "-m", "doors.urdf", *args], capture_output=True, text=True, cwd=cwd
+        [sys.executable, "-m", "doors.urdf", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
     )
 
 
@@ -147,14 +157,64 @@ def run_cli(*args, cwd=None):
         (["--params", "bad.json"], "not valid JSON"),
         (["--params", "impossible.json"], "width: must be positive"),
         (["--seed", "x"], "invalid int"),
+        (["--seed", "-1"], "argument --seed: must be a non-negative integer, got -1"),
+        (["--name", 'a"b<c'], "name 'a\"b<c' is not an XML name"),
+        (["--name", 'a"b<c', "--format", "mjcf"], "is not an XML name"),
+        (["--name", ""], "name '' is not an XML name"),
+        (["--params", "door.json", "--preset", "cabinet"], "--params gives the door"),
+        (["--params", "door.json", "--seed", "3"], "--params gives the door"),
+        (["--print-params", "-o", "-"], "would both write to stdout"),
     ],
 )
 def test_cli_errors_are_one_line_exit_2_and_leave_no_file(tmp_path, args, message):
     (tmp_path / "bad.json").write_text("{not json")
     impossible = sample(0).to_dict() | {"width": -1}
     (tmp_path / "impossible.json").write_text(json.dumps(impossible))
-    result = run_cli(*args, "-o", "out.urdf", cwd=tmp_path)
+    (tmp_path / "door.json").write_text(json.dumps(sample(0).to_dict()))
+    result = run_cli("-o", "out.urdf", *args, cwd=tmp_path)
     assert result.returncode == 2
     assert message in result.stderr
     assert "Traceback" not in result.stderr and len(result.stderr.strip().splitlines()) <= 2
-    assert not (tmp_path / "out.urdf").exists()
+    assert not (tmp_path / "out.urdf").exists() and not (tmp_path / "-").exists()
+
+
+@pytest.mark.parametrize("name", ["door", "my_door-2.v1", "_x", "ns:door", "Tür", "門"])
+def test_any_xml_name_names_the_robot(name):
+    assert is_xml_name(name)
+    assert ET.fromstring(door_urdf(sample(0), name)).get("name") == name
+
+
+@pytest.mark.parametrize("name", ["", "a b", 'a"b', "a<b", "a&b", "2door", "-x", ".x", None, 3])
+def test_a_name_that_is_not_an_xml_name_is_refused(name):
+    assert not is_xml_name(name)
+    with pytest.raises(InvalidName) as caught:
+        door_urdf(sample(0), name)
+    assert isinstance(caught.value, ValueError) and caught.value.value == name
+    with pytest.raises(InvalidName):
+        door_mjcf(sample(0), name)
+
+
+def test_cli_output_dash_is_stdout(tmp_path):
+    result = run_cli("--seed", "3", "-o", "-", cwd=tmp_path)
+    assert (result.returncode, result.stderr) == (0, "")
+    assert result.stdout == door_urdf(sample(3))
+    assert list(tmp_path.iterdir()) == []  # no file called "-"
+
+
+def test_cli_output_into_a_missing_folder_is_refused(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["-o", str(tmp_path / "missing" / "door.urdf")])
+    err = capsys.readouterr().err
+    assert exit_info.value.code == 2 and err.count("\n") == 1
+    assert f"folder {tmp_path / 'missing'} does not exist" in err
+    assert list(tmp_path.iterdir()) == []  # the folder is not created
+
+
+def test_cli_params_or_preset_and_seed_give_the_door(tmp_path, capsys):
+    """--preset and --seed choose a sampled door; --params alone gives the door's file."""
+    params_file = tmp_path / "door.json"
+    params_file.write_text(json.dumps(sample(5, "room").to_dict()))
+    assert main(["--params", str(params_file), "--name", "room_door"]) == 0
+    assert capsys.readouterr().out == door_urdf(sample(5, "room"), "room_door")
+    assert main(["--preset", "room", "--seed", "5"]) == 0
+    assert capsys.readouterr().out == door_urdf(sample(5, "room"))

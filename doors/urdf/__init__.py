@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -21,7 +22,7 @@ import jinja2
 import numpy as np
 
 from doors.atomic import write_text
-from doors.errors import DoorError, URDFGenerationError
+from doors.errors import DoorError, InvalidName, URDFGenerationError
 from doors.params import DoorParams
 
 TEMPLATE_PACKAGE = "urdf_templates"
@@ -179,10 +180,27 @@ def _template(name: str) -> jinja2.Template:
     return env.from_string(source)
 
 
+_NAME_START = (
+    ":A-Z_a-z\u00c0-\u00d6\u00d8-\u00f6\u00f8-\u02ff\u0370-\u037d\u037f-\u1fff\u200c-\u200d"
+    "\u2070-\u218f\u2c00-\u2fef\u3001-\ud7ff\uf900-\ufdcf\ufdf0-\ufffd\U00010000-\U000effff"
+)
+_NAME_CHAR = _NAME_START + "\\-.0-9\u00b7\u0300-\u036f\u203f-\u2040"
+XML_NAME = re.compile(f"[{_NAME_START}][{_NAME_CHAR}]*")
+"""XML 1.0's ``Name`` production (5th edition): what a URDF's robot name must be."""
+
+
+def is_xml_name(name: object) -> bool:
+    """Whether ``name`` is an XML name (:data:`XML_NAME`), usable as the robot's name."""
+    return isinstance(name, str) and XML_NAME.fullmatch(name) is not None
+
+
 def door_urdf(params: DoorParams, name: str = "door") -> str:
-    """The URDF text of the door described by ``params``."""
+    """The URDF text of the door described by ``params``, its robot called ``name`` (an XML
+    name, else :class:`doors.errors.InvalidName`)."""
     if not isinstance(params, DoorParams):
         raise TypeError(f"door_urdf expects DoorParams, got {type(params).__name__}")
+    if not is_xml_name(name):
+        raise InvalidName(name)
     try:
         return _template(DOOR_TEMPLATE).render(**template_context(params, name))
     except jinja2.TemplateError as error:

@@ -4,23 +4,32 @@ python -m doors.urdf --preset busybox --seed 3 -o door.urdf
 python -m doors.urdf --seed 3 --format mjcf -o door.xml   # MuJoCo's MJCF (the physics extra)
 python -m doors.urdf --params params.json            # a door from a JSON parameter file
 python -m doors.urdf --seed 3 --print-params         # the sampled parameters as JSON
+
+Without ``-o`` (or with ``-o -``) the file goes to stdout. Bad input is one line on stderr and
+exit status 2: a negative seed, a name that is not an XML name, ``--params`` with ``--preset`` or
+``--seed`` (which only choose a sampled door), ``-o`` into a folder that does not exist.
 """
 
 from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from doors.atomic import write_text
-from doors.cli import ArgumentParser, run_cli
+from doors.cli import ArgumentParser, random_seed, run_cli
 from doors.errors import DoorError
 from doors.mjcf import door_mjcf
 from doors.params import PRESETS, DoorParams
 from doors.urdf import door_urdf, load_params_file
 
 FORMATS = {"urdf": door_urdf, "mjcf": door_mjcf}
+DEFAULT_PRESET = "busybox"
+DEFAULT_SEED = 0
+STDOUT = "-"
+"""``-o -``: write to stdout, as without ``-o``."""
 
 
 def build_parser() -> ArgumentParser:
@@ -29,17 +38,30 @@ def build_parser() -> ArgumentParser:
         description="Generate the URDF (or MJCF) of a procedural door: sampled from a preset and "
         "a seed, or read from a JSON parameter file. Writes to stdout unless -o is given.",
     )
-    parser.add_argument("--preset", default="busybox", help=f"one of {', '.join(PRESETS)}")
-    parser.add_argument("--seed", type=int, default=0, help="random seed of the door")
-    parser.add_argument("--params", metavar="JSON", help="build this door instead of sampling")
-    parser.add_argument("-o", "--output", metavar="FILE", help="write the file here (atomically)")
+    parser.add_argument(
+        "--preset", help=f"one of {', '.join(PRESETS)} ({DEFAULT_PRESET} if not given)"
+    )
+    parser.add_argument(
+        "--seed",
+        type=random_seed,
+        help=f"random seed of the door, a non-negative integer ({DEFAULT_SEED} if not given)",
+    )
+    parser.add_argument("--params", metavar="JSON", help="build this door instead of sampling one")
+    parser.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        help="write the file here (atomically, into an existing folder); '-' is stdout",
+    )
     parser.add_argument(
         "--print-params",
         action="store_true",
         help="print the door's parameters as JSON on stdout (the URDF or MJCF then goes "
         "only to -o, if given)",
     )
-    parser.add_argument("--name", default="door", help="the URDF robot (MJCF model) name")
+    parser.add_argument(
+        "--name", default="door", help="the URDF robot (MJCF model) name, an XML name"
+    )
     parser.add_argument(
         "--format",
         choices=sorted(FORMATS),
@@ -52,19 +74,27 @@ def build_parser() -> ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.params is not None and (args.preset is not None or args.seed is not None):
+        parser.fail("--params gives the door: --preset and --seed only choose a sampled one")
+    to_file = args.output not in (None, STDOUT)
+    if args.output == STDOUT and args.print_params:
+        parser.fail("-o - and --print-params would both write to stdout: give -o a file")
+    if to_file and not Path(args.output).parent.is_dir():
+        parser.fail(f"cannot write {args.output}: folder {Path(args.output).parent} does not exist")
     try:
-        if args.params:
+        if args.params is not None:
             params = load_params_file(args.params)
         else:
-            params = DoorParams.sample(np.random.default_rng(args.seed), args.preset)
+            rng = np.random.default_rng(DEFAULT_SEED if args.seed is None else args.seed)
+            params = DoorParams.sample(rng, args.preset or DEFAULT_PRESET)
         text = FORMATS[args.format](params, args.name)
-        if args.output:
+        if to_file:
             write_text(args.output, text)
     except (DoorError, OSError) as error:
         parser.fail(str(error))
     if args.print_params:
         print(json.dumps(params.to_dict(), indent=2))
-    elif not args.output:
+    elif not to_file:
         sys.stdout.write(text)
     return 0
 

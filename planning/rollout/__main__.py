@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 import doors
-from doors.cli import ArgumentParser, run_cli, seed
+from doors.cli import ArgumentParser, random_seed, run_cli
 from doors.errors import require
 from planning.actions import ActionSpace, optimal_action
 from planning.errors import PlanningError
@@ -94,7 +94,9 @@ def main(argv: list[str] | None = None) -> int:
         "door's optimal action and a few random ones.",
     )
     parser.add_argument("--preset", default="busybox", choices=sorted(doors.PRESETS))
-    parser.add_argument("--seed", type=seed, default=0, help="seed of the door (and actions)")
+    parser.add_argument(
+        "--seed", type=random_seed, default=0, help="seed of the door (and actions)"
+    )
     parser.add_argument(
         "--action", metavar="psi=..,radius=..,goal=..", help="one action [rad, m, rad]"
     )
