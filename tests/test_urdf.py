@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from doors import PRESETS, DoorParams, MissingExtra, door_mjcf, door_urdf
 from doors.errors import InvalidName
-from doors.urdf import box_inertial, combine, cylinder_inertial, is_xml_name
+from doors.urdf import box_inertial, combine, cylinder_inertial, is_xml_name, template_folder
 from doors.urdf.__main__ import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -218,3 +218,12 @@ def test_cli_params_or_preset_and_seed_give_the_door(tmp_path, capsys):
     assert capsys.readouterr().out == door_urdf(sample(5, "room"), "room_door")
     assert main(["--preset", "room", "--seed", "5"]) == 0
     assert capsys.readouterr().out == door_urdf(sample(5, "room"))
+
+
+def test_templates_come_from_the_checkout_folder():
+    assert Path(str(template_folder())) == ROOT / "urdf_templates"
+
+
+def test_docs_show_the_message_a_missing_extra_prints():
+    text = " ".join((ROOT / "docs" / "urdf.md").read_text(encoding="utf-8").split())
+    assert f"`{MissingExtra('mujoco', 'physics')}`" in text

@@ -1,1 +1,3 @@
-"""Jinja2 templates of the generated URDF files, shipped as package data (see doors.urdf)."""
+"""Jinja2 templates of the generated URDF files. The repository keeps them here; the wheel
+installs this folder as ``doors/urdf_templates/`` (package data, see pyproject.toml), and
+``doors.urdf.template_folder`` finds it in either place."""

@@ -1,5 +1,9 @@
 """DoorParams -> URDF text, rendered from the Jinja2 templates in ``urdf_templates/``.
 
+The templates live in the repository's ``urdf_templates/`` folder; the wheel carries them as the
+package data ``doors/urdf_templates/`` (pyproject.toml maps the folder there), and
+:func:`template_folder` is the one place that knows both.
+
 The URDF uses primitives only (boxes and cylinders), so it loads anywhere with no mesh paths:
 Pinocchio, yourdfpy, PyBullet, MuJoCo's URDF importer, ROS tools. Names are stable (``base``,
 ``hinge``, ``door``, ``handle_mount``, ``handle``; see ``docs/conventions.md``).
@@ -17,6 +21,7 @@ from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import jinja2
 import numpy as np
@@ -25,7 +30,11 @@ from doors.atomic import write_text
 from doors.errors import DoorError, InvalidName, URDFGenerationError
 from doors.params import DoorParams
 
-TEMPLATE_PACKAGE = "urdf_templates"
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable  # Python 3.11+; annotations only
+
+TEMPLATE_FOLDER = "urdf_templates"
+"""The templates' folder: beside ``doors/`` in a checkout, inside it in an installed wheel."""
 DOOR_TEMPLATE = "door.urdf.j2"
 HINGE_EFFORT = (
     100.0  # [N·m] generous: the limit is for simulators, the door is driven by the gripper
@@ -170,12 +179,24 @@ def template_context(params: DoorParams, name: str = "door") -> dict:
     }
 
 
+def template_folder() -> Traversable:
+    """The folder of the URDF templates: the package data ``doors/urdf_templates/`` of an
+    installed wheel, else the repository's ``urdf_templates/`` beside ``doors/`` (a checkout, or
+    an editable install of one)."""
+    package = resources.files("doors")
+    installed = package.joinpath(TEMPLATE_FOLDER)
+    if installed.is_dir():
+        return installed
+    return Path(os.fspath(package)).parent / TEMPLATE_FOLDER
+
+
 @cache
 def _template(name: str) -> jinja2.Template:
+    folder = template_folder()
     try:
-        source = resources.files(TEMPLATE_PACKAGE).joinpath(name).read_text(encoding="utf-8")
-    except (FileNotFoundError, ModuleNotFoundError) as error:
-        raise URDFGenerationError(f"URDF template {name!r} not found: {error}") from error
+        source = folder.joinpath(name).read_text(encoding="utf-8")
+    except OSError as error:
+        raise URDFGenerationError(f"URDF template {name!r} not found in {folder}") from error
     env = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
     return env.from_string(source)
 
