@@ -123,7 +123,13 @@ class DoorParams:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> DoorParams:
-        """Build from :meth:`to_dict` output; unknown or missing keys raise InvalidDoorParams."""
+        """Build from :meth:`to_dict` output, or a hand-written dict of the same keys.
+
+        An unknown key, or a missing one of a field without a default, raises InvalidDoorParams.
+        The fields with a default may be left out and then take it: ``density`` (600),
+        ``handle_density`` (1200), ``damping`` (0), ``friction`` (0), ``door_color``
+        (0.8, 0.6, 0.4), ``handle_color`` (0.1, 0.1, 0.1), ``frame_color`` (0.9, 0.9, 0.9).
+        """
         if not isinstance(data, dict):
             raise InvalidDoorParams("params", f"expected a JSON object, got {type(data).__name__}")
         names = {f.name for f in dataclasses.fields(cls)}

@@ -1,5 +1,6 @@
 """DoorParams: presets, validation, JSON round trip."""
 
+import dataclasses
 import json
 import math
 
@@ -101,6 +102,26 @@ def test_unknown_and_missing_keys_in_dicts():
         DoorParams.from_dict(data)
     with pytest.raises(InvalidDoorParams):
         DoorParams.from_dict([1, 2])
+
+
+def test_from_dict_fills_in_exactly_the_defaults_its_docstring_names():
+    """The fields with a default may be left out of a dict; the docstring says which, and what
+    they become, as the code does."""
+    defaults = {
+        f.name: f.default
+        for f in dataclasses.fields(DoorParams)
+        if f.default is not dataclasses.MISSING
+    }
+    doc = " ".join(DoorParams.from_dict.__doc__.split())
+    for name, value in defaults.items():
+        shown = ", ".join(f"{v:g}" for v in value) if isinstance(value, tuple) else f"{value:g}"
+        assert f"``{name}`` ({shown})" in doc, name
+    data = sample(2).to_dict()
+    given_only = {k: v for k, v in data.items() if k not in defaults}
+    assert DoorParams.from_dict(given_only) == sample(2).replace(**defaults)
+    for name in given_only:  # every other field is required
+        with pytest.raises(InvalidDoorParams, match=f"{name}: missing"):
+            DoorParams.from_dict({k: v for k, v in given_only.items() if k != name})
 
 
 def test_unknown_preset():
