@@ -108,9 +108,12 @@ def test_a_cli_without_its_extra_says_so_in_one_line(module, tmp_path):
     )
 
 
-def test_a_closed_stdout_ends_a_cli_quietly(tmp_path):
+@pytest.mark.parametrize(
+    "command", [["doors.urdf", "--print-params"], ["planning.rollout", "--seed", "3"]]
+)
+def test_a_closed_stdout_ends_a_cli_quietly(tmp_path, command):
     reader_gone = subprocess.Popen(
-        [sys.executable, "-m", "doors.urdf", "--print-params"],
+        [sys.executable, "-m", *command],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         cwd=tmp_path,

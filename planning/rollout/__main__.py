@@ -121,6 +121,8 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"the folder of {path} does not exist")
     try:
         _run(args)
+    except BrokenPipeError:  # a closed stdout, not an error of ours: run_cli ends quietly
+        raise
     except (PlanningError, doors.DoorError, OSError) as error:
         parser.error(str(error))
     return 0
