@@ -6,8 +6,8 @@ lacks in one line, and the line it prints installs that extra; with ``[sim]`` th
 rewards and the rollout CLI work.
 
 The checkout is copied first (its files, as a fresh clone has them), because setuptools packs
-whatever an earlier build left in a checkout's build/. The two venvs take about 10 s and 20 s to
-install (pin is ~400 MB).
+whatever an earlier build left in a checkout's build/. The two venvs take about 20 s each to
+install on a busy 2-core machine (pin is ~400 MB); the whole file about a minute.
 """
 
 import json
