@@ -38,26 +38,29 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import planning
 from doors import DoorParams
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
 from doors.errors import DoorError
-from doors.integrity import read_split
-from doors.store import open_test_split
 from learning.errors import LearningError
-from learning.evaluate import (
-    DEFAULT_BATCH_DOORS,
-    EvaluationError,
-    RewardModel,
-    ci95,
-    configured_images_per_door,
-)
-from learning.predictor import derive_seed
-from learning.residual_gp import Kernel, ResidualGP
 from planning.presets import infer_preset
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
+    from tqdm import tqdm
+
+    from doors.integrity import read_split
+    from doors.store import open_test_split
+    from learning.evaluate import (
+        DEFAULT_BATCH_DOORS,
+        EvaluationError,
+        RewardModel,
+        ci95,
+        configured_images_per_door,
+    )
+    from learning.predictor import derive_seed
+    from learning.residual_gp import Kernel, ResidualGP
 
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
 THRESHOLD = 0.05
@@ -620,7 +623,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="gp: a Gaussian process on the model's residuals at the door's tries "
         "(learning.residual_gp); none: the model as it is (default: %(default)s)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="candidate and choice streams")
+    parser.add_argument("--seed", type=random_seed, default=0, help="candidate and choice streams")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")
     parser.add_argument("--preset", help="action-space preset (default: the doors')")
@@ -666,4 +669,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")
