@@ -623,6 +623,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="gp: a Gaussian process on the model's residuals at the door's tries "
         "(learning.residual_gp); none: the model as it is (default: %(default)s)",
     )
+    for f in dataclasses.fields(Kernel):
+        parser.add_argument(
+            f"--gp-{f.name}",
+            type=float,
+            default=f.default,
+            help=f"the residual GP's {f.name} "
+            + ("noise fraction" if f.name == "noise" else "length scale")
+            + " (learning.residual_gp.Kernel; default: %(default)s)",
+        )
     parser.add_argument("--seed", type=random_seed, default=0, help="candidate and choice streams")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")
@@ -656,6 +665,9 @@ def main(argv: list[str] | None = None) -> int:
             threshold=args.threshold,
             beta=args.beta,
             residual=args.residual,
+            kernel=Kernel(
+                **{f.name: getattr(args, f"gp_{f.name}") for f in dataclasses.fields(Kernel)}
+            ),
             seed=args.seed,
             progress=True,
         )
