@@ -494,6 +494,7 @@ def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
     bounds = np.concatenate([[offsets.min()], edges, [offsets.max()]])
     sides = np.asarray(table["hinge_side"])
     solved = {name: np.asarray(s["solved"]) for name, s in result["strategies"].items()}
+    counts = {name: np.asarray(s["interactions"]) for name, s in result["strategies"].items()}
     never = ~np.any(list(solved.values()), axis=0)
 
     def share(x: np.ndarray, mask: np.ndarray) -> float:
@@ -503,6 +504,13 @@ def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
         "quintile_bounds": bounds.tolist(),
         "by_quintile": {
             name: [share(x, quintile == q) for q in range(5)] for name, x in solved.items()
+        },
+        "median_by_quintile": {
+            name: [
+                float(np.median(x[quintile == q])) if (quintile == q).any() else float("nan")
+                for q in range(5)
+            ]
+            for name, x in counts.items()
         },
         "by_side": {
             name: {side: share(x, sides == side) for side in ("left", "right")}
@@ -536,6 +544,17 @@ def breakdown_markdown(result: dict[str, Any]) -> str:
             for x in (*shares, side["left"], side["right"])
         ]
         lines.append(f"| {name} | {' | '.join(cells)} |")
+    lines += [
+        "",
+        f"Median interactions to regret < {result['threshold']:g} by handle-offset quintile:",
+        "",
+        f"| strategy | {' | '.join(heads)} |",
+        "|---|" + "---|" * 5,
+    ]
+    for name, medians in info["median_by_quintile"].items():
+        lines.append(
+            f"| {name} | {' | '.join('–' if np.isnan(m) else f'{m:g}' for m in medians)} |"
+        )
     lines += ["", f"Doors no strategy solved: {len(info['unsolved'])}."]
     if info["unsolved"]:
         lines += [

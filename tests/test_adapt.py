@@ -198,6 +198,7 @@ def test_cli_errors(tmp_path, capsys):
 def test_breakdown_by_handle_offset_quintile_and_side_and_the_doors_never_solved():
     offsets = np.arange(1, 11) / 100.0  # 10 doors: two per quintile
     result = {
+        "threshold": 0.05,
         "doors": {
             "handle_offset": offsets.tolist(),
             "hinge_side": ["left", "right"] * 5,
@@ -205,19 +206,21 @@ def test_breakdown_by_handle_offset_quintile_and_side_and_the_doors_never_solved
             "opening_limit": [2.3] * 10,
         },
         "strategies": {
-            "greedy": {"solved": [True] * 8 + [False, False]},
-            "random": {"solved": [False, True] * 5},
+            "greedy": {"solved": [True] * 8 + [False, False], "interactions": [1] * 8 + [9, 9]},
+            "random": {"solved": [False, True] * 5, "interactions": [9, 3] * 5},
         },
     }
     info = adapt.breakdown(result)
     assert info["by_quintile"]["greedy"] == [1.0, 1.0, 1.0, 1.0, 0.0]
     assert info["by_quintile"]["random"] == [0.5] * 5
     assert info["by_side"]["random"] == {"left": 0.0, "right": 1.0}
+    assert info["median_by_quintile"]["greedy"] == [1, 1, 1, 1, 9]
+    assert info["median_by_quintile"]["random"] == [6] * 5
     assert [d["door"] for d in info["unsolved"]] == [8]  # door 9 was solved at random
     assert info["unsolved"][0]["handle_offset"] == pytest.approx(0.09)
     markdown = adapt.breakdown_markdown(result)
     assert "| greedy | 100 % | 100 % | 100 % | 100 % | 0 % | 80 % | 80 % |" in markdown
-    assert "| 8 | 90.0 | left |" in markdown
+    assert "| 8 | 90.0 | left |" in markdown and "| random | 6 | 6 | 6 | 6 | 6 |" in markdown
     assert adapt.breakdown({"strategies": {}}) is None
 
 
