@@ -63,6 +63,9 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt 
     from learning.residual_gp import Kernel, ResidualGP
 
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
+DEFAULT_STRATEGY = "ucb"
+"""The strategy a robot should use (:func:`next_action`): the best of the model-based ones
+behind the residual GP on the development doors and on the test doors (docs/learning.md)."""
 THRESHOLD = 0.05
 """Regret below which an interaction counts as a success (Moses et al. 2020)."""
 CAP = 100
@@ -143,6 +146,48 @@ def choose(
         mean, std = model.predict(images, ctx_actions, ctx_rewards, candidates, params=params)
         score = mean + beta * std if strategy == "ucb" else mean
     return np.argmax(np.asarray(score), axis=1)
+
+
+def deploy(model: RewardModel, residual: str = DEFAULT_RESIDUAL, kernel: Kernel | None = None):
+    """``model`` as the robot uses it: behind the residual GP (``"gp"``) or as it is."""
+    if residual not in RESIDUALS:
+        raise EvaluationError(f"unknown residual {residual!r}; expected one of {RESIDUALS}")
+    return ResidualGP(model, kernel or Kernel()) if residual == "gp" else model
+
+
+def next_action(
+    model: RewardModel,
+    images: np.ndarray,
+    tried_actions: np.ndarray,
+    tried_rewards: np.ndarray,
+    candidates: np.ndarray,
+    strategy: str = DEFAULT_STRATEGY,
+    residual: str = DEFAULT_RESIDUAL,
+    kernel: Kernel | None = None,
+    beta: float = DEFAULT_BETA,
+    seed: int = 0,
+) -> np.ndarray:
+    """The action (3,) a robot executes next on one door, as :func:`run_episodes` chooses it.
+
+    ``images`` uint8 (m, H, W, 3) of the door, ``tried_actions`` (k, 3) and ``tried_rewards``
+    (k,) [m] its tries so far (k >= 0), ``candidates`` (C, 3) raw actions to choose from (e.g.
+    ``planning.ActionSpace(preset).sample(rng, 100)``); ``seed`` feeds Thompson sampling and
+    random choice.
+    """
+    deployed = deploy(model, residual, kernel)
+    candidates = np.asarray(candidates, np.float32)
+    index = choose(
+        strategy,
+        deployed,
+        np.asarray(images)[None],
+        np.asarray(tried_actions, np.float32).reshape(1, -1, 3),
+        np.asarray(tried_rewards, np.float32).reshape(1, -1),
+        candidates[None],
+        np.random.default_rng(seed),
+        beta,
+        seed=[seed],
+    )
+    return candidates[int(index[0])]
 
 
 def run_episodes(
@@ -352,7 +397,8 @@ def adapt_table(result: dict[str, Any]) -> str:
     ]
     for name, s in result["strategies"].items():
         lines.append(
-            f"| {name} | {s['interactions_median']:g} [{s['interactions_q25']:g}, "
+            f"| {name}{' (default)' if name == DEFAULT_STRATEGY else ''} "
+            f"| {s['interactions_median']:g} [{s['interactions_q25']:g}, "
             f"{s['interactions_q75']:g}] | {100 * s['solved_fraction']:.0f} % "
             f"| {s['regret'][0]:.3f} | {s['regret'][-1]:.3f} | {s['best_regret'][-1]:.3f} "
             f"| {s['cumulative_reward'][-1]:.3f} |"
@@ -435,11 +481,9 @@ def adapt_run(
     (``kernel``, default :class:`~learning.residual_gp.Kernel`), ``"none"`` as it is;
     ``options`` are :func:`run_episodes`'s keywords.
     """
-    if residual not in RESIDUALS:
-        raise EvaluationError(f"unknown residual {residual!r}; expected one of {RESIDUALS}")
     start = time.perf_counter()
     kernel = kernel or Kernel()
-    deployed = ResidualGP(model, kernel) if residual == "gp" else model
+    deployed = deploy(model, residual, kernel)
     cap = options.get("cap", CAP)
     strategies_out = {}
     for strategy in strategies:

@@ -235,3 +235,16 @@ def test_adapt_run_deploys_behind_the_residual_gp_or_as_it_is():
         assert (result["kernel"] is None) == (residual == "none")
     with pytest.raises(adapt.EvaluationError, match="unknown residual"):
         adapt.adapt_run(model, doors, ["greedy"], reward, sample_actions, "bogus")
+
+
+def test_next_action_is_the_loops_choice_for_one_door():
+    doors = fake_doors(n=3)
+    model = StubModel(doors.params, "perfect")
+    cands = candidates_at(0, 3, 20)
+    chosen = adapt.next_action(model, doors.images[1], np.zeros((0, 3)), [], cands[1])
+    assert chosen == pytest.approx(cands[1][reward(doors.params[1], cands[1]).argmax()])
+    # With a try at the best candidate observed to fail, the GP moves the choice elsewhere.
+    failed = adapt.next_action(model, doors.images[1], chosen[None], [0.0], cands[1])
+    assert not np.allclose(failed, chosen)
+    with pytest.raises(adapt.EvaluationError, match="unknown residual"):
+        adapt.next_action(model, doors.images[1], np.zeros((0, 3)), [], cands[1], residual="x")
