@@ -76,10 +76,11 @@ STEPS = 10
 """Interactions per door reported step by step (the paper's x = 0..10)."""
 CANDIDATES = 100
 """Fresh random candidate actions each strategy chooses from at each interaction."""
-RESIDUALS = ("gp", "none")
+RESIDUALS = ("gp", "cpp", "none")
 DEFAULT_RESIDUAL = "gp"
 """How the model is deployed: behind a GP on its residuals at the door's tries
-(:mod:`learning.residual_gp`), or as it is."""
+(:mod:`learning.residual_gp`; ``cpp``: on the residuals of its images-only prediction, the
+model not conditioned on the tries), or as it is."""
 MOSES_REFERENCE = (
     ("GP-UCB without a learned prior", "≈ 67"),
     ("random search", "100 (the cap)"),
@@ -152,7 +153,9 @@ def deploy(model: RewardModel, residual: str = DEFAULT_RESIDUAL, kernel: Kernel 
     """``model`` as the robot uses it: behind the residual GP (``"gp"``) or as it is."""
     if residual not in RESIDUALS:
         raise EvaluationError(f"unknown residual {residual!r}; expected one of {RESIDUALS}")
-    return ResidualGP(model, kernel or Kernel()) if residual == "gp" else model
+    if residual == "none":
+        return model
+    return ResidualGP(model, kernel or Kernel(), conditioned=residual == "gp")
 
 
 def next_action(
@@ -504,7 +507,7 @@ def adapt_run(
         "n_candidates": options.get("n_candidates", CANDIDATES),
         "beta": options.get("beta", DEFAULT_BETA),
         "residual": residual,
-        "kernel": dataclasses.asdict(kernel) if residual == "gp" else None,
+        "kernel": None if residual == "none" else dataclasses.asdict(kernel),
         "strategies": strategies_out,
         "doors": door_table(doors.params),
         "reference_moses_2020": dict(MOSES_REFERENCE),
@@ -684,7 +687,8 @@ def build_parser() -> argparse.ArgumentParser:
         choices=RESIDUALS,
         default=DEFAULT_RESIDUAL,
         help="gp: a Gaussian process on the model's residuals at the door's tries "
-        "(learning.residual_gp); none: the model as it is (default: %(default)s)",
+        "(learning.residual_gp); cpp: on the residuals of its images-only prediction; "
+        "none: the model as it is (default: %(default)s)",
     )
     for f in dataclasses.fields(Kernel):
         parser.add_argument(

@@ -8,7 +8,8 @@ one latent: it barely moves its prediction at an action it has just seen fail (d
 the door's tried actions:
 
 * prior: ``r(a) = mu(a) + e(a)``, ``mu`` and ``s`` the model's predictive mean and std given
-  the door's images and tries (``predict``), ``e ~ GP(0, s(a) s(a') rho(a, a'))``;
+  the door's images and tries (``predict``; with ``conditioned=False`` its images only, as in
+  CPP), ``e ~ GP(0, s(a) s(a') rho(a, a'))``;
 * ``rho`` a squared-exponential correlation of actions: psi on the circle (chord length),
   radius and goal, each over its length scale (:class:`Kernel`);
 * the tries' rewards observed with a noise of ``noise`` times the model's std there.
@@ -75,9 +76,12 @@ class Kernel:
 class ResidualGP:
     """``model`` (a :class:`learning.evaluate.RewardModel`) with a GP on its residuals."""
 
-    def __init__(self, model: Any, kernel: Kernel | None = None):
+    def __init__(self, model: Any, kernel: Kernel | None = None, conditioned: bool = True):
         self.model = model
         self.kernel = kernel or Kernel()
+        self.conditioned = conditioned
+        """True: the prior is the model's prediction given the door's tries too; False: given
+        its images only (CPP's form; on the development doors it took twice as many tries)."""
 
     def __getattr__(self, name: str) -> Any:
         # model_name, labeled, seed, config, ...: the wrapped model's.
@@ -97,7 +101,12 @@ class ResidualGP:
         query_actions = np.asarray(query_actions, np.float32)
         k = ctx_actions.shape[1]
         both = np.concatenate([ctx_actions, query_actions], 1)
-        mean, std = self.model.predict(images, ctx_actions, ctx_rewards, both, params=params)
+        seen = (
+            (ctx_actions, ctx_rewards)
+            if self.conditioned
+            else (ctx_actions[:, :0], ctx_rewards[:, :0])
+        )
+        mean, std = self.model.predict(images, *seen, both, params=params)
         mean, std = mean.astype(np.float64), std.astype(np.float64)
         mean_q, std_q = mean[:, k:], std[:, k:]
         rho_qq = self.kernel.correlation(query_actions, query_actions) if full_cov else None

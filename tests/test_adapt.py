@@ -233,6 +233,8 @@ def test_adapt_run_deploys_behind_the_residual_gp_or_as_it_is():
         )
         assert result["residual"] == residual and result["doors"] is None
         assert (result["kernel"] is None) == (residual == "none")
+    deployed = adapt.deploy(model, "cpp")
+    assert not deployed.conditioned and adapt.deploy(model, "gp").conditioned
     with pytest.raises(adapt.EvaluationError, match="unknown residual"):
         adapt.adapt_run(model, doors, ["greedy"], reward, sample_actions, "bogus")
 

@@ -118,3 +118,19 @@ def test_each_door_draws_independently_of_its_batch():
 def test_the_wrapper_reports_the_models_identity():
     gp = ResidualGP(LinearModel())
     assert (gp.model_name, gp.labeled, gp.seed) == ("linear", 0.1, 0)
+
+
+class ContextModel(LinearModel):
+    """Predicts the mean of its context's rewards everywhere once it has one, else 0.2."""
+
+    def predict(self, images, ctx_actions, ctx_rewards, query_actions, params=None):
+        mean, std = super().predict(images, ctx_actions, ctx_rewards, query_actions)
+        level = np.mean(ctx_rewards, axis=1, keepdims=True) if np.size(ctx_rewards) else 0.2
+        return np.broadcast_to(level, mean.shape).astype(np.float32), std
+
+
+def test_the_prior_is_conditioned_on_the_tries_or_on_the_images_only():
+    tried, observed, far = actions(0.08), np.array([[0.05]]), actions(0.14)
+    conditioned = ResidualGP(ContextModel()).predict(None, tried, observed, far)[0]
+    images_only = ResidualGP(ContextModel(), conditioned=False).predict(None, tried, observed, far)
+    assert conditioned[0, 0] == pytest.approx(0.05) and images_only[0][0, 0] == pytest.approx(0.2)
