@@ -29,6 +29,7 @@ import numpy as np
 import doors
 from bench._measure import in_fresh_process, median_seconds, usable_cpus
 from bench.errors import StageSkipped
+from doors.errors import RenderError
 
 PRESET = "busybox"
 """Every stage measures the paper's preset, the one the dataset uses by default."""
@@ -274,15 +275,19 @@ def rewards(sizes: Sizes, workdir: Path) -> list[Figure]:
     ]
 
 
-FLAT, LIT, TINY_RENDERER = "pyrender flat (doors.render)", "pyrender lit", "PyBullet TinyRenderer"
+FLAT, LIT, TINY_RENDERER = (
+    "pyrender flat (doors.data.render)",
+    "pyrender lit",
+    "PyBullet TinyRenderer",
+)
 """The renderers of ``bench.bench_generate`` that the rendering stage compares."""
 
 
 def render(sizes: Sizes, workdir: Path) -> list[Figure]:
-    """Images per second of ``doors.render`` beside pyrender's lit shader and PyBullet's
+    """Images per second of ``doors.data.render`` beside pyrender's lit shader and PyBullet's
     TinyRenderer, through ``bench.bench_generate.bench_rendering``: the generator's own doors,
     views and 64×64 images, one worker process warmed up before the clock starts."""
-    render_module = _require("doors.render")
+    _require("doors.data.render")
     module = _require("bench.bench_generate")
     config = module.GenerateConfig(images=sizes.images, preset=PRESET)
     n_images = sizes.render_doors * sizes.images
@@ -293,7 +298,7 @@ def render(sizes: Sizes, workdir: Path) -> list[Figure]:
                 module.bench_rendering(config, sizes.render_doors, 1, backend)
                 for _ in range(sizes.repeats)
             ]
-        except render_module.RenderError as error:
+        except RenderError as error:
             raise StageSkipped(str(error)) from error
         rates[backend] = n_images / statistics.median(wall for wall, _ in runs)
         per_cpu = n_images / statistics.median(cpu for _, cpu in runs)
@@ -303,14 +308,14 @@ def render(sizes: Sizes, workdir: Path) -> list[Figure]:
                    f"{per_cpu:,.0f} per CPU-second")
         )  # fmt: skip
     figures.append(
-        Figure("doors.render / PyBullet TinyRenderer", rates[FLAT] / rates[TINY_RENDERER], "×",
+        Figure("doors.data.render / PyBullet TinyRenderer", rates[FLAT] / rates[TINY_RENDERER], "×",
                "wall clock, same doors, views and size")
     )  # fmt: skip
     return figures
 
 
 def _generate_config(sizes: Sizes, n_train: int) -> dict:
-    from doors.generate import GenerateConfig
+    from doors.data.store import GenerateConfig
 
     config = GenerateConfig(
         n=n_train,
@@ -363,7 +368,7 @@ def generate(sizes: Sizes, workdir: Path) -> list[Figure]:
     block, digest = in_fresh_process(_digest_in_child, config, sizes.repeats).value
     figures.append(
         Figure("block digest / block generation", 100 * digest / block, "%",
-               f"doors.integrity.block_digest of one {config['block_size']}-door block "
+               f"doors.data.integrity.block_digest of one {config['block_size']}-door block "
                f"({1000 * digest:.1f} ms) against generate_block ({block:.2f} s), one process")
     )  # fmt: skip
     return figures
@@ -414,7 +419,7 @@ def training(sizes: Sizes, workdir: Path) -> list[Figure]:
     """SSNP training throughput and ``predict`` latency (``bench.bench_training``), SSNP's
     single-phase training time against NS pretraining plus finetuning, and memory peaks."""
     _require("bench.bench_training")
-    _require("doors.generate")
+    _require("doors.data.generation")
     from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS
 
     speed = in_fresh_process(_learning_speed_in_child, sizes.learning_repeats)
@@ -466,8 +471,8 @@ def training(sizes: Sizes, workdir: Path) -> list[Figure]:
 
 def _generate_in_child(path: str, config: dict) -> None:
     """Write the store the training runs read (one worker), in a child."""
-    from doors.generate import GenerateConfig
-    from doors.generate import generate as write_store
+    from doors.data.generation import generate as write_store
+    from doors.data.store import GenerateConfig
 
     write_store(path, GenerateConfig.from_dict(config), workers=1, overwrite=True, progress=False)
 

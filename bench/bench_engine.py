@@ -4,7 +4,7 @@
 
 Two measurements, each engine ``--workers`` wide, alternating, ``--repeats`` times each:
 
-1. **The command as a user runs it**: ``doors.generate.generate`` into a fresh store under
+1. **The command as a user runs it**: ``doors.data.generation.generate`` into a fresh store under
    ``--out``, everything included (the local pool's spawned workers, the Ray instance's start);
    the two stores' arrays are compared.
 2. **Per block, warm**: on an engine already started whose workers have each done one block
@@ -30,7 +30,8 @@ from doors.engine import ENGINES, Engine, make_engine
 with needs_extra(__name__, "data"):
     import zarr
 
-    from doors.generate import GenerateConfig, generate, run_block
+    from doors.data.generation import generate, run_block
+    from doors.data.store import GenerateConfig
 
 
 def timed_generate(path: Path, config: GenerateConfig, workers: int, engine: str) -> float:

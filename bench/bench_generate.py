@@ -7,13 +7,13 @@ Two parts, each with 1 and 2 worker processes (``--workers``):
 
 1. **Rendering only**, on the same doors (the generator's first ``--doors`` training doors: same
    URDFs, same angles, same cameras): a door's scene built once, then its 10 images. pyrender
-   through EGL as ``doors.render`` does it (flat shading with baked light, and pyrender's lit
+   through EGL as ``doors.data.render`` does it (flat shading with baked light, and pyrender's lit
    shader), beside PyBullet's TinyRenderer (``p.DIRECT``, ``p.loadURDF`` of the same URDF written
    to a temporary file, ``p.getCameraImage(..., renderer=ER_TINY_RENDERER)`` with the same view
    and projection).
-2. **Block digests**: ``doors.integrity.block_digest`` of one block against ``generate_block``
+2. **Block digests**: ``doors.data.integrity.block_digest`` of one block against ``generate_block``
    of the same block, in one process (their ratio is what the digests add to generation).
-3. **The whole generator** (``doors.generate.generate``: sampling, rendering, rewards of the
+3. **The whole generator** (``doors.data.generation.generate``: sampling, rendering, rewards of the
    actions and candidates, compression, zarr writes) for ``--n`` + ``--n-test`` doors, with the
    time extrapolated linearly to the default 8000 + 200 doors when fewer are run.
 
@@ -44,15 +44,15 @@ from doors.params import get_preset  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
 
 with needs_extra(__name__, "data"):
-    from doors.generate import GenerateConfig, door_streams, generate
+    from doors.data.cameras import sample_views
+    from doors.data.generation import door_streams, generate
+    from doors.data.store import GenerateConfig
 
 FULL_DOORS = GenerateConfig().n + GenerateConfig().n_test
 
 
 def door_views(config: GenerateConfig, index: int):
     """The generator's training door ``index``: its parameters, image angles and cameras."""
-    from doors.render import sample_views
-
     streams = door_streams(config.seed, "train", index)
     params = get_preset(config.preset).sample(streams["params"])
     angles, cameras = sample_views(streams["views"], params, config.images, config.preset)
@@ -61,7 +61,7 @@ def door_views(config: GenerateConfig, index: int):
 
 # Renderers -------------------------------------------------------------------------------------
 def render_pyrender(config: GenerateConfig, indices: list[int], lit: bool) -> np.ndarray:
-    from doors.render import shared_renderer
+    from doors.data.render import shared_renderer
 
     renderer = shared_renderer(config.resolution, config.resolution, lit)
     out = []
@@ -107,7 +107,7 @@ def render_pybullet(config: GenerateConfig, indices: list[int]) -> np.ndarray:
 
 _BULLET_CLIENT = None
 BACKENDS = {
-    "pyrender flat (doors.render)": lambda c, i: render_pyrender(c, i, lit=False),
+    "pyrender flat (doors.data.render)": lambda c, i: render_pyrender(c, i, lit=False),
     "pyrender lit": lambda c, i: render_pyrender(c, i, lit=True),
     "PyBullet TinyRenderer": render_pybullet,
 }
@@ -117,7 +117,7 @@ def bench_flags(config: GenerateConfig, frames: int = 2000) -> dict[str, float]:
     """CPU ms per frame of one door scene, reused, with pyrender's defaults and with ours."""
     import pyrender
 
-    from doors.render import DoorRenderer, DoorScene
+    from doors.data.render import DoorRenderer, DoorScene
 
     params, angles, cameras = door_views(config, 0)
     res = config.resolution
@@ -132,7 +132,7 @@ def bench_flags(config: GenerateConfig, frames: int = 2000) -> dict[str, float]:
             DoorScene(params),
             lambda s: stock.render(s, pyrender.RenderFlags.FLAT),
         ),
-        "flat shader, colour only (doors.render)": (
+        "flat shader, colour only (doors.data.render)": (
             DoorScene(params),
             lambda s: ours._offscreen.render(s, ours.flags),
         ),
@@ -197,8 +197,8 @@ def bench_digest(config: GenerateConfig, repeats: int = 3) -> tuple[float, float
     """(seconds to generate one block, seconds to digest it): the median over ``repeats`` of
     ``generate_block`` of the first training block and of ``block_digest`` of its arrays, in
     this process, so that their ratio is what digests add to generation."""
-    from doors.generate import generate_block
-    from doors.integrity import block_digest
+    from doors.data.generation import generate_block
+    from doors.data.integrity import block_digest
 
     start, stop = config.block_range("train", 0)
     generated, digested = [], []
@@ -283,8 +283,9 @@ def main() -> None:
         print(f"\n(pictures of both renderers' images: {args.picture})")
     block, digest = bench_digest(config)
     print(
-        f"\nBlock digest (doors.integrity): {1000 * digest:.1f} ms per {config.block_size}-door "
-        f"block against {block:.2f} s to generate it: {100 * digest / block:.2f} %"
+        f"\nBlock digest (doors.data.integrity): {1000 * digest:.1f} ms per "
+        f"{config.block_size}-door block against {block:.2f} s to generate it: "
+        f"{100 * digest / block:.2f} %"
     )
     if args.skip_generator:
         return

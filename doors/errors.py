@@ -80,7 +80,8 @@ class DatasetError(DoorError, ValueError):
 
 
 class DamagedStore(DatasetError):
-    """A block of a store cannot be decoded or no longer matches its digest (doors.integrity).
+    """A block of a store cannot be decoded or no longer matches its digest
+    (:mod:`doors.data.integrity`).
 
     ``store``, ``split`` and ``block`` name it; the message ends with the repair command.
     """

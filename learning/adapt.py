@@ -50,8 +50,8 @@ from planning.presets import infer_preset
 with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
     from tqdm import tqdm
 
-    from doors.integrity import read_split
-    from doors.store import open_test_split
+    from doors.data.integrity import read_split
+    from doors.data.store import open_test_split
     from learning.evaluate import (
         DEFAULT_BATCH_DOORS,
         EvaluationError,

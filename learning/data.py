@@ -18,7 +18,7 @@ import torch
 from torch import Tensor
 from torch.utils.data import DataLoader
 
-from doors.dataset import BlockShuffleSampler, DoorDataset
+from doors.data.dataset import BlockShuffleSampler, DoorDataset
 from planning import ActionSpace
 
 _VAL_SALT = 0x7A1
@@ -82,7 +82,7 @@ class DoorSplits:
 def split_doors(
     labeled: np.ndarray, val_fraction: float, seed: int, max_doors: int | None = None
 ) -> DoorSplits:
-    """Split training doors given their labeled mask (from ``doors.dataset.labeled_mask``).
+    """Split training doors given their labeled mask (from ``doors.data.dataset.labeled_mask``).
 
     ``round(val_fraction * n_labeled)`` labeled doors (at least one when there are two or more
     labeled doors and ``val_fraction > 0``) are held out, chosen by a permutation from ``seed``.
@@ -118,7 +118,7 @@ class Featurizer:
 
 
 def to_batch(item: dict, featurize: Featurizer, device: torch.device) -> Batch:
-    """A collated DataLoader item of :class:`~doors.dataset.DoorDataset` -> :class:`Batch`."""
+    """A collated DataLoader item of :class:`~doors.data.dataset.DoorDataset` -> :class:`Batch`."""
     images = item["images"]
     return Batch(
         features=featurize(item["actions"], device),

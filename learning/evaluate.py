@@ -43,8 +43,8 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.evalua
     import zarr
     from tqdm import tqdm
 
-    from doors.integrity import read_split
-    from doors.store import open_test_split
+    from doors.data.integrity import read_split
+    from doors.data.store import open_test_split
 
 CI_Z = 1.96
 """Normal quantile of a two-sided 95 % confidence interval."""

@@ -51,7 +51,7 @@ from learning.errors import ExperimentError, LearningError, RunFailed
 with needs_extra(__name__, "learning"):  # without it, python -m learning.experiments says so
     from tqdm import tqdm
 
-    from doors.store import open_test_split
+    from doors.data.store import open_test_split
     from learning import adapt, evaluate, report
     from learning.config import (
         DEFAULT_EPOCHS,

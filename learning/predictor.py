@@ -17,7 +17,7 @@ import numpy as np
 import torch
 from torch import Tensor, nn
 
-from doors.dataset import param_columns
+from doors.data.dataset import param_columns
 from learning.config import TrainConfig
 from learning.data import Featurizer
 from learning.errors import InputError, RunDirError

@@ -41,7 +41,8 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
     from torch import Tensor, nn
     from tqdm import tqdm
 
-    from doors.dataset import DatasetError, DoorDataset
+    from doors.data.dataset import DoorDataset
+    from doors.errors import DatasetError
     from learning.config import (
         CHOICES,
         DEFAULT_EPOCHS,

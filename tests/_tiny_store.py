@@ -1,4 +1,4 @@
-"""A synthetic door store, written by the generator's own writer (doors.store), for tests.
+"""A synthetic door store, written by the generator's own writer (doors.data.store), for tests.
 
 The doors are not rendered: each image is a flat drawing whose layout encodes the hinge side
 (a dark band on the hinge edge) and the handle offset (a bright square's distance from that
@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from doors import DoorParams
-from doors.store import (
+from doors.data.store import (
     PARAM_FIELDS,
     SPLITS,
     GenerateConfig,
@@ -111,7 +111,7 @@ def _split_arrays(n: int, m: int, n_actions: int, resolution: int, seed: int, sp
 
 def write_splits(path: str | Path, config: GenerateConfig, splits: dict[str, dict]) -> Path:
     """Write whole splits (name -> array over the split's doors) into a new store at ``path``
-    through the generator's own writer (``doors.store``), block by block, and return the path.
+    through the generator's own writer (``doors.data.store``), block by block, and return the path.
 
     Arrays the test does not care about are filled in: ``params/<field>`` with the field of one
     real sampled ``doors.DoorParams`` for every door (constant columns, which the models'

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from _tiny_store import write_splits
 
-from doors.store import GenerateConfig
+from doors.data.store import GenerateConfig
 from learning.config import ModelConfig, TrainConfig
 
 TINY = ModelConfig(

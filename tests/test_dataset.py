@@ -1,4 +1,4 @@
-"""doors.dataset: the labeled subset, the lazy torch Dataset, the block sampler."""
+"""doors.data.dataset: the labeled subset, the lazy torch Dataset, the block sampler."""
 
 from __future__ import annotations
 
@@ -9,14 +9,9 @@ import zarr
 from _tiny_store import write_store
 from torch.utils.data import DataLoader
 
-from doors.dataset import (
-    BlockShuffleSampler,
-    DatasetError,
-    DoorDataset,
-    labeled_mask,
-    open_store,
-)
-from doors.store import SCHEMA_VERSION
+from doors.data.dataset import BlockShuffleSampler, DoorDataset, labeled_mask
+from doors.data.store import SCHEMA_VERSION, open_store
+from doors.errors import DatasetError
 
 
 @pytest.fixture(scope="module")

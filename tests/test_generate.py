@@ -11,17 +11,13 @@ import numpy as np
 import pytest
 import zarr
 
-import doors.generate as gen
+import doors.data.generation as gen
 import planning
 from doors import DoorParams, __version__
-from doors.generate import (
-    PARAM_FIELDS,
-    GenerateConfig,
-    GenerateError,
-    generate,
-    generate_block,
-    main,
-)
+from doors.data.generation import generate, generate_block
+from doors.data.store import PARAM_FIELDS, SCHEMA_VERSION, GenerateConfig, array_specs
+from doors.errors import GenerateError
+from doors.generate import main
 
 TINY = GenerateConfig(
     n=5, n_test=2, images=2, actions=3, candidates=4, resolution=32, block_size=2, seed=7
@@ -33,7 +29,7 @@ def arrays_of(path: Path) -> dict[str, np.ndarray]:
     return {
         f"{split}/{name}": np.asarray(root[f"{split}/{name}"][:])
         for split in ("train", "test")
-        for name in [*gen.array_specs(TINY, split), "block_complete"]
+        for name in [*array_specs(TINY, split), "block_complete"]
     }
 
 
@@ -54,7 +50,7 @@ def reference(tmp_path_factory) -> Path:
 
 def test_schema_and_attributes(reference):
     root = zarr.open_group(str(reference), mode="r")
-    assert root.attrs["schema_version"] == gen.SCHEMA_VERSION == 2
+    assert root.attrs["schema_version"] == SCHEMA_VERSION == 2
     assert root.attrs["config"] == TINY.to_dict()
     assert GenerateConfig.from_dict(root.attrs["config"]) == TINY
     assert root.attrs["seed"] == 7 and root.attrs["block_size"] == 2
@@ -230,7 +226,7 @@ def test_resume_of_a_killed_process(tmp_path):
     root_a = zarr.open_group(str(path), mode="r")
     root_b = zarr.open_group(str(tmp_path / "whole"), mode="r")
     for split in ("train", "test"):
-        for name in [*gen.array_specs(config, split), "block_complete"]:
+        for name in [*array_specs(config, split), "block_complete"]:
             np.testing.assert_array_equal(
                 root_a[f"{split}/{name}"][:], root_b[f"{split}/{name}"][:], err_msg=name
             )

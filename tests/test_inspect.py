@@ -1,4 +1,5 @@
-"""doors.inspect: the numbers it reports are the store's, and it names what is incomplete."""
+"""doors.inspect and doors.data.inspection: the numbers it reports are the store's, and it names
+what is incomplete."""
 
 import json
 import shutil
@@ -7,8 +8,10 @@ import numpy as np
 import pytest
 import zarr
 
-from doors.generate import GenerateConfig, generate
-from doors.inspect import inspect_store, main
+from doors.data.generation import generate
+from doors.data.inspection import inspect_store
+from doors.data.store import GenerateConfig
+from doors.inspect import main
 from planning import OUTCOMES
 
 TINY = GenerateConfig(

@@ -1,5 +1,5 @@
-"""doors.integrity: per-block digests, inspect --verify, generate --resume --repair, and readers
-that name the damaged block instead of dying in a codec."""
+"""doors.data.integrity: per-block digests, inspect --verify, generate --resume --repair, and
+readers that name the damaged block instead of dying in a codec."""
 
 import json
 import shutil
@@ -10,11 +10,12 @@ import pytest
 import zarr
 
 from doors import inspect as inspect_cli
-from doors.dataset import DoorDataset
+from doors.data.dataset import DoorDataset
+from doors.data.generation import generate, generate_block
+from doors.data.integrity import DIGEST_ARRAY, block_digest, read_split
+from doors.data.store import GenerateConfig, array_specs
 from doors.errors import DamagedStore
-from doors.generate import GenerateConfig, array_specs, generate, generate_block
 from doors.generate import main as generate_main
-from doors.integrity import DIGEST_ARRAY, block_digest, read_split
 from doors.show import main as show_main
 
 TINY = GenerateConfig(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from doors.dataset import labeled_mask
+from doors.data.dataset import labeled_mask
 from learning.config import TrainConfig
 from learning.data import Batch, epoch_doors, split_doors
 

@@ -14,8 +14,8 @@ from _tiny_store import write_store
 from learning_fakes import TINY, tiny_config
 
 import learning
-from doors.dataset import DoorDataset, param_columns
-from doors.store import PARAM_FIELDS
+from doors.data.dataset import DoorDataset, param_columns
+from doors.data.store import PARAM_FIELDS
 from learning.errors import InputError
 from learning.evaluate import evaluate_run
 from learning.modules import KeypointEncoder, SpatialSoftmax, coordinate_channels

@@ -15,7 +15,7 @@ from learning_fakes import tiny_config
 
 import learning
 import learning.train
-from doors.dataset import labeled_mask
+from doors.data.dataset import labeled_mask
 from learning.config import ModelConfig, TrainConfig, field_docs
 from learning.train import build_parser, config_from_args, main, train
 

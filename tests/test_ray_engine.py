@@ -23,8 +23,9 @@ import zarr
 from learning_fakes import fake_metrics, fake_summary, write_store
 from test_generate import TINY
 
-import doors.generate as gen
+import doors.data.generation as gen
 from doors import engine as engines
+from doors.generate import main as generate_main
 from learning import experiments as ex
 
 TESTS = Path(__file__).resolve().parent
@@ -160,7 +161,7 @@ def lines(path: Path) -> list[str]:
 # The generator ---------------------------------------------------------------------------------
 def test_ray_writes_the_same_store_as_local(faults, reference, tmp_path, capsys):
     out = tmp_path / "doors"
-    assert gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray"]) == 0
+    assert generate_main([*TINY_ARGS, "--out", str(out), "--engine", "ray"]) == 0
     assert "store complete" in capsys.readouterr().out
     assert_identical(reference, out)
 
@@ -181,7 +182,7 @@ def test_a_failing_block_stops_the_run_in_one_line_and_resume_completes(
     (faults / "test-0").write_text("raise")
     try:
         with pytest.raises(SystemExit) as exit_info:
-            gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"])
+            generate_main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"])
     finally:
         (faults / "test-0").unlink()
     assert exit_info.value.code == 2
@@ -190,7 +191,7 @@ def test_a_failing_block_stops_the_run_in_one_line_and_resume_completes(
     assert "RuntimeError: injected fault in test doors 0..2" in err
     assert len(lines(faults / "test-0.attempts")) == 1 + engines.MAX_RETRIES
     assert flags(out, "train")[0] and flags(out, "test") == [False]
-    assert gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"]) == 0
+    assert generate_main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"]) == 0
     assert_identical(reference, out)
 
 
@@ -206,10 +207,10 @@ def test_ctrl_c_stops_generation_in_one_line_with_status_130(
 
     with monkeypatch.context() as patch:
         patch.setattr(gen, "write_block", interrupted)
-        assert gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray"]) == 130
+        assert generate_main([*TINY_ARGS, "--out", str(out), "--engine", "ray"]) == 130
     assert capsys.readouterr().err.splitlines()[-1] == f"interrupted; complete {out} with --resume"
     assert sum(flags(out, "train") + flags(out, "test")) == 1
-    assert gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"]) == 0
+    assert generate_main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"]) == 0
     assert_identical(reference, out)
 
 
@@ -329,7 +330,7 @@ def test_engine_ray_without_ray_is_a_one_line_error_naming_the_extra(
     write_store(store, m=3)
     out = tmp_path / "out"
     main, argv = {
-        "generate": (gen.main, [*TINY_ARGS, "--out", str(out)]),
+        "generate": (generate_main, [*TINY_ARGS, "--out", str(out)]),
         "experiments": (ex.main, ["--data", str(store), "--out", str(out)]),
     }[cli]
     with pytest.raises(SystemExit) as exit_info:

@@ -9,15 +9,8 @@ import pyrender
 import pytest
 
 from doors import DoorKinematics, DoorParams
-from doors.render import (
-    BAKED_AMBIENT,
-    Camera,
-    DoorRenderer,
-    ViewDistribution,
-    preset_scale,
-    sample_views,
-    shared_renderer,
-)
+from doors.data.cameras import Camera, ViewDistribution, preset_scale, sample_views
+from doors.data.render import BAKED_AMBIENT, DoorRenderer, shared_renderer
 
 
 @pytest.fixture(scope="module")
@@ -180,5 +173,5 @@ def test_shared_renderer_is_reused_per_settings():
 
 
 def test_import_doors_does_not_import_the_renderer():
-    code = "import sys, doors; assert not {'pyrender', 'doors.render'} & set(sys.modules)"
+    code = "import sys, doors; assert not {'pyrender', 'doors.data.render'} & set(sys.modules)"
     subprocess.run([sys.executable, "-c", code], check=True)

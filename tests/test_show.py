@@ -1,12 +1,14 @@
-"""doors.show: a contact sheet of the doors of complete blocks, one row per door."""
+"""doors.show and doors.data.sheet: a contact sheet of the doors of complete blocks, one row per
+door."""
 
 import matplotlib.image
 import pytest
 import zarr
 
-from doors.generate import GenerateConfig, generate
-from doors.show import contact_sheet, door_caption, main, select_doors
-from doors.store import open_store, read_config
+from doors.data.generation import generate
+from doors.data.sheet import contact_sheet, door_caption, select_doors
+from doors.data.store import GenerateConfig, open_store, read_config
+from doors.show import main
 
 TINY = GenerateConfig(
     n=5, n_test=2, images=3, actions=2, candidates=2, resolution=16, block_size=2, seed=4

@@ -1,4 +1,4 @@
-"""doors.store, the store format's one home: opening, schema checks, renderer-free readers."""
+"""doors.data.store, the store format's one home: opening, schema checks, renderer-free readers."""
 
 from __future__ import annotations
 
@@ -9,15 +9,15 @@ import pytest
 import zarr
 from _tiny_store import write_splits, write_store
 
-from doors.errors import DatasetError
-from doors.inspect import inspect_store
-from doors.store import (
+from doors.data.inspection import inspect_store
+from doors.data.store import (
     SCHEMA_VERSION,
     GenerateConfig,
     open_store,
     open_test_split,
     read_config,
 )
+from doors.errors import DatasetError
 
 
 @pytest.fixture(scope="module")
@@ -81,13 +81,21 @@ def test_open_test_split_checks_the_arrays_evaluation_reads(store, tmp_path):
 
 
 @pytest.mark.parametrize(
-    "module", ["doors.inspect", "doors.show", "doors.dataset", "learning.evaluate"]
+    "module",
+    [
+        "doors.inspect",
+        "doors.show",
+        "doors.data.inspection",
+        "doors.data.sheet",
+        "doors.data.dataset",
+        "learning.evaluate",
+    ],
 )
 def test_readers_load_no_renderer(module):
     code = (
         f"import sys, {module}; "
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('pyrender', 'OpenGL') "
-        "or m in ('doors.render', 'doors.generate')))"
+        "or m in ('doors.data.render', 'doors.data.generation')))"
     )
     loaded = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True

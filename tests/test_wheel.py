@@ -173,7 +173,7 @@ try:
 except MissingExtra as error:
     print(error)
 try:
-    import doors.render
+    import doors.data.render
 except MissingExtra as error:
     print(error)
 """

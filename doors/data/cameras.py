@@ -2,7 +2,7 @@
 
 Pure numpy (no renderer): the generator's configuration (:class:`ViewDistribution`, part of a
 store's ``config``) and the readers that parse it import this module without loading OpenGL.
-:mod:`doors.render` draws the images. Frames: docs/conventions.md; the distribution:
+:mod:`doors.data.render` draws the images. Frames: docs/conventions.md; the distribution:
 docs/dataset.md.
 """
 

@@ -6,11 +6,11 @@ docs/dataset.md). Its root attributes hold ``schema_version`` (:data:`SCHEMA_VER
 generator's :class:`GenerateConfig` as ``config``, ``seed``, ``package_version`` and
 ``block_size``. Each split (:data:`SPLITS`) holds the per-door arrays of :func:`array_specs`,
 chunked by blocks of doors, a completion flag per block (``block_complete``) and a digest per
-block (``block_digest``, :mod:`doors.integrity`).
+block (``block_digest``, :mod:`doors.data.integrity`).
 
-The generator (:mod:`doors.generate`) writes through :func:`prepare_store` and
-:func:`write_block`; every reader (:mod:`doors.dataset`, :mod:`doors.inspect`,
-:mod:`doors.show`, ``learning.evaluate``, ``learning.adapt``) opens a store with
+The generator (:mod:`doors.data.generation`) writes through :func:`prepare_store` and
+:func:`write_block`; every reader (:mod:`doors.data.dataset`, :mod:`doors.data.inspection`,
+:mod:`doors.data.sheet`, ``learning.evaluate``, ``learning.adapt``) opens a store with
 :func:`open_store` or :func:`open_test_split`, which check the schema version and raise one
 :class:`doors.errors.DatasetError`. Nothing here renders: readers load no OpenGL.
 """
@@ -31,9 +31,9 @@ import zarr
 from zarr.codecs import BloscCodec, BloscShuffle
 
 from doors import __version__
-from doors.cameras import ViewDistribution
+from doors.data.cameras import ViewDistribution
+from doors.data.integrity import DIGEST_ARRAY, block_digest, has_digests
 from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPreset
-from doors.integrity import DIGEST_ARRAY, block_digest, has_digests
 from doors.params import PRESETS, DoorParams
 
 SCHEMA_VERSION = 2
@@ -86,7 +86,7 @@ class GenerateConfig:
     views: ViewDistribution = field(default_factory=ViewDistribution)
     """The camera distribution (angles in radians, distances for ``busybox``)."""
     shading: str = "flat"
-    """``flat`` (baked light) or ``lit`` (pyrender's lit shader), see doors.render."""
+    """``flat`` (baked light) or ``lit`` (pyrender's lit shader), see doors.data.render."""
 
     def __post_init__(self) -> None:
         for name, low in (

@@ -22,6 +22,7 @@ Speed matters (the dataset is ~82,000 images), so the pipeline avoids every avoi
 
 ``PYOPENGL_PLATFORM=egl`` and ``LP_NUM_THREADS=0`` are set here, before pyrender (and PyOpenGL)
 is imported, unless the user set them. ``import doors`` does not import this module.
+The cameras (where the images are taken from) are in :mod:`doors.data.cameras`.
 Frames: docs/conventions.md. The camera distribution: docs/dataset.md.
 """
 
@@ -36,8 +37,7 @@ os.environ.setdefault("LP_NUM_THREADS", "0")
 
 import numpy as np  # noqa: E402
 
-# The cameras live in doors.cameras (no OpenGL); re-exported here, where they were first.
-from doors.cameras import Camera, ViewDistribution, preset_scale, sample_views  # noqa: E402, F401
+from doors.data.cameras import Camera  # noqa: E402
 from doors.errors import RenderError, require  # noqa: E402
 from doors.params import DoorParams  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402

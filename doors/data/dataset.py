@@ -32,9 +32,9 @@ import torch
 import zarr
 from torch.utils.data import Dataset, Sampler
 
+from doors.data.integrity import read_rows
+from doors.data.store import SPLITS, open_store
 from doors.errors import DatasetError
-from doors.integrity import read_rows
-from doors.store import SPLITS, open_store
 
 _PER_DOOR_ARRAYS = ("images", "actions", "rewards", "block_complete")
 # Salt that separates the labeled-subset stream from every other use of the same seed.

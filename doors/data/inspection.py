@@ -1,0 +1,301 @@
+"""What a door store holds, and whether it is whole (the report of ``python -m doors.inspect``).
+
+:func:`inspect_store` gives the counts and shapes of each split, reward statistics (mean,
+fraction of zero rewards, the distribution of the optimal action's reward and of the best of the
+actions stored), the range of every door parameter, and an integrity check that names every
+missing array and every incomplete block; with ``verify`` it also decodes every chunk and
+recomputes every block's digest (:mod:`doors.data.integrity`), naming each damaged block.
+Statistics cover the complete blocks only; without ``verify`` images are not decoded.
+:func:`format_report` is the report as text.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from doors.cli import needs_extra
+from doors.errors import DamagedStore
+from planning.contact import OUTCOMES
+
+with needs_extra(__name__, "data"):  # without it, MissingExtra names the data extra
+    import zarr
+    from tqdm import tqdm
+
+    from doors.data.integrity import (
+        complete_blocks,
+        iter_checks,
+        read_rows,
+        summarise_checks,
+    )
+    from doors.data.store import (
+        PARAM_FIELDS,
+        SPLITS,
+        GenerateConfig,
+        array_specs,
+        open_store,
+        read_config,
+    )
+
+QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
+ZERO_REWARD = 1e-6
+"""Rewards at or below this [m] count as zero (the door did not move)."""
+
+
+def _stats(values: np.ndarray) -> dict[str, Any]:
+    values = np.asarray(values, dtype=np.float64).ravel()
+    if values.size == 0:
+        return {"count": 0}
+    return {
+        "count": int(values.size),
+        "mean": float(values.mean()),
+        "std": float(values.std()),
+        "min": float(values.min()),
+        "max": float(values.max()),
+        "quantiles": {
+            str(q): float(v) for q, v in zip(QUANTILES, np.quantile(values, QUANTILES), strict=True)
+        },
+    }
+
+
+def outcome_shares(codes: np.ndarray) -> dict[str, float]:
+    """The share of the actions that ended in each outcome (``planning.contact.OUTCOMES``)."""
+    counts = np.bincount(np.asarray(codes, dtype=np.int64).ravel(), minlength=len(OUTCOMES))
+    total = max(int(counts.sum()), 1)
+    return {name: float(counts[code]) / total for code, name in enumerate(OUTCOMES)}
+
+
+def _reward_stats(rewards: np.ndarray) -> dict[str, Any]:
+    stats = _stats(rewards)
+    if rewards.size:
+        stats["zero_fraction"] = float((rewards <= ZERO_REWARD).mean())
+    return stats
+
+
+def _split_report(
+    root: zarr.Group, config: GenerateConfig, split: str, path: Path
+) -> dict[str, Any]:
+    n = config.n_doors(split)
+    block_size = config.block_size
+    expected = {name: (n, *shape) for name, (shape, _) in array_specs(config, split).items()}
+    expected["block_complete"] = (config.n_blocks(split),)
+    missing = [name for name in expected if f"{split}/{name}" not in root]
+    wrong_shape = {
+        name: list(root[f"{split}/{name}"].shape)
+        for name in expected
+        if name not in missing and tuple(root[f"{split}/{name}"].shape) != expected[name]
+    }
+    report: dict[str, Any] = {
+        "doors": n,
+        "images_per_door": config.images,
+        "actions_per_door": config.actions,
+        "resolution": config.resolution,
+        "shapes": {name: list(shape) for name, shape in expected.items()},
+        "missing_arrays": missing,
+        "wrong_shapes": wrong_shape,
+    }
+    if "block_complete" in missing or "block_complete" in wrong_shape:
+        report["incomplete_blocks"] = list(range(config.n_blocks(split)))
+        return report
+    complete = np.asarray(root[f"{split}/block_complete"][:], dtype=bool)
+    report["incomplete_blocks"] = np.flatnonzero(~complete).tolist()
+    rows = np.zeros(n, dtype=bool)
+    for block in np.flatnonzero(complete):
+        start, stop = config.block_range(split, int(block))
+        rows[start:stop] = True
+    report["complete_doors"] = int(rows.sum())
+
+    report["unreadable"] = []
+
+    def read(name: str) -> np.ndarray | None:
+        if name in missing or name in wrong_shape:
+            return None
+        try:
+            values = read_rows(root[f"{split}/{name}"], slice(None), path, split, block_size)
+        except DamagedStore as error:
+            report["unreadable"].append(f"{name}: block {error.block} cannot be decoded")
+            return None
+        return values[rows]
+
+    rewards = read("rewards")
+    if rewards is not None:
+        report["rewards"] = _reward_stats(rewards)
+    optimal = read("optimal_reward")
+    if optimal is not None:
+        report["optimal_reward"] = _stats(optimal)
+        if rewards is not None and rewards.size:
+            # How close the best of a door's stored actions comes to its optimum.
+            report["best_action_over_optimal"] = _stats(
+                rewards.max(axis=1) / np.maximum(optimal, ZERO_REWARD)
+            )
+    optimal_action = read("optimal_action")
+    if optimal_action is not None:
+        report["optimal_action"] = {
+            name: _stats(optimal_action[:, k]) for k, name in enumerate(("psi", "radius", "goal"))
+        }
+    outcomes = read("outcomes")
+    if outcomes is not None:
+        report["outcomes"] = outcome_shares(outcomes)
+    if split == "test":
+        candidate_rewards = read("candidate_rewards")
+        if candidate_rewards is not None:
+            report["candidate_rewards"] = _reward_stats(candidate_rewards)
+        candidate_outcomes = read("candidate_outcomes")
+        if candidate_outcomes is not None:
+            report["candidate_outcomes"] = outcome_shares(candidate_outcomes)
+    ranges = {}
+    for name in PARAM_FIELDS:
+        values = read(f"params/{name}")
+        if values is None or not values.size:
+            continue
+        if name == "hinge_side":
+            ranges[name] = {"right_fraction": float(values.mean())}
+        else:
+            ranges[name] = [values.min(axis=0).tolist(), values.max(axis=0).tolist()]
+    report["params"] = ranges
+    return report
+
+
+def inspect_store(
+    path: str | Path, verify: bool = False, workers: int = 1, progress: bool = False
+) -> dict[str, Any]:
+    """The report of the store at ``path`` (JSON-safe). ``report["complete"]`` says if every
+    block is marked complete and every array is there and readable; with ``verify`` every
+    chunk is also decoded and every block's digest recomputed (``report["verify"]``, and
+    ``report["whole"]``). ``report["problems"]`` lists what is wrong."""
+    path = Path(path)
+    root = open_store(path)
+    config = read_config(root)
+    report: dict[str, Any] = {
+        "path": str(path),
+        "schema_version": root.attrs["schema_version"],
+        "package_version": root.attrs.get("package_version"),
+        "seed": root.attrs.get("seed"),
+        "block_size": root.attrs.get("block_size"),
+        "config": config.to_dict(),
+        "splits": {split: _split_report(root, config, split, path) for split in SPLITS},
+    }
+    problems = []
+    for split, part in report["splits"].items():
+        problems += [f"{split}/{name} is missing" for name in part["missing_arrays"]]
+        problems += [
+            f"{split}/{name} has shape {tuple(shape)}, expected {tuple(part['shapes'][name])}"
+            for name, shape in part["wrong_shapes"].items()
+        ]
+        if part["incomplete_blocks"]:
+            blocks = part["incomplete_blocks"]
+            problems.append(
+                f"{split}: {len(blocks)} of {config.n_blocks(split)} blocks incomplete: {blocks}"
+            )
+        problems += [f"{split}/{what}" for what in part["unreadable"]]
+    report["complete"] = not problems
+    if verify:
+        blocks = complete_blocks(root, SPLITS)
+        checks = tqdm(
+            iter_checks(path, blocks, config.block_size, workers),
+            total=len(blocks),
+            desc="verify",
+            unit=" blocks",
+            disable=not progress,
+            leave=False,
+        )
+        report["verify"] = summarise_checks(checks, SPLITS, root)
+        problems += [
+            f"{d['split']} block {d['block']} is damaged: {d['problem']}"
+            for d in report["verify"]["damaged"]
+        ]
+    report["problems"] = problems
+    report["whole"] = not problems
+    return report
+
+
+def _fmt_shares(shares: dict[str, float]) -> str:
+    return ", ".join(f"{name} {100 * share:.1f} %" for name, share in shares.items())
+
+
+def _fmt(stats: dict[str, Any]) -> str:
+    if not stats.get("count"):
+        return "none (no complete block)"
+    q = stats["quantiles"]
+    text = (
+        f"mean {stats['mean']:.4g}, std {stats['std']:.3g}, min {stats['min']:.4g}, "
+        f"median {q['0.5']:.4g}, 5–95% [{q['0.05']:.4g}, {q['0.95']:.4g}], max {stats['max']:.4g}"
+    )
+    if "zero_fraction" in stats:
+        text += f"; zero: {stats['zero_fraction']:.1%}"
+    return text
+
+
+def format_report(report: dict[str, Any]) -> str:
+    """The human-readable report."""
+    config = report["config"]
+    lines = [
+        f"{report['path']}: door store, schema {report['schema_version']}, package "
+        f"{report['package_version']}, preset {config['preset']}, seed {report['seed']}, "
+        f"block size {report['block_size']}",
+    ]
+    for split, part in report["splits"].items():
+        lines.append(
+            f"[{split}] {part['doors']} doors ({part.get('complete_doors', 0)} in complete "
+            f"blocks), {part['images_per_door']} images of {part['resolution']}x"
+            f"{part['resolution']}, {part['actions_per_door']} actions per door"
+        )
+        lines.append(
+            "  shapes: "
+            + ", ".join(
+                f"{name} {tuple(shape)}"
+                for name, shape in part["shapes"].items()
+                if not name.startswith("params/")
+            )
+        )
+        if "rewards" in part:
+            lines.append(f"  rewards [m]: {_fmt(part['rewards'])}")
+        if "optimal_reward" in part:
+            lines.append(f"  optimal reward [m]: {_fmt(part['optimal_reward'])}")
+        if "best_action_over_optimal" in part:
+            lines.append(
+                f"  best stored action / optimum: {_fmt(part['best_action_over_optimal'])}"
+            )
+        if "optimal_action" in part:
+            for name, stats in part["optimal_action"].items():
+                lines.append(f"  optimal {name}: {_fmt(stats)}")
+        if "outcomes" in part:
+            lines.append(f"  outcomes of the actions: {_fmt_shares(part['outcomes'])}")
+        if "candidate_rewards" in part:
+            lines.append(f"  candidate rewards [m]: {_fmt(part['candidate_rewards'])}")
+        if "candidate_outcomes" in part:
+            lines.append(f"  outcomes of the candidates: {_fmt_shares(part['candidate_outcomes'])}")
+        if part.get("params"):
+            lines.append("  parameters (min .. max):")
+            for name, span in part["params"].items():
+                if name == "hinge_side":
+                    lines.append(f"    hinge_side: {span['right_fraction']:.1%} right")
+                else:
+                    low, high = (np.round(np.asarray(v, dtype=float), 4).tolist() for v in span)
+                    lines.append(f"    {name}: {low} .. {high}")
+    verify = report.get("verify")
+    if verify is None:
+        checked = "completion flags only; --verify decodes every chunk and checks its digest"
+    else:
+        checked = (
+            f"{verify['blocks_checked']} blocks decoded, {verify['digests_checked']} digests "
+            "recomputed"
+        )
+        if verify["without_digests"]:
+            checked += (
+                f"; {', '.join(verify['without_digests'])} written before digests: decoded only"
+            )
+    if report["whole"]:
+        lines.append(f"integrity: complete ({checked})")
+        return "\n".join(lines)
+    lines.append(f"integrity: {'INCOMPLETE' if not report['complete'] else 'DAMAGED'} ({checked})")
+    lines += [f"  - {problem}" for problem in report["problems"]]
+    if verify is not None and verify["damaged"]:
+        lines.append(
+            f"  (repair it with python -m doors.generate --out {report['path']} --resume --repair)"
+        )
+    if not report["complete"]:
+        lines.append("  (complete it with python -m doors.generate ... --resume)")
+    return "\n".join(lines)
