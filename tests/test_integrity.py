@@ -129,15 +129,14 @@ def test_repair_needs_resume(copy, capsys):
     assert "--repair needs --resume" in capsys.readouterr().err
 
 
-def test_a_store_without_digests_stays_readable_and_is_decoded_only(copy, capsys):
+def test_a_store_that_lost_its_digests_is_damaged_not_decoded_only(copy, capsys):
+    """Every store of the schema has digests: one without them was damaged, not written so."""
     for split in ("train", "test"):
         shutil.rmtree(copy / split / DIGEST_ARRAY)
-        meta = json.loads((copy / split / "zarr.json").read_text())
-        (copy / split / "zarr.json").write_text(json.dumps(meta))
-    assert len(DoorDataset(copy, "train", 1.0, 0)) == 6
-    assert inspect_cli.main([str(copy), "--verify"]) == 0
-    assert "written before digests: decoded only" in capsys.readouterr().out
-
+    assert inspect_cli.main([str(copy), "--verify", "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert report["verify"]["digests_checked"] == 0
+    assert len(report["verify"]["damaged"]) == report["verify"]["blocks_checked"] == 4
 
 def test_readers_name_the_store_split_and_block(copy, capsys):
     damage(copy)

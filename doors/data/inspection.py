@@ -201,7 +201,7 @@ def inspect_store(
             disable=not progress,
             leave=False,
         )
-        report["verify"] = summarise_checks(checks, SPLITS, root)
+        report["verify"] = summarise_checks(checks)
         problems += [
             f"{d['split']} block {d['block']} is damaged: {d['problem']}"
             for d in report["verify"]["damaged"]
@@ -283,10 +283,6 @@ def format_report(report: dict[str, Any]) -> str:
             f"{verify['blocks_checked']} blocks decoded, {verify['digests_checked']} digests "
             "recomputed"
         )
-        if verify["without_digests"]:
-            checked += (
-                f"; {', '.join(verify['without_digests'])} written before digests: decoded only"
-            )
     if report["whole"]:
         lines.append(f"integrity: complete ({checked})")
         return "\n".join(lines)

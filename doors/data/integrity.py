@@ -7,9 +7,9 @@ docs/dataset.md). The digest covers the block's decoded values, so it catches wh
 completion flags cannot: a chunk that was truncated, overwritten or lost after the block was
 written (zarr reads a missing chunk as zeros without complaint).
 
-:func:`verify_store` decodes every chunk of every complete block and recomputes its digest;
-:func:`damaged` lists the blocks that fail. Stores written before digests existed have no
-``block_digest`` arrays: they stay readable, and verification can only decode their chunks.
+:func:`check_block` decodes every chunk of one block and recomputes its digest;
+:func:`iter_checks` checks many blocks, in several processes. Every store of the schema
+:func:`doors.data.store.open_store` reads has digests (they came before schema version 2).
 :func:`read_rows` is how readers turn a decode failure into one :class:`DamagedStore` error
 that names the store, the split, the block and the repair command.
 """
@@ -63,10 +63,6 @@ def block_arrays(root: zarr.Group, split: str) -> list[str]:
     return sorted(names)
 
 
-def has_digests(root: zarr.Group, split: str) -> bool:
-    return f"{split}/{DIGEST_ARRAY}" in root
-
-
 @dataclass(frozen=True)
 class BlockCheck:
     """The outcome of checking one block: ``problem`` is None for a block that is whole."""
@@ -94,8 +90,6 @@ def check_block(path: str | Path, split: str, block: int, block_size: int) -> Bl
             return BlockCheck(split, block, f"{name} cannot be decoded: {error}", False)
         if arrays[name].shape[:1] != (stop - start,):
             return BlockCheck(split, block, f"{name} has the wrong shape", False)
-    if not has_digests(root, split):
-        return BlockCheck(split, block, None, False)
     try:
         stored = str(root[f"{split}/{DIGEST_ARRAY}"][block])
     except Exception as error:
@@ -131,7 +125,7 @@ def _check(path: str | Path, block_size: int, block: tuple[str, int]) -> BlockCh
     return check_block(path, *block, block_size)
 
 
-def summarise_checks(checks: Iterable[BlockCheck], splits: Iterable[str], root) -> dict[str, Any]:
+def summarise_checks(checks: Iterable[BlockCheck]) -> dict[str, Any]:
     """The ``verify`` section of ``doors.inspect --json``."""
     checks = sorted(checks, key=lambda c: (c.split, c.block))
     damaged = [
@@ -140,7 +134,6 @@ def summarise_checks(checks: Iterable[BlockCheck], splits: Iterable[str], root) 
     return {
         "blocks_checked": len(checks),
         "digests_checked": sum(c.digest_checked for c in checks),
-        "without_digests": [split for split in splits if not has_digests(root, split)],
         "damaged": damaged,
         "whole": not damaged,
     }

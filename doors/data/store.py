@@ -32,7 +32,7 @@ from zarr.codecs import BloscCodec, BloscShuffle
 
 from doors import __version__
 from doors.data.cameras import ViewDistribution
-from doors.data.integrity import DIGEST_ARRAY, block_digest, has_digests
+from doors.data.integrity import DIGEST_ARRAY, block_digest
 from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPreset
 from doors.params import PRESETS, DoorParams
 
@@ -332,11 +332,10 @@ def write_block(
     arrays: dict[str, Any],
     digest: str | None = None,
 ) -> None:
-    """Write a block's arrays and its digest (computed here if not given; a store from before
-    digests gets none), then (only then) mark it complete."""
+    """Write a block's arrays and its digest (computed here if not given), then (only then) mark
+    it complete."""
     start, stop = config.block_range(split, block)
     for name, value in arrays.items():
         root[f"{split}/{name}"][start:stop] = value
-    if has_digests(root, split):
-        root[f"{split}/{DIGEST_ARRAY}"][block] = digest or block_digest(arrays)
+    root[f"{split}/{DIGEST_ARRAY}"][block] = digest or block_digest(arrays)
     root[f"{split}/block_complete"][block] = True
