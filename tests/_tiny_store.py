@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from doors import DoorParams
+from doors.data.integrity import block_digest
 from doors.data.store import (
     PARAM_FIELDS,
     SPLITS,
@@ -127,7 +128,8 @@ def write_splits(path: str | Path, config: GenerateConfig, splits: dict[str, dic
         arrays = {**_filler(config, split, specs), **given}
         for block in range(config.n_blocks(split)):
             start, stop = config.block_range(split, block)
-            write_block(root, config, split, block, {k: v[start:stop] for k, v in arrays.items()})
+            rows = {name: value[start:stop] for name, value in arrays.items()}
+            write_block(root, config, split, block, rows, block_digest(rows))
     return Path(path)
 
 

@@ -12,8 +12,8 @@ import zarr
 from doors import inspect as inspect_cli
 from doors.data.dataset import DoorDataset
 from doors.data.generation import generate, generate_block
-from doors.data.integrity import DIGEST_ARRAY, block_digest, read_split
-from doors.data.store import GenerateConfig, array_specs
+from doors.data.integrity import block_digest, read_split
+from doors.data.store import DIGEST_ARRAY, GenerateConfig, array_specs
 from doors.errors import DamagedStore
 from doors.generate import main as generate_main
 from doors.show import main as show_main
@@ -137,6 +137,7 @@ def test_a_store_that_lost_its_digests_is_damaged_not_decoded_only(copy, capsys)
     report = json.loads(capsys.readouterr().out)
     assert report["verify"]["digests_checked"] == 0
     assert len(report["verify"]["damaged"]) == report["verify"]["blocks_checked"] == 4
+
 
 def test_readers_name_the_store_split_and_block(copy, capsys):
     damage(copy)

@@ -33,10 +33,10 @@ import zarr
 from torch.utils.data import Dataset, Sampler
 
 from doors.data.integrity import read_rows
-from doors.data.store import SPLITS, open_store
+from doors.data.store import COMPLETE_ARRAY, SPLITS, open_store
 from doors.errors import DatasetError
 
-_PER_DOOR_ARRAYS = ("images", "actions", "rewards", "block_complete")
+_PER_DOOR_ARRAYS = ("images", "actions", "rewards", COMPLETE_ARRAY)
 # Salt that separates the labeled-subset stream from every other use of the same seed.
 _LABEL_SALT = 0x1ABE1ED
 
@@ -123,7 +123,7 @@ class DoorDataset(Dataset):
             raise DatasetError(f"{self.path} lacks {', '.join(f'{split}/{a}' for a in missing)}")
         images = root[f"{split}/images"]
         n_doors, n_images, height, width, _ = images.shape
-        complete = np.asarray(root[f"{split}/block_complete"][:])
+        complete = np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:])
         if not complete.all():
             raise DatasetError(
                 f"{self.path}: {split} blocks {np.flatnonzero(~complete).tolist()} are incomplete "

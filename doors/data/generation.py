@@ -44,6 +44,7 @@ with needs_extra(__name__, "data"):  # without it, MissingExtra names the data e
     from doors.data.integrity import block_digest, complete_blocks, iter_checks
     from doors.data.render import DoorRenderer, shared_renderer
     from doors.data.store import (
+        COMPLETE_ARRAY,
         PARAM_FIELDS,
         SPLITS,
         GenerateConfig,
@@ -273,5 +274,5 @@ def unmark_damaged(
         if check.problem
     ]
     for split, block in damaged:
-        root[f"{split}/block_complete"][block] = False
+        root[f"{split}/{COMPLETE_ARRAY}"][block] = False
     return sorted(damaged)

@@ -31,6 +31,7 @@ with needs_extra(__name__, "data"):  # without it, MissingExtra names the data e
         summarise_checks,
     )
     from doors.data.store import (
+        COMPLETE_ARRAY,
         PARAM_FIELDS,
         SPLITS,
         GenerateConfig,
@@ -80,7 +81,7 @@ def _split_report(
     n = config.n_doors(split)
     block_size = config.block_size
     expected = {name: (n, *shape) for name, (shape, _) in array_specs(config, split).items()}
-    expected["block_complete"] = (config.n_blocks(split),)
+    expected[COMPLETE_ARRAY] = (config.n_blocks(split),)
     missing = [name for name in expected if f"{split}/{name}" not in root]
     wrong_shape = {
         name: list(root[f"{split}/{name}"].shape)
@@ -96,10 +97,10 @@ def _split_report(
         "missing_arrays": missing,
         "wrong_shapes": wrong_shape,
     }
-    if "block_complete" in missing or "block_complete" in wrong_shape:
+    if COMPLETE_ARRAY in missing or COMPLETE_ARRAY in wrong_shape:
         report["incomplete_blocks"] = list(range(config.n_blocks(split)))
         return report
-    complete = np.asarray(root[f"{split}/block_complete"][:], dtype=bool)
+    complete = np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:], dtype=bool)
     report["incomplete_blocks"] = np.flatnonzero(~complete).tolist()
     rows = np.zeros(n, dtype=bool)
     for block in np.flatnonzero(complete):

@@ -26,11 +26,10 @@ from typing import Any
 import numpy as np
 import zarr
 
+from doors.data.store import COMPLETE_ARRAY, DIGEST_ARRAY
 from doors.engine import LocalEngine
 from doors.errors import DamagedStore, DoorError
 
-DIGEST_ARRAY = "block_digest"
-"""The per-split array of block digests (one string per block, chunked one per block)."""
 DIGEST_ALGORITHM = "sha256"
 
 
@@ -58,7 +57,7 @@ def block_digest(arrays: dict[str, Any]) -> str:
 def block_arrays(root: zarr.Group, split: str) -> list[str]:
     """The per-door arrays of a split that a block's digest covers (all but the flags)."""
     group = root[split]
-    names = [name for name, _ in group.arrays() if name not in ("block_complete", DIGEST_ARRAY)]
+    names = [name for name, _ in group.arrays() if name not in (COMPLETE_ARRAY, DIGEST_ARRAY)]
     names += [f"params/{name}" for name, _ in group["params"].arrays()] if "params" in group else []
     return sorted(names)
 
@@ -76,7 +75,7 @@ class BlockCheck:
 def check_block(path: str | Path, split: str, block: int, block_size: int) -> BlockCheck:
     """Decode every array of one block and compare its digest with the stored one."""
     root = zarr.open_group(str(path), mode="r")
-    n = root[f"{split}/block_complete"].shape[0]
+    n = root[f"{split}/{COMPLETE_ARRAY}"].shape[0]
     if not 0 <= block < n:
         raise DoorError(f"{split} has no block {block}")
     start = block * block_size
@@ -106,7 +105,7 @@ def complete_blocks(root: zarr.Group, splits: Iterable[str]) -> list[tuple[str, 
     return [
         (split, int(block))
         for split in splits
-        for block in np.flatnonzero(np.asarray(root[f"{split}/block_complete"][:], dtype=bool))
+        for block in np.flatnonzero(np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:], dtype=bool))
     ]
 
 

@@ -28,7 +28,7 @@ with needs_extra(__name__, "learning"):  # without it, MissingExtra names the le
     import zarr
 
     from doors.data.integrity import read_split
-    from doors.data.store import SPLITS, GenerateConfig, open_store, read_config
+    from doors.data.store import COMPLETE_ARRAY, SPLITS, GenerateConfig, open_store, read_config
 
 IMAGE_INCHES = 1.1
 """Size of one image on the sheet [inches]."""
@@ -55,7 +55,7 @@ def select_doors(
     root: zarr.Group, config: GenerateConfig, split: str, n_doors: int, start: int = 0
 ) -> list[int]:
     """The first ``n_doors`` door indices ``>= start`` of ``split`` that lie in complete blocks."""
-    complete = np.asarray(root[f"{split}/block_complete"][:], dtype=bool)
+    complete = np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:], dtype=bool)
     doors = [
         index
         for block in np.flatnonzero(complete)

@@ -5,8 +5,8 @@ A store is a zarr v3 group (schema in docs/conventions.md, resuming and integrit
 docs/dataset.md). Its root attributes hold ``schema_version`` (:data:`SCHEMA_VERSION`), the
 generator's :class:`GenerateConfig` as ``config``, ``seed``, ``package_version`` and
 ``block_size``. Each split (:data:`SPLITS`) holds the per-door arrays of :func:`array_specs`,
-chunked by blocks of doors, a completion flag per block (``block_complete``) and a digest per
-block (``block_digest``, :mod:`doors.data.integrity`).
+chunked by blocks of doors, a completion flag per block (:data:`COMPLETE_ARRAY`) and a digest per
+block (:data:`DIGEST_ARRAY`, :mod:`doors.data.integrity`).
 
 The generator (:mod:`doors.data.generation`) writes through :func:`prepare_store` and
 :func:`write_block`; every reader (:mod:`doors.data.dataset`, :mod:`doors.data.inspection`,
@@ -32,7 +32,6 @@ from zarr.codecs import BloscCodec, BloscShuffle
 
 from doors import __version__
 from doors.data.cameras import ViewDistribution
-from doors.data.integrity import DIGEST_ARRAY, block_digest
 from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPreset
 from doors.params import PRESETS, DoorParams
 
@@ -53,6 +52,10 @@ TEST_ARRAYS = (
     "params/json",
 )
 """The arrays of the ``test`` split that evaluation and adaptation read."""
+COMPLETE_ARRAY = "block_complete"
+"""The per-split array of completion flags: one bool per block, set once the block is written."""
+DIGEST_ARRAY = "block_digest"
+"""The per-split array of block digests (one string per block, :mod:`doors.data.integrity`)."""
 
 
 # Configuration ---------------------------------------------------------------------------------
@@ -202,7 +205,7 @@ def _create_store(path: Path, config: GenerateConfig) -> None:
             )
         # One chunk per flag (and per digest): marking a block rewrites only its own file.
         root.create_array(
-            f"{split}/block_complete",
+            f"{split}/{COMPLETE_ARRAY}",
             shape=(config.n_blocks(split),),
             chunks=(1,),
             dtype=bool,
@@ -320,7 +323,7 @@ def pending_blocks(root: zarr.Group, config: GenerateConfig) -> list[tuple[str, 
     return [
         (split, int(block))
         for split in SPLITS
-        for block in np.flatnonzero(~np.asarray(root[f"{split}/block_complete"][:]))
+        for block in np.flatnonzero(~np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:]))
     ]
 
 
@@ -330,12 +333,12 @@ def write_block(
     split: str,
     block: int,
     arrays: dict[str, Any],
-    digest: str | None = None,
+    digest: str,
 ) -> None:
-    """Write a block's arrays and its digest (computed here if not given), then (only then) mark
-    it complete."""
+    """Write a block's arrays and their ``digest`` (:func:`doors.data.integrity.block_digest`),
+    then (only then) mark the block complete."""
     start, stop = config.block_range(split, block)
     for name, value in arrays.items():
         root[f"{split}/{name}"][start:stop] = value
-    root[f"{split}/{DIGEST_ARRAY}"][block] = digest or block_digest(arrays)
-    root[f"{split}/block_complete"][block] = True
+    root[f"{split}/{DIGEST_ARRAY}"][block] = digest
+    root[f"{split}/{COMPLETE_ARRAY}"][block] = True
