@@ -16,13 +16,7 @@ Note that ``planning.rollout`` is the function; the package of the same name (wh
 
 from planning.actions import ActionSpace, optimal_action
 from planning.contact import OUTCOMES, ContactModel
-from planning.errors import (
-    ActionError,
-    ContactError,
-    PlannerError,
-    PlanningError,
-    PresetError,
-)
+from planning.errors import ActionError, ContactError, PlannerError, PlanningError
 from planning.planner import GripperLimits
 from planning.rollout import Rollout, rewards, rollout
 
@@ -35,7 +29,6 @@ __all__ = [
     "GripperLimits",
     "PlannerError",
     "PlanningError",
-    "PresetError",
     "Rollout",
     "optimal_action",
     "rewards",

@@ -3,12 +3,10 @@
 :class:`PlanningError` is the base of every error ``planning`` raises on purpose; the errors
 about a bad value (an action, a limit, a contact parameter) are also ``ValueError``, so callers
 that only know "bad input" can catch that. An unknown preset raises the one error the project
-has for it, :class:`doors.errors.UnknownPreset`, also importable here as :data:`PresetError`.
+has for it, :class:`doors.errors.UnknownPreset` (also a ``ValueError``).
 """
 
 from __future__ import annotations
-
-from doors.errors import UnknownPreset
 
 
 class PlanningError(Exception):
@@ -17,11 +15,6 @@ class PlanningError(Exception):
 
 class ActionError(PlanningError, ValueError):
     """An action array has the wrong shape, a non-finite entry, or a value out of bounds."""
-
-
-PresetError = UnknownPreset
-"""An unknown preset name: :class:`doors.errors.UnknownPreset` (a ``ValueError``), wherever it
-is checked."""
 
 
 class PlannerError(PlanningError, ValueError):

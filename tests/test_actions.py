@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import doors
-from planning import ActionError, ActionSpace, PresetError, optimal_action
+from doors.errors import UnknownPreset
+from planning import ActionError, ActionSpace, optimal_action
 
 PRESETS = sorted(doors.PRESETS)
 
@@ -82,7 +83,7 @@ def test_bad_actions_raise_an_action_error_naming_the_problem(actions, words):
 
 
 def test_unknown_preset_and_bad_distribution_are_rejected():
-    with pytest.raises(PresetError, match="garage"):
+    with pytest.raises(UnknownPreset, match="garage"):
         ActionSpace("garage")
     with pytest.raises(ActionError, match="kappa"):
         ActionSpace(kappa=0.0)

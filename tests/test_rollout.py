@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 import doors
+from doors.errors import UnknownPreset
 from planning import (
     OUTCOMES,
     ActionError,
     ActionSpace,
     ContactModel,
-    PresetError,
     optimal_action,
 )
 from planning.landscape import reward_ratios
@@ -161,7 +161,7 @@ def test_rollout_takes_one_action_and_presets_are_checked():
     params = _doors("busybox", 1)[0]
     with pytest.raises(ActionError, match=r"shape \(3,\)"):
         rollout(params, np.zeros((2, 3)))
-    with pytest.raises(PresetError, match="garage"):
+    with pytest.raises(UnknownPreset, match="garage"):
         rewards(params, np.zeros((1, 3)), preset="garage")
 
 
