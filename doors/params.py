@@ -11,7 +11,7 @@ from __future__ import annotations
 import colorsys
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -257,7 +257,6 @@ class Preset:
     damping: Range
     friction: Range
     handle_height: Range | None = None
-    extras: dict[str, Any] = field(default_factory=dict)
 
     def sample(self, rng: np.random.Generator) -> DoorParams:
         """Draw one door. Deterministic given the generator's state."""
