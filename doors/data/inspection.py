@@ -11,6 +11,7 @@ Statistics cover the complete blocks only; without ``verify`` images are not dec
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +76,11 @@ def _reward_stats(rewards: np.ndarray) -> dict[str, Any]:
     return stats
 
 
+Reader = Callable[[str], np.ndarray | None]
+"""``read(name)``: the complete doors' rows of a split's array ``name``, or None where it is
+missing, of the wrong shape or cannot be decoded."""
+
+
 def _split_report(
     root: zarr.Group, config: GenerateConfig, split: str, path: Path
 ) -> dict[str, Any]:
@@ -120,33 +126,47 @@ def _split_report(
             return None
         return values[rows]
 
+    report.update(_action_stats(read, split))
+    report["params"] = _param_ranges(read)
+    return report
+
+
+def _action_stats(read: Reader, split: str) -> dict[str, Any]:
+    """The statistics of a split's rewards, optimal actions and outcomes (and, for ``test``, its
+    candidates'), each where its array can be read."""
+    stats: dict[str, Any] = {}
     rewards = read("rewards")
     if rewards is not None:
-        report["rewards"] = _reward_stats(rewards)
+        stats["rewards"] = _reward_stats(rewards)
     optimal = read("optimal_reward")
     if optimal is not None:
-        report["optimal_reward"] = _stats(optimal)
+        stats["optimal_reward"] = _stats(optimal)
         if rewards is not None and rewards.size:
             # How close the best of a door's stored actions comes to its optimum.
-            report["best_action_over_optimal"] = _stats(
+            stats["best_action_over_optimal"] = _stats(
                 rewards.max(axis=1) / np.maximum(optimal, ZERO_REWARD)
             )
     optimal_action = read("optimal_action")
     if optimal_action is not None:
-        report["optimal_action"] = {
+        stats["optimal_action"] = {
             name: _stats(optimal_action[:, k]) for k, name in enumerate(("psi", "radius", "goal"))
         }
     outcomes = read("outcomes")
     if outcomes is not None:
-        report["outcomes"] = outcome_shares(outcomes)
+        stats["outcomes"] = outcome_shares(outcomes)
     if split == "test":
         candidate_rewards = read("candidate_rewards")
         if candidate_rewards is not None:
-            report["candidate_rewards"] = _reward_stats(candidate_rewards)
+            stats["candidate_rewards"] = _reward_stats(candidate_rewards)
         candidate_outcomes = read("candidate_outcomes")
         if candidate_outcomes is not None:
-            report["candidate_outcomes"] = outcome_shares(candidate_outcomes)
-    ranges = {}
+            stats["candidate_outcomes"] = outcome_shares(candidate_outcomes)
+    return stats
+
+
+def _param_ranges(read: Reader) -> dict[str, Any]:
+    """Each parameter's range ``[min, max]`` (``hinge_side``: the share of right hinges)."""
+    ranges: dict[str, Any] = {}
     for name in PARAM_FIELDS:
         values = read(f"params/{name}")
         if values is None or not values.size:
@@ -155,8 +175,7 @@ def _split_report(
             ranges[name] = {"right_fraction": float(values.mean())}
         else:
             ranges[name] = [values.min(axis=0).tolist(), values.max(axis=0).tolist()]
-    report["params"] = ranges
-    return report
+    return ranges
 
 
 def inspect_store(
@@ -238,44 +257,53 @@ def format_report(report: dict[str, Any]) -> str:
         f"block size {report['block_size']}",
     ]
     for split, part in report["splits"].items():
-        lines.append(
-            f"[{split}] {part['doors']} doors ({part.get('complete_doors', 0)} in complete "
-            f"blocks), {part['images_per_door']} images of {part['resolution']}x"
-            f"{part['resolution']}, {part['actions_per_door']} actions per door"
-        )
-        lines.append(
-            "  shapes: "
-            + ", ".join(
-                f"{name} {tuple(shape)}"
-                for name, shape in part["shapes"].items()
-                if not name.startswith("params/")
-            )
-        )
-        if "rewards" in part:
-            lines.append(f"  rewards [m]: {_fmt(part['rewards'])}")
-        if "optimal_reward" in part:
-            lines.append(f"  optimal reward [m]: {_fmt(part['optimal_reward'])}")
-        if "best_action_over_optimal" in part:
-            lines.append(
-                f"  best stored action / optimum: {_fmt(part['best_action_over_optimal'])}"
-            )
-        if "optimal_action" in part:
-            for name, stats in part["optimal_action"].items():
-                lines.append(f"  optimal {name}: {_fmt(stats)}")
-        if "outcomes" in part:
-            lines.append(f"  outcomes of the actions: {_fmt_shares(part['outcomes'])}")
-        if "candidate_rewards" in part:
-            lines.append(f"  candidate rewards [m]: {_fmt(part['candidate_rewards'])}")
-        if "candidate_outcomes" in part:
-            lines.append(f"  outcomes of the candidates: {_fmt_shares(part['candidate_outcomes'])}")
-        if part.get("params"):
-            lines.append("  parameters (min .. max):")
-            for name, span in part["params"].items():
-                if name == "hinge_side":
-                    lines.append(f"    hinge_side: {span['right_fraction']:.1%} right")
-                else:
-                    low, high = (np.round(np.asarray(v, dtype=float), 4).tolist() for v in span)
-                    lines.append(f"    {name}: {low} .. {high}")
+        lines += _split_lines(split, part)
+    lines += _integrity_lines(report)
+    return "\n".join(lines)
+
+
+def _split_lines(split: str, part: dict[str, Any]) -> list[str]:
+    """The lines of one split's report: its sizes, statistics and parameter ranges."""
+    lines = [
+        f"[{split}] {part['doors']} doors ({part.get('complete_doors', 0)} in complete "
+        f"blocks), {part['images_per_door']} images of {part['resolution']}x"
+        f"{part['resolution']}, {part['actions_per_door']} actions per door",
+        "  shapes: "
+        + ", ".join(
+            f"{name} {tuple(shape)}"
+            for name, shape in part["shapes"].items()
+            if not name.startswith("params/")
+        ),
+    ]
+    if "rewards" in part:
+        lines.append(f"  rewards [m]: {_fmt(part['rewards'])}")
+    if "optimal_reward" in part:
+        lines.append(f"  optimal reward [m]: {_fmt(part['optimal_reward'])}")
+    if "best_action_over_optimal" in part:
+        lines.append(f"  best stored action / optimum: {_fmt(part['best_action_over_optimal'])}")
+    if "optimal_action" in part:
+        for name, stats in part["optimal_action"].items():
+            lines.append(f"  optimal {name}: {_fmt(stats)}")
+    if "outcomes" in part:
+        lines.append(f"  outcomes of the actions: {_fmt_shares(part['outcomes'])}")
+    if "candidate_rewards" in part:
+        lines.append(f"  candidate rewards [m]: {_fmt(part['candidate_rewards'])}")
+    if "candidate_outcomes" in part:
+        lines.append(f"  outcomes of the candidates: {_fmt_shares(part['candidate_outcomes'])}")
+    if part.get("params"):
+        lines.append("  parameters (min .. max):")
+        for name, span in part["params"].items():
+            if name == "hinge_side":
+                lines.append(f"    hinge_side: {span['right_fraction']:.1%} right")
+            else:
+                low, high = (np.round(np.asarray(v, dtype=float), 4).tolist() for v in span)
+                lines.append(f"    {name}: {low} .. {high}")
+    return lines
+
+
+def _integrity_lines(report: dict[str, Any]) -> list[str]:
+    """The verdict (complete, INCOMPLETE or DAMAGED), what was checked, each problem and the
+    command that mends it."""
     verify = report.get("verify")
     if verify is None:
         checked = "completion flags only; --verify decodes every chunk and checks its digest"
@@ -285,9 +313,8 @@ def format_report(report: dict[str, Any]) -> str:
             "recomputed"
         )
     if report["whole"]:
-        lines.append(f"integrity: complete ({checked})")
-        return "\n".join(lines)
-    lines.append(f"integrity: {'INCOMPLETE' if not report['complete'] else 'DAMAGED'} ({checked})")
+        return [f"integrity: complete ({checked})"]
+    lines = [f"integrity: {'INCOMPLETE' if not report['complete'] else 'DAMAGED'} ({checked})"]
     lines += [f"  - {problem}" for problem in report["problems"]]
     if verify is not None and verify["damaged"]:
         lines.append(
@@ -295,4 +322,4 @@ def format_report(report: dict[str, Any]) -> str:
         )
     if not report["complete"]:
         lines.append("  (complete it with python -m doors.generate ... --resume)")
-    return "\n".join(lines)
+    return lines
