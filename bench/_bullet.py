@@ -92,6 +92,30 @@ class BulletResult:
     """Total wall time of the simulation, loading included [s]."""
 
 
+@dataclass(frozen=True)
+class _Hand:
+    """The simulated hand of one run: its body, its grasp constraint and its PD loop's gains."""
+
+    body: int
+    grasp: int
+    stiffness: float
+    """[N/m]"""
+    damping: float
+    """[N·s/m]"""
+    weight: np.ndarray
+    """The force that carries the hand's own weight [N], (3,)."""
+
+    def pull(
+        self, position: np.ndarray, velocity: np.ndarray, goal: np.ndarray, goal_velocity
+    ) -> np.ndarray:
+        """The PD force [N] that pulls the hand from ``position`` towards ``goal``, plus its
+        weight."""
+        return (
+            self.stiffness * (goal - position) + self.damping * (goal_velocity - velocity)
+            + self.weight
+        )  # fmt: skip
+
+
 class BulletDoorSim:
     """A PyBullet ``DIRECT`` world that opens one door at a time. Use as a context manager."""
 
@@ -158,6 +182,43 @@ class BulletDoorSim:
         position = p.getBasePositionAndOrientation(hand, physicsClientId=c)[0]
         return np.array(position), np.array(p.getBaseVelocity(hand, physicsClientId=c)[0])
 
+    def _attach_hand(
+        self,
+        params: doors.DoorParams,
+        body: int,
+        handle: int,
+        start: np.ndarray,
+        pivot: list[float],
+        grasp_tolerance: float,
+    ) -> _Hand:
+        """Create the hand at ``start`` [m] and grasp the handle at ``pivot`` (the grasp point in
+        the handle link's centre-of-mass frame) with a constraint of the grasp's strength."""
+        k, c = self.constants, self.client
+        mass = k.hand_mass_ratio * (params.door_mass + params.handle_mass)
+        omega = 2 * np.pi * k.hand_frequency
+        stiffness, damping = mass * omega**2, 2 * k.hand_damping_ratio * mass * omega
+        weight = np.array([0.0, 0.0, mass * GRAVITY])
+        hand = p.createMultiBody(baseMass=mass, basePosition=start.tolist(), physicsClientId=c)
+        p.changeDynamics(hand, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        grasp = p.createConstraint(
+            hand, -1, body, handle, p.JOINT_POINT2POINT, (0, 0, 0), (0, 0, 0), pivot,
+            physicsClientId=c,
+        )  # fmt: skip
+        # PyBullet clamps each of the constraint's three rows at maxForce.
+        strength = k.slide_fraction * stiffness * grasp_tolerance
+        p.changeConstraint(grasp, maxForce=strength, physicsClientId=c)
+        return _Hand(hand, grasp, stiffness, damping, weight)
+
+    def _step_targets(self, times: np.ndarray, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The path at the end of every physics step until it ends, (steps, 3) positions [m]
+        interpolated and (steps, 3) velocities [m/s] differenced."""
+        k = self.constants
+        n_path = max(1, int(np.ceil(times[-1] / k.time_step)))
+        step_times = np.minimum(np.arange(1, n_path + 1) * k.time_step, times[-1])
+        target = np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
+        target_velocity = np.gradient(target, k.time_step, axis=0) if n_path > 1 else 0 * target
+        return target, target_velocity
+
     # Simulation --------------------------------------------------------------------------------
     def run(
         self,
@@ -181,45 +242,28 @@ class BulletDoorSim:
             raise PhysicsSetupError(
                 f"the path starts at {path[0]}, but PyBullet's grasp point is at {grasp0}"
             )
-        mass = k.hand_mass_ratio * (params.door_mass + params.handle_mass)
-        omega = 2 * np.pi * k.hand_frequency
-        stiffness, damping = mass * omega**2, 2 * k.hand_damping_ratio * mass * omega
-        weight = np.array([0.0, 0.0, mass * GRAVITY])
-        hand = p.createMultiBody(baseMass=mass, basePosition=path[0].tolist(), physicsClientId=c)
-        p.changeDynamics(hand, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
-        grasp = p.createConstraint(
-            hand, -1, body, handle, p.JOINT_POINT2POINT, (0, 0, 0), (0, 0, 0), pivot,
-            physicsClientId=c,
-        )  # fmt: skip
-        # PyBullet clamps each of the constraint's three rows at maxForce.
-        strength = k.slide_fraction * stiffness * grasp_tolerance
-        p.changeConstraint(grasp, maxForce=strength, physicsClientId=c)
-
-        # The path at every physics step: positions interpolated, velocities differenced; after
-        # its end the hand holds the last point at rest.
-        n_path = max(1, int(np.ceil(times[-1] / k.time_step)))
-        n_settle = int(np.ceil(k.settle_time / k.time_step))
-        step_times = np.minimum(np.arange(1, n_path + 1) * k.time_step, times[-1])
-        target = np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
-        target_velocity = np.gradient(target, k.time_step, axis=0) if n_path > 1 else 0 * target
+        hand = self._attach_hand(params, body, handle, path[0], pivot, grasp_tolerance)
+        # After the path's end the hand holds its last point at rest while the door settles.
+        target, target_velocity = self._step_targets(times, path)
+        n_path, n_settle = len(target), int(np.ceil(k.settle_time / k.time_step))
 
         release_step, at_release, angles = None, None, []
         for step in range(n_path + n_settle):
             moving = step < n_path
-            position, velocity = self._hand(hand)
+            position, velocity = self._hand(hand.body)
             goal = target[min(step, n_path - 1)]
             goal_velocity = target_velocity[step] if moving else 0.0
-            force = stiffness * (goal - position) + damping * (goal_velocity - velocity) + weight
+            force = hand.pull(position, velocity, goal, goal_velocity)
             p.applyExternalForce(
-                hand, -1, force.tolist(), position.tolist(), p.WORLD_FRAME, physicsClientId=c
+                hand.body, -1, force.tolist(), position.tolist(), p.WORLD_FRAME, physicsClientId=c
             )
             p.stepSimulation(physicsClientId=c)
             q, speed = p.getJointState(body, hinge, physicsClientId=c)[:2]
             angles.append(q)
             grasp_point = self._handle_state(body, handle)[0]
             if release_step is None:
-                if np.linalg.norm(self._hand(hand)[0] - grasp_point) > grasp_tolerance:
-                    p.removeConstraint(grasp, physicsClientId=c)
+                if np.linalg.norm(self._hand(hand.body)[0] - grasp_point) > grasp_tolerance:
+                    p.removeConstraint(hand.grasp, physicsClientId=c)
                     release_step, at_release = step, grasp_point
                 elif step == n_path - 1:
                     at_release = grasp_point  # held to the end of the path
