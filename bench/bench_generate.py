@@ -238,7 +238,7 @@ def write_picture(config: GenerateConfig, path: Path, n_doors: int = 4) -> None:
     plt.close(fig)
 
 
-def main() -> None:
+def build_parser() -> ArgumentParser:
     parser = ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--doors", type=int, default=300, help="doors in the rendering part")
     parser.add_argument("--n", type=int, default=8000, help="training doors, generator part")
@@ -246,16 +246,37 @@ def main() -> None:
     parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
     parser.add_argument("--skip-generator", action="store_true")
     parser.add_argument("--picture", default="docs/render_comparison.png")
-    args = parser.parse_args()
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     config = GenerateConfig(n=args.n, n_test=args.n_test)
     counts = [int(w) for w in args.workers.split(",")]
-    images = config.images
-
     print(
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
         f"load average {os.getloadavg()[0]:.2f} at start; {config.resolution}x"
-        f"{config.resolution}, {images} images per door"
+        f"{config.resolution}, {config.images} images per door"
     )
+    print_render_options(config)
+    print_rendering(config, args.doors, counts)
+    if args.picture:
+        write_picture(config, Path(args.picture))
+        print(f"\n(pictures of both renderers' images: {args.picture})")
+    block, digest = bench_digest(config)
+    print(
+        f"\nBlock digest (doors.data.integrity): {1000 * digest:.1f} ms per "
+        f"{config.block_size}-door block against {block:.2f} s to generate it: "
+        f"{100 * digest / block:.2f} %"
+    )
+    if not args.skip_generator:
+        print_generator(config, counts)
+        print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
+    return 0
+
+
+def print_render_options(config: GenerateConfig) -> None:
+    """The table of :func:`bench_flags`: pyrender's defaults against ours, per frame."""
     print()
     print(
         f"Render options (one door scene reused, {config.resolution}x{config.resolution}, "
@@ -266,29 +287,28 @@ def main() -> None:
     print("|---|---|---|")
     for name, ms in bench_flags(config).items():
         print(f"| {name} | {ms:.3f} | {1000 / ms:.0f} |")
+
+
+def print_rendering(config: GenerateConfig, n_doors: int, counts: list[int]) -> None:
+    """The table of :func:`bench_rendering`: every renderer with each worker count."""
+    images = config.images
     print()
-    print(f"Rendering only ({args.doors} doors, scene built once per door, {images} images each)")
+    print(f"Rendering only ({n_doors} doors, scene built once per door, {images} images each)")
     print()
     print("| renderer | workers | doors/s | images/s | images/s per CPU-second |")
     print("|---|---|---|---|---|")
     for backend in BACKENDS:
         for workers in counts:
-            wall, cpu = bench_rendering(config, args.doors, workers, backend)
+            wall, cpu = bench_rendering(config, n_doors, workers, backend)
             print(
-                f"| {backend} | {workers} | {args.doors / wall:.1f} | "
-                f"{args.doors * images / wall:.0f} | {args.doors * images / cpu:.0f} |"
+                f"| {backend} | {workers} | {n_doors / wall:.1f} | "
+                f"{n_doors * images / wall:.0f} | {n_doors * images / cpu:.0f} |"
             )
-    if args.picture:
-        write_picture(config, Path(args.picture))
-        print(f"\n(pictures of both renderers' images: {args.picture})")
-    block, digest = bench_digest(config)
-    print(
-        f"\nBlock digest (doors.data.integrity): {1000 * digest:.1f} ms per "
-        f"{config.block_size}-door block against {block:.2f} s to generate it: "
-        f"{100 * digest / block:.2f} %"
-    )
-    if args.skip_generator:
-        return
+
+
+def print_generator(config: GenerateConfig, counts: list[int]) -> None:
+    """The table of :func:`bench_generator` with each worker count, extrapolated to the
+    default dataset."""
     n = config.n + config.n_test
     print()
     print(
@@ -303,10 +323,9 @@ def main() -> None:
     for workers in counts:
         wall, cpu = bench_generator(config, workers)
         print(
-            f"| {workers} | {wall:.1f} | {n / wall:.1f} | {n * images / wall:.0f} | "
+            f"| {workers} | {wall:.1f} | {n / wall:.1f} | {n * config.images / wall:.0f} | "
             f"{n / cpu:.1f} | {wall * FULL_DOORS / n:.0f} |"
         )
-    print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
 
 
 if __name__ == "__main__":
