@@ -1,5 +1,5 @@
-"""doors.integrity: per-block digests, inspect --verify, generate --resume --repair, and readers
-that name the damaged block instead of dying in a codec."""
+"""doors.data.integrity: per-block digests, inspect --verify, generate --resume --repair, and
+readers that name the damaged block instead of dying in a codec."""
 
 import json
 import shutil
@@ -10,11 +10,12 @@ import pytest
 import zarr
 
 from doors import inspect as inspect_cli
-from doors.dataset import DoorDataset
+from doors.data.dataset import DoorDataset
+from doors.data.generation import generate, generate_block
+from doors.data.integrity import block_digest, read_split
+from doors.data.store import DIGEST_ARRAY, GenerateConfig, array_specs
 from doors.errors import DamagedStore
-from doors.generate import GenerateConfig, array_specs, generate, generate_block
 from doors.generate import main as generate_main
-from doors.integrity import DIGEST_ARRAY, block_digest, read_split
 from doors.show import main as show_main
 
 TINY = GenerateConfig(
@@ -128,14 +129,14 @@ def test_repair_needs_resume(copy, capsys):
     assert "--repair needs --resume" in capsys.readouterr().err
 
 
-def test_a_store_without_digests_stays_readable_and_is_decoded_only(copy, capsys):
+def test_a_store_that_lost_its_digests_is_damaged_not_decoded_only(copy, capsys):
+    """Every store of the schema has digests: one without them was damaged, not written so."""
     for split in ("train", "test"):
         shutil.rmtree(copy / split / DIGEST_ARRAY)
-        meta = json.loads((copy / split / "zarr.json").read_text())
-        (copy / split / "zarr.json").write_text(json.dumps(meta))
-    assert len(DoorDataset(copy, "train", 1.0, 0)) == 6
-    assert inspect_cli.main([str(copy), "--verify"]) == 0
-    assert "written before digests: decoded only" in capsys.readouterr().out
+    assert inspect_cli.main([str(copy), "--verify", "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert report["verify"]["digests_checked"] == 0
+    assert len(report["verify"]["damaged"]) == report["verify"]["blocks_checked"] == 4
 
 
 def test_readers_name_the_store_split_and_block(copy, capsys):

@@ -7,9 +7,9 @@ docs/dataset.md). The digest covers the block's decoded values, so it catches wh
 completion flags cannot: a chunk that was truncated, overwritten or lost after the block was
 written (zarr reads a missing chunk as zeros without complaint).
 
-:func:`verify_store` decodes every chunk of every complete block and recomputes its digest;
-:func:`damaged` lists the blocks that fail. Stores written before digests existed have no
-``block_digest`` arrays: they stay readable, and verification can only decode their chunks.
+:func:`check_block` decodes every chunk of one block and recomputes its digest;
+:func:`iter_checks` checks many blocks, in several processes. Every store of the schema
+:func:`doors.data.store.open_store` reads has digests (they came before schema version 2).
 :func:`read_rows` is how readers turn a decode failure into one :class:`DamagedStore` error
 that names the store, the split, the block and the repair command.
 """
@@ -26,11 +26,10 @@ from typing import Any
 import numpy as np
 import zarr
 
+from doors.data.store import COMPLETE_ARRAY, DIGEST_ARRAY
 from doors.engine import LocalEngine
 from doors.errors import DamagedStore, DoorError
 
-DIGEST_ARRAY = "block_digest"
-"""The per-split array of block digests (one string per block, chunked one per block)."""
 DIGEST_ALGORITHM = "sha256"
 
 
@@ -58,13 +57,9 @@ def block_digest(arrays: dict[str, Any]) -> str:
 def block_arrays(root: zarr.Group, split: str) -> list[str]:
     """The per-door arrays of a split that a block's digest covers (all but the flags)."""
     group = root[split]
-    names = [name for name, _ in group.arrays() if name not in ("block_complete", DIGEST_ARRAY)]
+    names = [name for name, _ in group.arrays() if name not in (COMPLETE_ARRAY, DIGEST_ARRAY)]
     names += [f"params/{name}" for name, _ in group["params"].arrays()] if "params" in group else []
     return sorted(names)
-
-
-def has_digests(root: zarr.Group, split: str) -> bool:
-    return f"{split}/{DIGEST_ARRAY}" in root
 
 
 @dataclass(frozen=True)
@@ -80,7 +75,7 @@ class BlockCheck:
 def check_block(path: str | Path, split: str, block: int, block_size: int) -> BlockCheck:
     """Decode every array of one block and compare its digest with the stored one."""
     root = zarr.open_group(str(path), mode="r")
-    n = root[f"{split}/block_complete"].shape[0]
+    n = root[f"{split}/{COMPLETE_ARRAY}"].shape[0]
     if not 0 <= block < n:
         raise DoorError(f"{split} has no block {block}")
     start = block * block_size
@@ -94,8 +89,6 @@ def check_block(path: str | Path, split: str, block: int, block_size: int) -> Bl
             return BlockCheck(split, block, f"{name} cannot be decoded: {error}", False)
         if arrays[name].shape[:1] != (stop - start,):
             return BlockCheck(split, block, f"{name} has the wrong shape", False)
-    if not has_digests(root, split):
-        return BlockCheck(split, block, None, False)
     try:
         stored = str(root[f"{split}/{DIGEST_ARRAY}"][block])
     except Exception as error:
@@ -112,7 +105,7 @@ def complete_blocks(root: zarr.Group, splits: Iterable[str]) -> list[tuple[str, 
     return [
         (split, int(block))
         for split in splits
-        for block in np.flatnonzero(np.asarray(root[f"{split}/block_complete"][:], dtype=bool))
+        for block in np.flatnonzero(np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:], dtype=bool))
     ]
 
 
@@ -131,7 +124,7 @@ def _check(path: str | Path, block_size: int, block: tuple[str, int]) -> BlockCh
     return check_block(path, *block, block_size)
 
 
-def summarise_checks(checks: Iterable[BlockCheck], splits: Iterable[str], root) -> dict[str, Any]:
+def summarise_checks(checks: Iterable[BlockCheck]) -> dict[str, Any]:
     """The ``verify`` section of ``doors.inspect --json``."""
     checks = sorted(checks, key=lambda c: (c.split, c.block))
     damaged = [
@@ -140,7 +133,6 @@ def summarise_checks(checks: Iterable[BlockCheck], splits: Iterable[str], root) 
     return {
         "blocks_checked": len(checks),
         "digests_checked": sum(c.digest_checked for c in checks),
-        "without_digests": [split for split in splits if not has_digests(root, split)],
         "damaged": damaged,
         "whole": not damaged,
     }
