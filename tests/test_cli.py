@@ -54,6 +54,7 @@ CLIS = {
     "bench.bench_generate": ([], "sim", "zarr", "data"),
     "bench.bench_rewards": ([], "core", "pinocchio", "sim"),
     "bench.bench_training": ([], "data", "torch", "learning"),
+    "bench.probe_encoders": ([], "data", "torch", "learning"),
 }
 
 RUNNER = """

@@ -1,0 +1,141 @@
+"""How well an image encoder reads a door's parameters: the probe's reader, quickly, per encoder.
+
+``python -m bench.probe_encoders --data data/doors --encoder conv --encoder-size 32``
+
+An exploratory proxy of ``python -m learning.train --model probe`` for choosing an encoder
+before paying for full runs: the probe's reader (``learning.reference.ParamReader``: the encoder
+block a ``ModelConfig`` names, the mean over a door's images, an MLP) regresses the standardised
+parameters of the first ``--doors`` training doors (mean squared error, Adam 3e-3 with a cosine
+to 3e-4, batches of 32 doors, images held in memory), and after every epoch prints its error on
+the test doors per parameter, in units of the parameter's spread over the training doors (0
+exact, 1 no better than the mean), as ``learning.evaluate``'s ``param_error``. No reward model
+is trained. Numbers it gave are in docs/learning.md ("Perception").
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from doors.cli import ArgumentParser, needs_extra, run_cli
+
+with needs_extra(__name__, "learning"):
+    import torch
+
+    from doors.data.dataset import param_names
+    from doors.data.integrity import read_split
+    from doors.data.store import open_store
+    from doors.errors import DoorError
+    from learning.config import ModelConfig
+    from learning.errors import LearningError
+    from learning.reference import ParamReader
+
+SHOWN = ("handle_offset", "width", "opening_limit", "hinge_side", "handle_height")
+"""The parameters printed: those the reward depends on, and one more of the door's geometry."""
+
+
+def load_split(data: str, split: str, n: int | None) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """Images (N, m, H, W, 3) and scalar parameters (N, P) of the first ``n`` doors."""
+    root = open_store(data)
+    names = list(param_names(root, split))
+    group = root[split]
+    rows = slice(None if n is None else n)
+    images = read_split(group, "images", rows)
+    params = np.stack([read_split(group, f"params/{name}", rows) for name in names], 1)
+    return images, params.astype(np.float64), names
+
+
+def train_probe(
+    cfg: ModelConfig,
+    train: tuple[np.ndarray, np.ndarray],
+    test: tuple[np.ndarray, np.ndarray],
+    names: list[str],
+    epochs: int,
+    seed: int = 0,
+    batch: int = 32,
+):
+    """Yield (epoch, training loss, seconds, {name: test error in spreads}) after each epoch."""
+    torch.manual_seed(seed)
+    images, params = train
+    mean, spread = params.mean(0), params.std(0)
+    spread[spread == 0] = 1.0
+    targets = torch.tensor((params - mean) / spread, dtype=torch.float32)
+    test_targets = (test[1] - mean) / spread
+    reader = ParamReader(cfg, len(names))
+    optimiser = torch.optim.Adam(reader.parameters(), 3e-3)
+    steps_per_epoch = len(images) // batch
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, epochs * steps_per_epoch, 3e-4)
+    start = time.perf_counter()
+    for epoch in range(epochs):
+        order = np.random.default_rng([seed, epoch]).permutation(len(images))
+        total = 0.0
+        reader.train()
+        for step in range(steps_per_epoch):
+            rows = np.sort(order[step * batch : (step + 1) * batch])
+            loss = (reader(torch.from_numpy(images[rows])) - targets[rows]).square().mean()
+            optimiser.zero_grad()
+            loss.backward()
+            optimiser.step()
+            schedule.step()
+            total += loss.item()
+        reader.eval()
+        with torch.no_grad():
+            estimate = np.concatenate(
+                [
+                    reader(torch.from_numpy(test[0][i : i + 50])).numpy()
+                    for i in range(0, len(test[0]), 50)
+                ]
+            )
+        error = np.sqrt(((estimate - test_targets) ** 2).mean(0))
+        yield (
+            epoch + 1,
+            total / steps_per_epoch,
+            time.perf_counter() - start,
+            dict(zip(names, error, strict=True)),
+        )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = ArgumentParser(
+        prog="python -m bench.probe_encoders",
+        description="Train the probe's parameter reader with one encoder and print its "
+        "per-parameter test error (in spreads) after each epoch.",
+    )
+    parser.add_argument("--data", default="data/doors", help="door store (default: %(default)s)")
+    parser.add_argument("--encoder", default="conv", help="ModelConfig.encoder (conv, keypoints)")
+    parser.add_argument("--encoder-size", type=int, default=32, help="pixels the encoder sees")
+    parser.add_argument(
+        "--channels", type=int, nargs="+", default=[16, 32, 64], help="encoder channels"
+    )
+    parser.add_argument("--doors", type=int, default=8000, help="training doors (default: all)")
+    parser.add_argument("--epochs", type=int, default=6, help="epochs (default: %(default)s)")
+    parser.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    torch.set_num_threads(args.threads)
+    try:
+        cfg = ModelConfig(
+            encoder=args.encoder, encoder_size=args.encoder_size, channels=tuple(args.channels)
+        )
+        train_images, train_params, names = load_split(args.data, "train", args.doors)
+        test_images, test_params, _ = load_split(args.data, "test", None)
+    except (LearningError, DoorError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    label = f"{args.encoder} {args.encoder_size} px, channels {' '.join(map(str, args.channels))}"
+    for epoch, loss, seconds, error in train_probe(
+        cfg, (train_images, train_params), (test_images, test_params), names, args.epochs
+    ):
+        shown = "  ".join(f"{name} {error[name]:.3f}" for name in SHOWN)
+        print(f"{label}: epoch {epoch} loss {loss:.3f} {seconds:.0f} s  {shown}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    run_cli(main)
