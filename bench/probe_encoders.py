@@ -29,6 +29,7 @@ with needs_extra(__name__, "learning"):
     from doors.data.integrity import read_split
     from doors.data.store import open_store
     from doors.errors import DoorError
+    from doors.params import PRESETS
     from learning.config import ModelConfig
     from learning.errors import LearningError
     from learning.reference import ParamReader
@@ -98,6 +99,28 @@ def train_probe(
         )
 
 
+def opening_limit_bound(
+    limits: tuple[float, float], views: int, trials: int = 200_000, seed: int = 0
+) -> float:
+    """The least error (in units of the limit's spread) with which ``views`` images can tell a
+    door's opening limit, when the angle of each is read exactly.
+
+    A door's images are taken at angles uniform in [0, limit] (``doors.data.cameras``) and the
+    limit is uniform over ``limits``: given the widest of ``views`` angles M, the posterior of
+    the limit is proportional to limit^-views on [max(M, low), high]. Returns the RMSE of the
+    posterior mean over ``trials`` Monte Carlo doors, divided by the prior's std.
+    """
+    low, high = limits
+    rng = np.random.default_rng(seed)
+    limit = rng.uniform(low, high, trials)
+    widest = (rng.uniform(0.0, 1.0, (trials, views)) * limit[:, None]).max(1)
+    start = np.maximum(low, widest)[:, None]
+    support = start + (high - start) * np.linspace(0.0, 1.0, 401)[None, :]
+    weight = support ** (-float(views))
+    estimate = (weight * support).sum(1) / weight.sum(1)
+    return float(np.sqrt(np.mean((estimate - limit) ** 2)) / limit.std())
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
         prog="python -m bench.probe_encoders",
@@ -113,12 +136,23 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--doors", type=int, default=8000, help="training doors (default: all)")
     parser.add_argument("--epochs", type=int, default=6, help="epochs (default: %(default)s)")
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    parser.add_argument(
+        "--limit-bound",
+        action="store_true",
+        help="print only the information bound on the opening limit (opening_limit_bound)",
+    )
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     torch.set_num_threads(args.threads)
+    if args.limit_bound:
+        limits = PRESETS["busybox"].opening_limit
+        for views in (1, 2, 5, 10, 20):
+            bound = opening_limit_bound(limits, views)
+            print(f"{views} views: opening limit readable to at best {bound:.3f} of its spread")
+        return 0
     try:
         cfg = ModelConfig(
             encoder=args.encoder, encoder_size=args.encoder_size, channels=tuple(args.channels)
