@@ -651,7 +651,8 @@ def adapt_run_dir(
     doors = load_doors(split, m, max_doors)
     space = planning.ActionSpace(preset or doors_preset(doors.params))
     result = adapt_run(model, doors, strategies, planning.rewards, space.sample, **options)
-    result = {"run": str(run), "data": str(Path(data_dir).resolve()), **result}
+    # The store as given (a path relative to where the command ran), no machine's absolute path.
+    result = {"run": str(run), "data": str(data_dir), **result}
     out = Path(out)
     write_json(out / "adapt.json", result)
     plot_strategies(result, out / "adapt.png")

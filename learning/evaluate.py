@@ -347,7 +347,7 @@ def evaluate_run(
         raise EvaluationError(f"{run} is not a complete run (no summary.json); train it first")
     split = open_test_split(data_dir)
     metrics = evaluate(learning.load(run), split, **options)
-    return {"run": str(run), "data": str(Path(data_dir).resolve()), **metrics}
+    return {"run": str(run), "data": str(data_dir), **metrics}
 
 
 def plot_curves(metrics: dict[str, Any], path: str | os.PathLike) -> None:
