@@ -18,7 +18,8 @@ rewards of the door's remaining stored actions and of its ``C`` stored candidate
   not in its context: its stored actions ``x ..`` and all its candidates.
 
 ``metrics.json`` holds the means over test doors as lists indexed by ``x`` and their 95 %
-confidence half-widths ``1.96 * std / sqrt(n_doors)`` (sample std, ``ddof=1``).
+confidence half-widths ``1.96 * std / sqrt(n_doors)`` (sample std, ``ddof=1``). The formulas are
+:mod:`learning.metrics`'.
 """
 
 from __future__ import annotations
@@ -42,9 +43,8 @@ from doors.errors import DatasetError
 from doors.integrity import read_split
 from doors.store import open_test_split
 from learning.errors import EvaluationError, LearningError
+from learning.metrics import ci95, regret, rmse
 
-CI_Z = 1.96
-"""Normal quantile of a two-sided 95 % confidence interval."""
 DEFAULT_MAX_CONTEXT = 10
 """The paper caps the number of context actions at 10."""
 DEFAULT_BATCH_DOORS = 50
@@ -78,60 +78,6 @@ class RewardModel(Protocol):
         seed: int = 0,
         params: Any = None,
     ) -> np.ndarray: ...
-
-
-# --------------------------------------------------------------------------- pure metrics
-
-
-def regret(
-    predicted: np.ndarray, rewards: np.ndarray, reference: np.ndarray | None = None
-) -> np.ndarray:
-    """Per-door regret of choosing the candidate of highest predicted reward, shape (N,).
-
-    ``predicted`` and ``rewards`` are (N, C) [m]; ``reference`` (N,) [m] is the reward to compare
-    against (default: the best candidate's, ``rewards.max(axis=1)``). Ties in ``predicted`` score
-    the mean reward of the tied candidates; doors with ``reference <= 0`` score 0.
-    """
-    predicted = np.asarray(predicted, dtype=np.float64)
-    rewards = np.asarray(rewards, dtype=np.float64)
-    if predicted.shape != rewards.shape or predicted.ndim != 2:
-        raise EvaluationError(
-            f"predicted {predicted.shape} and rewards {rewards.shape} must be equal (N, C) shapes"
-        )
-    if not np.all(np.isfinite(predicted)):
-        raise EvaluationError("the model predicted NaN or infinite rewards")
-    tied = predicted == predicted.max(axis=1, keepdims=True)
-    chosen = (rewards * tied).sum(axis=1) / tied.sum(axis=1)
-    ref = rewards.max(axis=1) if reference is None else np.asarray(reference, dtype=np.float64)
-    out = np.zeros(len(ref))
-    positive = ref > 0
-    out[positive] = (ref[positive] - chosen[positive]) / ref[positive]
-    return out
-
-
-def rmse(predicted: np.ndarray, truth: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """Per-door root mean squared error over the entries where ``mask`` is true, shape (N,) [m].
-
-    All three arrays are (N, Q); every door needs at least one masked-in entry.
-    """
-    mask = np.asarray(mask, dtype=bool)
-    counts = mask.sum(axis=1)
-    if np.any(counts == 0):
-        raise EvaluationError("a door has no held-out actions to compute the RMSE on")
-    sq = np.where(mask, (np.asarray(predicted, np.float64) - np.asarray(truth, np.float64)) ** 2, 0)
-    return np.sqrt(sq.sum(axis=1) / counts)
-
-
-def ci95(values: np.ndarray, axis: int = 0) -> np.ndarray:
-    """95 % confidence half-width of the mean, ``1.96 * std(ddof=1) / sqrt(n)``, along ``axis``.
-
-    With fewer than two values the half-width is 0 (no spread can be estimated).
-    """
-    values = np.asarray(values, dtype=np.float64)
-    n = values.shape[axis]
-    if n < 2:
-        return np.zeros_like(values.mean(axis=axis))
-    return CI_Z * values.std(axis=axis, ddof=1) / np.sqrt(n)
 
 
 # --------------------------------------------------------------------------- data access

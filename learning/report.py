@@ -30,7 +30,7 @@ import numpy as np
 from doors.atomic import save_figure, write_json, write_text
 from doors.cli import ArgumentParser
 from learning.errors import ReportError
-from learning.evaluate import ci95
+from learning.metrics import ci95
 
 MODEL_ORDER = ("ssnp", "np", "ns", "oracle", "probe")
 MODEL_LABELS = {
