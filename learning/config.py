@@ -19,17 +19,12 @@ from typing import Any
 
 from learning.errors import ConfigError
 from learning.modules import ENCODERS
+from learning.registry import MODELS, REGISTRY
 
-MODELS = ("ssnp", "np", "ns", "oracle", "probe")
-PAPER_MODELS = ("ssnp", "np", "ns")
-"""The paper's models; ``oracle`` and ``probe`` are references that see the doors' true
-parameters in training (see learning/reference.py)."""
 DEVICES = ("auto", "cpu", "cuda")
 
-# Training length, in epochs over the doors each model trains on: every training door for
-# the SSNP and the NS pretraining, only the labeled ones for the NP and the NS finetuning,
-# which therefore need more (but much cheaper) epochs.
-DEFAULT_EPOCHS = {"ssnp": 12, "np": 200, "ns": 12, "oracle": 200, "probe": 8}
+DEFAULT_EPOCHS = {m.name: m.epochs for m in REGISTRY}
+"""Each model's training length (learning.registry), in epochs over the doors it trains on."""
 DEFAULT_FINETUNE_EPOCHS = 300
 
 

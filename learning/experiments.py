@@ -50,13 +50,13 @@ from doors.cli import ArgumentParser
 from doors.errors import DatasetError, EngineError, TaskFailed
 from doors.store import open_test_split
 from learning import adapt, evaluate, report
-from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, MODELS, TrainConfig, override
+from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, TrainConfig, override
 from learning.errors import ExperimentError, LearningError, RunFailed
+from learning.registry import ADAPTING_MODELS, MODELS, info
 
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
-DEFAULT_ADAPT_MODELS = ("ssnp", "np", "oracle", "probe")
 DEMO_GENERATE = "python -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo"
 """The demo's dataset (``make demo`` runs it first); 32 pixels is what the models see anyway."""
 DEMO = {
@@ -403,7 +403,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--adapt-models",
         nargs="*",
         choices=MODELS,
-        default=list(DEFAULT_ADAPT_MODELS),
+        default=list(ADAPTING_MODELS),
         help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip)",
     )
     ev.add_argument(
@@ -466,7 +466,7 @@ def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
         scaled = {}
         if args.epoch_scale is not None:
             scaled["epochs"] = max(1, round(args.epoch_scale * DEFAULT_EPOCHS[model]))
-            if model in ("ns", "probe"):  # the models with a finetuning phase
+            if info(model).pretrains:  # a finetuning phase too
                 scaled["finetune_epochs"] = max(
                     1, round(args.epoch_scale * DEFAULT_FINETUNE_EPOCHS)
                 )

@@ -1,5 +1,4 @@
-"""The models by name: the paper's ``ssnp``, ``np`` and ``ns``, and the references ``oracle``
-and ``probe`` (learning/reference.py).
+"""The classes of the models by name (the names and what each model is: learning/registry.py).
 
 Each model has ``name``, ``uses_images``, ``uses_params`` (whether its context is the door's true
 parameters), a ``reward_scale`` (:class:`~learning.modules.RewardScale`),
@@ -16,27 +15,18 @@ from torch import nn
 from learning.config import ModelConfig
 from learning.neural_process import NeuralProcess
 from learning.reference import Oracle, Probe
+from learning.registry import info
 from learning.ssnp import SSNP
 from learning.statistician import NSBaseline
 
 MODEL_CLASSES: dict[str, type[nn.Module]] = {
-    "ssnp": SSNP,
-    "np": NeuralProcess,
-    "ns": NSBaseline,
-    "oracle": Oracle,
-    "probe": Probe,
+    cls.name: cls for cls in (SSNP, NeuralProcess, NSBaseline, Oracle, Probe)
 }
-REFERENCE_MODELS = ("oracle", "probe")
 
 
 def build_model(name: str, cfg: ModelConfig, feature_dim: int, param_dim: int = 0) -> nn.Module:
     """A freshly initialised model of the given name; ``param_dim`` is the number of door
     parameters the reference models read."""
-    if name in REFERENCE_MODELS:
+    if info(name).reference:
         return MODEL_CLASSES[name](cfg, feature_dim, param_dim)
     return MODEL_CLASSES[name](cfg, feature_dim)
-
-
-def trains_on_params(name: str) -> bool:
-    """Whether the model of that name reads the doors' true parameters in training."""
-    return name in REFERENCE_MODELS

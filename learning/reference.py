@@ -90,6 +90,11 @@ class Probe(RewardModel):
         """The estimated standardised parameters (B, P) of doors given by their images."""
         return self.reader(images)
 
+    @property
+    def phase_parts(self) -> tuple[nn.Module, nn.Module]:
+        """What pretraining trains (the reader), then finetuning (the action model)."""
+        return self.reader, self.actions
+
     def pretrain_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """Phase 1: squared error of the standardised parameters, averaged over them."""
         error = (self.reader(batch.images) - self.param_scale.normalise(batch.params)).square()

@@ -31,19 +31,8 @@ from doors.atomic import save_figure, write_json, write_text
 from doors.cli import ArgumentParser
 from learning.errors import ReportError
 from learning.metrics import ci95
+from learning.registry import MODELS, info
 
-MODEL_ORDER = ("ssnp", "np", "ns", "oracle", "probe")
-MODEL_LABELS = {
-    "ssnp": "SSNP",
-    "np": "NP",
-    "ns": "NS (finetuned)",
-    "oracle": "oracle (true params)",
-    "probe": "probe (params from images)",
-}
-MODEL_COLORS = {"ssnp": "C0", "np": "C1", "ns": "C2", "oracle": "C3", "probe": "C7"}
-REFERENCES = ("oracle", "probe")
-"""Reference models that see the doors' true parameters in training (learning/reference.py):
-drawn dashed, without bands, and left out of the claims."""
 PLATEAU_X = 4
 """Claim 2: the paper's SSNP stops improving after about 4 context actions."""
 NS_FLAT_TOLERANCE = 0.01
@@ -118,7 +107,7 @@ class Grid:
             self.groups.setdefault(r.key, []).append(r)
         self.main_images = max(k[2] for k in self.groups)
         self.fractions = sorted({k[1] for k in self.groups})
-        self.models = [m for m in MODEL_ORDER if any(k[0] == m for k in self.groups)]
+        self.models = [m for m in MODELS if any(k[0] == m for k in self.groups)]
         self.ablation_images = sorted({k[2] for k in self.groups if k[0] == "ssnp"})
         self.reward_std = float(self.results[0].metrics["reward_std"])
         # Regret of a uniformly random candidate; runs evaluated before it was recorded lack it.
@@ -346,18 +335,11 @@ def plot_models(
     fig, axes = _panels(len(g.fractions), title)
     for ax, f in zip(axes, g.fractions, strict=True):
         for model in g.models:
-            curve = g.curve(model, f, metric)
-            if curve and model in REFERENCES:
-                ax.plot(
-                    curve.x,
-                    curve.mean,
-                    ls="--",
-                    lw=1.2,
-                    label=MODEL_LABELS[model],
-                    color=MODEL_COLORS[model],
-                )
+            curve, about = g.curve(model, f, metric), info(model)
+            if curve and about.reference:  # dashed, without a band
+                ax.plot(curve.x, curve.mean, ls="--", lw=1.2, label=about.label, color=about.color)
             elif curve:
-                _band(ax, curve, MODEL_LABELS[model], MODEL_COLORS[model])
+                _band(ax, curve, about.label, about.color)
         if reference is not None:
             ax.axhline(reference[0], color="k", lw=1, ls=":", label=reference[1])
         ax.set(title=f"{percent(f)} labeled", xlabel="labeled actions of the test door x")
@@ -397,7 +379,7 @@ def train_time_rows(g: Grid) -> list[dict[str, Any]]:
                 continue
             row = {"model": model, "labeled": f, "n_seeds": len(runs)}
             fields = ["train_seconds"]
-            if model in ("ns", "probe"):
+            if info(model).pretrains:
                 fields += ["pretrain_seconds", "finetune_seconds"]
             for field in fields:
                 values = [float(r.summary[field]) for r in runs if field in r.summary]
@@ -417,22 +399,22 @@ def plot_train_time(rows: list[dict[str, Any]], fractions: list[float], path: Pa
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    width = 0.8 / len(MODEL_ORDER)
-    for j, model in enumerate(MODEL_ORDER):
+    width = 0.8 / len(MODELS)
+    for j, model in enumerate(MODELS):
         for i, f in enumerate(fractions):
             row = next((r for r in rows if r["model"] == model and r["labeled"] == f), None)
             if row is None:
                 continue
-            pos = i + (j - (len(MODEL_ORDER) - 1) / 2) * width
-            color = MODEL_COLORS[model]
-            label = MODEL_LABELS[model] if i == 0 else None
+            pos = i + (j - (len(MODELS) - 1) / 2) * width
+            color, name = info(model).color, info(model).label
+            label = name if i == 0 else None
             if "pretrain_seconds" in row and "finetune_seconds" in row:
                 ax.bar(
                     pos,
                     row["pretrain_seconds"],
                     width,
                     color=color,
-                    label=f"{MODEL_LABELS[model]}: pretraining" if i == 0 else None,
+                    label=f"{name}: pretraining" if i == 0 else None,
                 )
                 ax.bar(
                     pos,
@@ -442,7 +424,7 @@ def plot_train_time(rows: list[dict[str, Any]], fractions: list[float], path: Pa
                     color=color,
                     alpha=0.5,
                     hatch="//",
-                    label=f"{MODEL_LABELS[model]}: finetuning" if i == 0 else None,
+                    label=f"{name}: finetuning" if i == 0 else None,
                 )
             else:
                 ax.bar(pos, row["total_seconds"], width, color=color, label=label)
@@ -592,7 +574,7 @@ def _time_lines(g: Grid, time_rows: list[dict[str, Any]]) -> list[str]:
             [
                 [
                     percent(r["labeled"]),
-                    MODEL_LABELS[r["model"]],
+                    info(r["model"]).label,
                     str(r["n_seeds"]),
                     _seconds(r, "train_seconds"),
                     _seconds(r, "pretrain_seconds"),

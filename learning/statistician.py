@@ -135,6 +135,11 @@ class NSBaseline(nn.Module):
     def context(self, images: Tensor) -> Tensor:
         return self.statistician.context(images)
 
+    @property
+    def phase_parts(self) -> tuple[nn.Module, nn.Module]:
+        """What pretraining trains (the statistician), then finetuning (the reward MLP)."""
+        return self.statistician, self.head
+
     def pretrain_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """Phase 1: the statistician's ``L_X`` averaged over the batch's doors, and its terms."""
         loss, terms, _ = self.statistician.loss(batch.images, beta, generator)

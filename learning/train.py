@@ -58,8 +58,9 @@ from learning.data import (
     with_context,
 )
 from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
-from learning.models import MODEL_CLASSES, build_model, trains_on_params
+from learning.models import MODEL_CLASSES, build_model
 from learning.predictor import predictive_moments
+from learning.registry import info
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
 # Fields that may change when a run is resumed; any other difference is a ConfigError.
@@ -107,13 +108,11 @@ def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
                 action_steps=cfg.action_steps,
             )
         ]
-    if model.name in ("np", "oracle"):
+    if not info(model.name).pretrains:
         return [Phase("train", epochs, "labeled", model.loss, list(model.parameters()), True)]
-    # ns and probe: an image part trained on every door, then a reward part on the labeled
-    # doors with the image part frozen.
-    image_part, reward_part = (
-        (model.statistician, model.head) if model.name == "ns" else (model.reader, model.actions)
-    )
+    # An image part trained on every door, then a reward part on the labeled doors with the
+    # image part frozen.
+    image_part, reward_part = model.phase_parts
     return [
         Phase("pretrain", epochs, "all", model.pretrain_loss, list(image_part.parameters()), False),
         Phase(
@@ -201,7 +200,7 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         cfg.labeled,
         cfg.seed,
         images_per_door=cfg.images_per_door if MODEL_CLASSES[cfg.model].uses_images else 0,
-        with_params=trains_on_params(cfg.model),
+        with_params=info(cfg.model).reference,
     )
     splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
     if len(splits.labeled) == 0:
@@ -301,7 +300,7 @@ def _summary(run: Run) -> dict[str, Any]:
         "device": str(run.plan.device),
         **{k: v for k, v in run.data_info.items() if k.startswith("n_")},
     }
-    if cfg.model in ("ns", "probe"):  # the models with an image phase and a reward phase
+    if info(cfg.model).pretrains:  # an image phase and a reward phase
         summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)
         summary["finetune_seconds"] = seconds.get("finetune", 0.0)
     return summary

@@ -16,6 +16,7 @@ from _tiny_store import write_splits
 
 from doors.store import GenerateConfig
 from learning.config import ModelConfig, TrainConfig
+from learning.registry import info
 
 TINY = ModelConfig(
     image_size=16, channels=(8, 16), hidden=32, c_dim=8, z_dim=4, ca_dim=8, predict_samples=4
@@ -197,6 +198,6 @@ def fake_summary(model: str, labeled: float, seed: int) -> dict:
     """A ``summary.json``: the SSNP trains in 10 s, the NS and the probe in 6 + 8 s, the NP
     and the oracle in 3 s."""
     summary = {"model": model, "labeled": labeled, "seed": seed}
-    if model in ("ns", "probe"):
+    if info(model).pretrains:
         return summary | {"train_seconds": 14.0, "pretrain_seconds": 6.0, "finetune_seconds": 8.0}
     return summary | {"train_seconds": {"ssnp": 10.0, "np": 3.0, "oracle": 3.0}[model]}

@@ -10,10 +10,13 @@ import torch
 from learning_fakes import TINY
 from torch.distributions import Normal
 
+from learning.config import TrainConfig
 from learning.data import Batch
-from learning.models import build_model
+from learning.models import MODEL_CLASSES, build_model
 from learning.modules import floored_std, kl, masked_mean, prepare_images
 from learning.predictor import predictive_moments
+from learning.registry import MODELS, REGISTRY
+from learning.train import phases
 
 F = 4  # planning.ActionSpace.feature_dim
 
@@ -30,6 +33,16 @@ def random_batch(n_doors=6, m=3, n=5, resolution=32, seed=0) -> Batch:
             0, 256, (n_doors, m, resolution, resolution, 3), generator=g, dtype=torch.uint8
         ),
     )
+
+
+def test_every_registered_model_has_its_class_and_trains_as_the_registry_says():
+    assert tuple(MODEL_CLASSES) == MODELS
+    for about in REGISTRY:
+        model = build_model(about.name, TINY, F, param_dim=3)
+        assert model.name == about.name
+        stages = phases(model, TrainConfig(model=about.name, finetune_epochs=7))
+        expected = [("pretrain", about.epochs), ("finetune", 7)] if about.pretrains else None
+        assert [(p.name, p.epochs) for p in stages] == (expected or [("train", about.epochs)])
 
 
 @pytest.mark.parametrize("name", ["ssnp", "np", "ns"])
