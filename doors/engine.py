@@ -245,7 +245,7 @@ def add_arguments(parser: argparse.ArgumentParser, cap: str) -> None:
         choices=ENGINES,
         default="local",
         help=f"where the work runs: local processes, or Ray tasks ({RAY_EXTRA}; "
-        "docs/distributed.md)",
+        "docs/distributed.md) (default: %(default)s)",
     )
     parser.add_argument(
         "--ray-address",

@@ -9,11 +9,8 @@ see docs/learning.md and docs/benchmarks.md.
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import inspect
 import json
-import textwrap
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -234,21 +231,10 @@ LEGACY_VALUES = {
 
 CHOICES = {"model": MODELS, "device": DEVICES, "encoder": ENCODERS}
 """The fields whose values are one of a fixed set."""
-
-
-def field_docs(cls: type) -> dict[str, str]:
-    """Each field's docstring (the string under it in the class body), whitespace collapsed."""
-    body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0].body
-    docs = {}
-    for node, after in zip(body, body[1:], strict=False):
-        if (
-            isinstance(node, ast.AnnAssign)
-            and isinstance(after, ast.Expr)
-            and isinstance(after.value, ast.Constant)
-            and isinstance(after.value.value, str)
-        ):
-            docs[node.target.id] = " ".join(after.value.value.split())
-    return docs
+SPECIAL_DEFAULTS = {
+    "epochs": "per model: " + ", ".join(f"{m} {n}" for m, n in DEFAULT_EPOCHS.items()),
+}
+"""Defaults the flags' help states in words, where the field's default is None."""
 
 
 def override(cfg: TrainConfig, values: dict[str, Any]) -> TrainConfig:

@@ -47,6 +47,7 @@ from tqdm import tqdm
 from doors import engine as engines
 from doors.atomic import write_json
 from doors.cli import ArgumentParser
+from doors.config_flags import given_values
 from doors.errors import DatasetError, EngineError, TaskFailed
 from doors.store import open_test_split
 from learning import adapt, evaluate, report
@@ -335,8 +336,11 @@ def _words(value: Any) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from learning import train
+
     parser = ArgumentParser(
         prog="python -m learning.experiments",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
         description="Train and evaluate the paper's grid (skipping complete runs), run the "
         "adaptive deployment loop, and write report.md, summary.json and the figures.",
     )
@@ -352,7 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", default="reports/paper", help="report directory (default: %(default)s)"
     )
     parser.add_argument("--runs-dir", help="where the runs live (default: OUT/runs)")
-    parser.add_argument("--models", nargs="+", choices=MODELS, default=list(MODELS))
+    parser.add_argument(
+        "--models", nargs="+", choices=MODELS, default=list(MODELS), help="default: all"
+    )
     parser.add_argument(
         "--fractions",
         nargs="+",
@@ -368,7 +374,8 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         type=int,
         default=list(DEFAULT_IMAGES_PER_DOOR),
-        help="SSNP ablation values; the largest the dataset stores is the main grid's",
+        help="SSNP ablation values; the largest the dataset stores is the main grid's "
+        "(default: %(default)s)",
     )
     parser.add_argument(
         "--jobs",
@@ -378,19 +385,17 @@ def build_parser() -> argparse.ArgumentParser:
         "(default: %(default)s; on a 2-core CPU, 2 gives 1.2-1.4x the throughput)",
     )
     engines.add_arguments(parser, "--jobs")
-    train = parser.add_argument_group("passed to learning.train (quick runs)")
-    length = train.add_mutually_exclusive_group()
-    length.add_argument("--epochs", type=int, help="epochs of every model (default: the model's)")
+    group = parser.add_argument_group("passed to learning.train (quick runs)")
+    length = group.add_mutually_exclusive_group()
+    train.config_flags(length, TrainConfig(), only=["epochs"])
     length.add_argument(
         "--epoch-scale",
         type=float,
         help="scale each model's default epochs (and the NS finetuning's) by S, keeping "
         "their ratios: the quick-run knob",
     )
-    train.add_argument("--max-doors", type=int, help="train on the first N training doors")
-    train.add_argument("--batch-size", type=int, help="doors per batch")
-    train.add_argument("--device", choices=("auto", "cpu", "cuda"), help="training device")
-    train.add_argument(
+    train.config_flags(group, TrainConfig(), only=[f for f in SHARED_FIELDS if f != "epochs"])
+    group.add_argument(
         "--train-args",
         type=shlex.split,
         default="",
@@ -404,12 +409,21 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="*",
         choices=MODELS,
         default=list(ADAPTING_MODELS),
-        help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip)",
+        help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip; "
+        "default: %(default)s)",
     )
     ev.add_argument(
-        "--adapt-steps", type=int, default=adapt.STEPS, help="reported interactions per door"
+        "--adapt-steps",
+        type=int,
+        default=adapt.STEPS,
+        help="reported interactions per door (default: %(default)s)",
     )
-    ev.add_argument("--adapt-cap", type=int, default=adapt.CAP, help="attempts before giving up")
+    ev.add_argument(
+        "--adapt-cap",
+        type=int,
+        default=adapt.CAP,
+        help="attempts before giving up (default: %(default)s)",
+    )
     ev.add_argument("--adapt-doors", type=int, help="adapt on the first N test doors")
     return parser
 
@@ -441,6 +455,8 @@ def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None
 
 GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door")
 """The TrainConfig fields each run's place in the grid sets."""
+SHARED_FIELDS = ("epochs", "max_doors", "batch_size", "device")
+"""The TrainConfig fields that have flags of their own here (learning.train's), for every run."""
 
 
 def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
@@ -448,11 +464,7 @@ def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     epochs, then the shared flags and ``--train-args``."""
     from learning import train
 
-    shared = {
-        flag: getattr(args, flag)
-        for flag in ("epochs", "max_doors", "batch_size", "device")
-        if getattr(args, flag) is not None
-    }
+    shared = given_values(args, TrainConfig, only=SHARED_FIELDS)
     extra = train.build_parser()
     extra.prog = "python -m learning.experiments --train-args"  # its errors name this flag
     values = train.explicit_values(extra.parse_args(args.train_args))

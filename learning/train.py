@@ -23,9 +23,7 @@ import json
 import math
 import sys
 import time
-import types
-import typing
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -37,15 +35,9 @@ from tqdm import tqdm
 
 from doors.atomic import save_torch, write_json, write_text
 from doors.cli import ArgumentParser
+from doors.config_flags import add_flags, given_values
 from doors.dataset import DatasetError, DoorDataset
-from learning.config import (
-    CHOICES,
-    DEFAULT_EPOCHS,
-    ModelConfig,
-    TrainConfig,
-    field_docs,
-    override,
-)
+from learning.config import CHOICES, SPECIAL_DEFAULTS, ModelConfig, TrainConfig, override
 from learning.data import (
     Batch,
     DoorSplits,
@@ -580,59 +572,18 @@ def build_parser() -> ArgumentParser:
     return p
 
 
-SPECIAL_DEFAULTS = {
-    "epochs": "per model: " + ", ".join(f"{m} {n}" for m, n in DEFAULT_EPOCHS.items()),
-}
-"""Defaults the help states in words, where the field's default is None."""
-
-
-def config_flags(parser: argparse._ActionsContainer, defaults: Any) -> None:
-    """Add ``--field-name`` for every field of the dataclass ``defaults`` (nested dataclasses
-    aside): its type from the annotation, its help from the field's docstring and default.
-    Every flag defaults to None, so that the flags given explicitly can be told apart (what
-    ``--resume`` applies on top of a saved run)."""
-    docs = field_docs(type(defaults))
-    hints = typing.get_type_hints(type(defaults))
-    for f in dataclasses.fields(defaults):
-        if dataclasses.is_dataclass(hints[f.name]):
-            continue
-        value = getattr(defaults, f.name)
-        base = _base_type(hints[f.name])
-        options: dict[str, Any] = {"choices": CHOICES.get(f.name)}
-        if base is bool:
-            options.update(type=_boolean, metavar="{true,false}")
-            shown = str(value).lower()
-        elif typing.get_origin(base) is tuple:
-            options.update(type=typing.get_args(base)[0], nargs="+")
-            shown = " ".join(map(str, value))
-        else:
-            options["type"] = base
-            shown = SPECIAL_DEFAULTS.get(f.name, value)
-        default = "" if shown is None else f" (default: {shown})"
-        help_text = (docs.get(f.name, "") + default).replace("%", "%%")
-        parser.add_argument(f"--{f.name.replace('_', '-')}", help=help_text, **options)
-
-
-def _base_type(annotation: Any) -> Any:
-    """``int`` of ``int | None``; anything else as it is."""
-    args = [a for a in typing.get_args(annotation) if a is not type(None)]
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType) and len(args) == 1:
-        return args[0]
-    return annotation
-
-
-def _boolean(text: str) -> bool:
-    if text.lower() in ("true", "1", "yes"):
-        return True
-    if text.lower() in ("false", "0", "no"):
-        return False
-    raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
+def config_flags(
+    parser: argparse._ActionsContainer, defaults: Any, only: Collection[str] | None = None
+) -> None:
+    """``--field-name`` for every field of the config dataclass ``defaults`` (or the fields
+    in ``only``), by :func:`doors.config_flags.add_flags`, with the fields' fixed choices
+    and the defaults stated in words (learning.config's ``CHOICES``, ``SPECIAL_DEFAULTS``)."""
+    add_flags(parser, defaults, only=only, choices=CHOICES, described=SPECIAL_DEFAULTS)
 
 
 def explicit_values(args: argparse.Namespace) -> dict[str, Any]:
     """The configuration fields set by flags (of TrainConfig and ModelConfig alike)."""
-    names = [f.name for cls in (TrainConfig, ModelConfig) for f in dataclasses.fields(cls)]
-    return {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
+    return given_values(args, TrainConfig, ModelConfig)
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:

@@ -9,9 +9,10 @@ import pytest
 from _tiny_store import write_store as write_tiny_store
 from learning_fakes import fake_metrics, fake_summary, write_store
 
+from doors.config_flags import field_docs
 from learning import experiments as ex
 from learning import report
-from learning.config import TrainConfig
+from learning.config import DEVICES, TrainConfig
 from learning.errors import TrainingError
 
 
@@ -71,6 +72,14 @@ def grid_argv(store, out, *extra):
         "--adapt-models",
         *extra,
     ]
+
+
+def test_the_grids_training_flags_are_trainconfig_fields():
+    parser, docs = ex.build_parser(), field_docs(TrainConfig)
+    for name in ex.SHARED_FIELDS:
+        action = parser._option_string_actions["--" + name.replace("_", "-")]
+        assert action.help.startswith(docs[name].replace("%", "%%")), name
+    assert parser._option_string_actions["--device"].choices == DEVICES
 
 
 def test_plan_grid_main_runs_then_the_ssnp_ablation():

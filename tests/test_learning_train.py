@@ -15,8 +15,9 @@ from learning_fakes import tiny_config
 
 import learning
 import learning.train
+from doors.config_flags import field_docs
 from doors.dataset import labeled_mask
-from learning.config import ModelConfig, TrainConfig, field_docs
+from learning.config import ModelConfig, TrainConfig
 from learning.train import build_parser, config_from_args, main, train
 
 

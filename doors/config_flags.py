@@ -1,0 +1,103 @@
+"""Command-line flags from a dataclass's fields: one ``--field-name`` per field, its type from the
+annotation, its help from the field's docstring (the string under it) and its default.
+
+So a configuration is declared once, as a dataclass, and its CLI follows it. Used by
+``learning.train`` (every ``TrainConfig`` and ``ModelConfig`` field) and ``learning.experiments``
+(the fields it passes on to each run). Pure standard library.
+
+Every flag defaults to None, so that the flags given explicitly can be told from the others
+(:func:`given_values`); the dataclass's own default is what applies, and the help states it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import dataclasses
+import inspect
+import textwrap
+import types
+import typing
+from collections.abc import Collection, Mapping, Sequence
+from typing import Any
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """Each field's docstring (the string under it in the class body), whitespace collapsed."""
+    body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0].body
+    docs = {}
+    for node, after in zip(body, body[1:], strict=False):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(after, ast.Expr)
+            and isinstance(after.value, ast.Constant)
+            and isinstance(after.value.value, str)
+        ):
+            docs[node.target.id] = " ".join(after.value.value.split())
+    return docs
+
+
+def add_flags(
+    parser: argparse._ActionsContainer,
+    defaults: Any,
+    *,
+    only: Collection[str] | None = None,
+    choices: Mapping[str, Sequence[Any]] | None = None,
+    described: Mapping[str, str] | None = None,
+) -> None:
+    """Add ``--field-name`` for every field of the dataclass instance ``defaults`` (nested
+    dataclasses aside), or for the fields named in ``only``.
+
+    ``bool`` fields take ``true``/``false``, ``tuple[T, ...]`` fields one or more ``T``, and
+    ``T | None`` fields a ``T``. ``choices`` (field -> allowed values) restricts a flag;
+    ``described`` (field -> text) states a default in words, for a field whose default is None.
+    The help is the field's docstring, then ``(default: ...)``.
+    """
+    docs = field_docs(type(defaults))
+    hints = typing.get_type_hints(type(defaults))
+    for f in dataclasses.fields(defaults):
+        if dataclasses.is_dataclass(hints[f.name]) or (only is not None and f.name not in only):
+            continue
+        value = getattr(defaults, f.name)
+        base = _base_type(hints[f.name])
+        options: dict[str, Any] = {"choices": (choices or {}).get(f.name)}
+        if base is bool:
+            options.update(type=boolean, metavar="{true,false}")
+            shown = str(value).lower()
+        elif typing.get_origin(base) is tuple:
+            options.update(type=typing.get_args(base)[0], nargs="+")
+            shown = " ".join(map(str, value))
+        else:
+            options["type"] = base
+            shown = (described or {}).get(f.name, value)
+        default = "" if shown is None else f" (default: {shown})"
+        help_text = (docs.get(f.name, "") + default).replace("%", "%%")
+        parser.add_argument(f"--{f.name.replace('_', '-')}", help=help_text, **options)
+
+
+def given_values(
+    args: argparse.Namespace, *classes: type, only: Collection[str] | None = None
+) -> dict[str, Any]:
+    """The fields of the dataclasses ``classes`` (or those of them named in ``only``) that
+    flags of :func:`add_flags` set in ``args``: field name -> value; a flag not given is None
+    and left out."""
+    names = [f.name for cls in classes for f in dataclasses.fields(cls)]
+    names = [name for name in names if only is None or name in only]
+    return {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
+
+
+def boolean(text: str) -> bool:
+    """``true``/``1``/``yes`` or ``false``/``0``/``no`` (any case), as an argparse type."""
+    if text.lower() in ("true", "1", "yes"):
+        return True
+    if text.lower() in ("false", "0", "no"):
+        return False
+    raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
+
+
+def _base_type(annotation: Any) -> Any:
+    """``int`` of ``int | None``; anything else as it is."""
+    args = [a for a in typing.get_args(annotation) if a is not type(None)]
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType) and len(args) == 1:
+        return args[0]
+    return annotation

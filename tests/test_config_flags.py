@@ -1,0 +1,101 @@
+"""doors.config_flags: a dataclass's fields become typed, documented flags that set them."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+
+import pytest
+
+from doors.config_flags import add_flags, boolean, field_docs, given_values
+
+
+@dataclass(frozen=True)
+class Inner:
+    depth: int = 2
+    """How deep."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """A configuration of every kind of field."""
+
+    name: str = "door"
+    """What it is called."""
+    size: int | None = None
+    """Its size; None: as large as it gets."""
+    share: float = 0.5
+    """The share of 100 % it takes."""
+    loud: bool = False
+    """Whether it says so."""
+    widths: tuple[int, ...] = (1, 2)
+    """One width per layer."""
+    colour: str = "red"
+    undocumented: int = 3
+    inner: Inner = field(default_factory=Inner)
+    """Nested: no flag of its own."""
+
+
+def parser_of(**options) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="p")
+    add_flags(parser, Settings(), **options)
+    return parser
+
+
+def test_field_docs_are_the_strings_under_the_fields():
+    docs = field_docs(Settings)
+    assert docs["size"] == "Its size; None: as large as it gets."
+    assert docs["share"] == "The share of 100 % it takes."
+    assert "colour" not in docs and "undocumented" not in docs
+
+
+def test_every_field_is_a_typed_flag_that_defaults_to_none():
+    parser = parser_of()
+    flags = {a.dest: a for a in parser._actions if a.dest != "help"}
+    assert list(flags) == ["name", "size", "share", "loud", "widths", "colour", "undocumented"]
+    assert vars(parser.parse_args([])) == dict.fromkeys(flags)
+    args = parser.parse_args(
+        ["--size", "4", "--share", "0.25", "--loud", "YES", "--widths", "3", "4", "5"]
+    )
+    assert (args.size, args.share, args.loud, args.widths) == (4, 0.25, True, [3, 4, 5])
+    assert parser.parse_args(["--loud", "false"]).loud is False
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--size", "big"])
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--loud", "maybe"])
+
+
+def test_help_is_the_docstring_and_the_default():
+    flags = {a.dest: a.help for a in parser_of(described={"size": "the most"})._actions}
+    assert flags["name"] == "What it is called. (default: door)"
+    assert flags["size"] == "Its size; None: as large as it gets. (default: the most)"
+    assert flags["share"] == "The share of 100 %% it takes. (default: 0.5)"  # argparse's %
+    assert flags["loud"] == "Whether it says so. (default: false)"
+    assert flags["widths"] == "One width per layer. (default: 1 2)"
+    assert flags["undocumented"] == " (default: 3)"
+    assert "(default" not in parser_of()._option_string_actions["--size"].help
+    parser_of().format_help()  # the % signs are escaped for argparse
+
+
+def test_only_and_choices():
+    parser = parser_of(only=["colour", "share"], choices={"colour": ("red", "blue")})
+    assert [a.dest for a in parser._actions if a.dest != "help"] == ["share", "colour"]
+    assert parser.parse_args(["--colour", "blue"]).colour == "blue"
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--colour", "green"])
+
+
+def test_given_values_are_the_flags_set():
+    parser = parser_of()
+    add_flags(parser, Inner())  # the nested dataclass's fields, as flags of their own
+    args = parser.parse_args(["--size", "0", "--loud", "false", "--name", "x", "--depth", "5"])
+    assert given_values(args, Settings) == {"name": "x", "size": 0, "loud": False}
+    assert given_values(args, Settings, only=["size", "share"]) == {"size": 0}
+    both = given_values(args, Settings, Inner)
+    assert both == {"name": "x", "size": 0, "loud": False, "depth": 5}
+
+
+def test_boolean_names_what_it_expected():
+    assert boolean("True") is True and boolean("0") is False
+    with pytest.raises(argparse.ArgumentTypeError, match="expected true or false, got 'y'"):
+        boolean("y")
