@@ -210,23 +210,15 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> TrainConfig:
-        """Inverse of :meth:`to_dict`; unknown keys are a ConfigError. A key missing from a
-        configuration saved before its field existed takes the value that reproduces how that
-        run was trained (LEGACY_VALUES), not today's default."""
-        values = {**LEGACY_VALUES["train"], **values}
-        model = {**LEGACY_VALUES["model"], **values.pop("model_config", {})}
+        """Inverse of :meth:`to_dict`; unknown keys are a ConfigError, missing ones take
+        today's defaults."""
+        values = dict(values)
+        model = dict(values.pop("model_config", {}))
         if "channels" in model:
             model["channels"] = tuple(model["channels"])
         _known(cls, values)
         _known(ModelConfig, model)
         return cls(**values, model_config=ModelConfig(**model))
-
-
-LEGACY_VALUES = {
-    "train": {"action_steps": 0},
-    "model": {"context_prior": False, "subset_decoding": False},
-}
-"""Fields added after runs were saved, with the value those runs were trained with."""
 
 
 CHOICES = {"model": MODELS, "device": DEVICES, "encoder": ENCODERS}

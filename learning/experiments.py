@@ -151,9 +151,6 @@ def check_runs_dir(runs_dir: Path, record: dict[str, Any]) -> None:
     record = json.loads(json.dumps(record))  # as it is stored: tuples become lists
     if path.exists():
         previous = json.loads(path.read_text())
-        options = previous.get("train_options", {})
-        # Runs directories made when the options were command lines: none is no option.
-        previous["train_options"] = {k: v or {} for k, v in options.items()}
         if previous != record:
             raise ExperimentError(
                 f"{runs_dir} holds runs made with {previous}, not {record}; "

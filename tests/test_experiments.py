@@ -353,12 +353,3 @@ def test_train_args_set_config_fields_but_not_the_grids(store, tmp_path, monkeyp
             ex.main([*argv, "--out", str(tmp_path / "x"), "--train-args", extra])
         err = capsys.readouterr().err
         assert exit_info.value.code == 2 and message in err and err.count("\n") == 1
-
-
-def test_a_runs_dir_from_when_options_were_command_lines_is_still_accepted(tmp_path):
-    runs = tmp_path / "runs"
-    runs.mkdir()
-    (runs / "grid.json").write_text(json.dumps({"data": "d", "train_options": {"np": []}}))
-    ex.check_runs_dir(runs, {"data": "d", "train_options": {"np": {}}})
-    with pytest.raises(ex.ExperimentError, match="another --out"):
-        ex.check_runs_dir(runs, {"data": "d", "train_options": {"np": {"epochs": 3}}})
