@@ -35,7 +35,7 @@ import json
 import os
 import shlex
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import partial
@@ -58,6 +58,10 @@ from learning.registry import ADAPTING_MODELS, MODELS, info
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
+GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door")
+"""The TrainConfig fields each run's place in the grid sets."""
+SHARED_FIELDS = ("epochs", "max_doors", "batch_size", "device")
+"""The TrainConfig fields that have flags of their own here (learning.train's), for every run."""
 DEMO_GENERATE = "python -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo"
 """The demo's dataset (``make demo`` runs it first); 32 pixels is what the models see anyway."""
 DEMO = {
@@ -145,6 +149,21 @@ def train_run(cfg: TrainConfig, resume: bool, progress: bool) -> None:
     train.train(cfg, resume=resume, progress=progress)
 
 
+@dataclass(frozen=True)
+class RunSteps:
+    """What the grid does with each run, where the run is worked on: the real steps by default.
+
+    A caller (a test) may pass others; where runs go to other processes (``--jobs``, Ray),
+    each must be a function those processes can import by name, or a partial of one."""
+
+    train_run: Callable[[TrainConfig, bool, bool], None] = train_run
+    """``train_run(cfg, resume, progress)``: train one run in this process."""
+    evaluate_run: Callable[..., dict[str, Any]] = evaluate.evaluate_run
+    """``evaluate_run(run_dir, data, images_per_door=m, **eval_options) -> metrics``."""
+    plot_curves: Callable[[dict[str, Any], Path], None] = evaluate.plot_curves
+    """``plot_curves(metrics, path)``: one run's figure."""
+
+
 def check_runs_dir(runs_dir: Path, record: dict[str, Any]) -> None:
     """Refuse a runs directory made for another dataset or other training options."""
     path = runs_dir / "grid.json"
@@ -184,12 +203,14 @@ def run_one(
     eval_options: dict[str, Any],
     wait: bool = True,
     quiet: bool = False,
+    steps: RunSteps | None = None,
 ) -> dict[str, Any] | None:
     """Bring one run to ``complete`` (train or resume, then evaluate); returns its metrics.
 
     Returns None, doing nothing, when another process holds the run and ``wait`` is False.
-    ``quiet`` hides the training progress bar.
+    ``quiet`` hides the training progress bar; ``steps`` default to the real ones.
     """
+    steps = steps or RunSteps()
     run_dir = runs_dir / spec.name
     with run_lock(runs_dir, spec.name, wait) as held:
         if not held:
@@ -198,17 +219,17 @@ def run_one(
         if status in ("new", "interrupted"):
             cfg = train_config(spec, data, run_dir, options.get(spec.model, {}))
             try:
-                train_run(cfg, resume=status == "interrupted", progress=not quiet)
+                steps.train_run(cfg, status == "interrupted", not quiet)
             except LearningError as exc:  # a DatasetError (a damaged store) goes up as it is
                 raise RunFailed(f"training {spec.name} failed: {exc}") from exc
             if not (run_dir / "summary.json").exists():
                 raise RunFailed(f"training {spec.name} wrote no summary.json into {run_dir}")
         if status != "complete":
-            metrics = evaluate.evaluate_run(
+            metrics = steps.evaluate_run(
                 run_dir, data, images_per_door=spec.images_per_door, **eval_options
             )
             write_json(run_dir / "metrics.json", metrics)
-            evaluate.plot_curves(metrics, run_dir / "curves.png")
+            steps.plot_curves(metrics, run_dir / "curves.png")
     return json.loads((run_dir / "metrics.json").read_text())
 
 
@@ -244,15 +265,17 @@ def run_grid(
     progress: bool = True,
     jobs: int = 1,
     engine: engines.Engine | None = None,
+    steps: RunSteps | None = None,
 ) -> list[report.RunResult]:
     """Complete every run of ``specs`` (skipping complete ones); their results, in order.
 
     ``options`` are each model's configuration fields (:func:`train_options`); ``jobs`` runs
     are worked on at once, in as many processes, or on ``engine`` if given. Runs another
-    process holds are left to the end, then waited for.
+    process holds are left to the end, then waited for. ``steps``: :func:`run_one`'s.
     """
     runs_dir.mkdir(parents=True, exist_ok=True)
     engine = engine or grid_engine(jobs)
+    steps = steps or RunSteps()  # made here: the workers get these functions, by name
     bar = tqdm(total=len(specs), desc="grid", unit="run", disable=not progress)
 
     def serial(work, pending):  # the bar names the run being worked on
@@ -260,7 +283,6 @@ def run_grid(
             bar.set_postfix_str(f"{spec.name} ({run_status(runs_dir / spec.name)})")
             yield spec, work(spec)
 
-    metrics: dict[str, dict[str, Any]] = {}
     pending = list(specs)
     with engine, bar:
         for wait in (False, True):
@@ -272,6 +294,7 @@ def run_grid(
                 eval_options=eval_options or {},
                 wait=wait,
                 quiet=not engine.in_process,
+                steps=steps,
             )
             deferred = []
             if engine.in_process:
@@ -282,17 +305,9 @@ def run_grid(
                 if result is None:
                     deferred.append(spec)
                 else:
-                    metrics[spec.name] = result
                     bar.update()
             pending = deferred
-    return [
-        report.RunResult(
-            spec.name,
-            metrics[spec.name],
-            json.loads((runs_dir / spec.name / "summary.json").read_text()),
-        )
-        for spec in specs
-    ]
+    return [report.RunResult.load(runs_dir / spec.name) for spec in specs]
 
 
 def adapt_runs(
@@ -450,12 +465,6 @@ def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None
         parser.error("--images-per-door values must be positive")
 
 
-GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door")
-"""The TrainConfig fields each run's place in the grid sets."""
-SHARED_FIELDS = ("epochs", "max_doors", "batch_size", "device")
-"""The TrainConfig fields that have flags of their own here (learning.train's), for every run."""
-
-
 def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     """Each model's configuration fields beyond the grid's (field -> value): the scaled
     epochs, then the shared flags and ``--train-args``."""
@@ -483,9 +492,27 @@ def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
     return options
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    argv = sys.argv[1:] if argv is None else argv
+@dataclass(frozen=True)
+class Experiment:
+    """What one invocation does, checked (:func:`plan_experiment`): the grid's runs, where they
+    live, how each is trained and evaluated, and the adaptive deployments after them."""
+
+    data: Path
+    out: Path
+    runs_dir: Path
+    specs: list[RunSpec]
+    options: dict[str, dict[str, Any]]
+    """Each model's configuration fields beyond the grid's (:func:`train_options`)."""
+    eval_options: dict[str, Any]
+    adapt_specs: list[RunSpec]
+    adapt_options: dict[str, Any]
+    command: str
+    """The command line, as the report names it."""
+
+
+def parse_arguments(parser: ArgumentParser, argv: list[str]) -> argparse.Namespace:
+    """The flags, with the demo's values as defaults under ``--demo``; a one-line error (exit
+    status 2) for a bad one."""
     args = parser.parse_args(argv)
     if args.demo:  # the demo's values become the defaults; explicit flags still win
         parser.set_defaults(**DEMO)
@@ -494,7 +521,12 @@ def main(argv: list[str] | None = None) -> int:
             args.epoch_scale = None
     _validate(parser, args)
     engines.check_arguments(parser, args)
-    data = Path(args.data).resolve()
+    return args
+
+
+def stored_images(parser: ArgumentParser, args: argparse.Namespace, data: Path) -> int:
+    """The images per door the dataset stores; a one-line error if it cannot be read or if
+    ``--images-per-door`` asks for more."""
     try:
         stored = open_test_split(data)["images"].shape[1]
     except DatasetError as exc:
@@ -502,48 +534,98 @@ def main(argv: list[str] | None = None) -> int:
     too_many = [m for m in args.images_per_door if m > stored]
     if too_many:
         parser.error(f"--images-per-door {too_many} exceed the {stored} images the dataset stores")
+    return stored
+
+
+def plan_experiment(parser: ArgumentParser, args: argparse.Namespace, command: str) -> Experiment:
+    """The :class:`Experiment` the parsed flags ask for (one-line errors as
+    :func:`stored_images` and :func:`train_options` give them)."""
+    data = Path(args.data).resolve()
+    stored = stored_images(parser, args, data)
     out = Path(args.out)
-    runs_dir = Path(args.runs_dir) if args.runs_dir else out / "runs"
-    options = train_options(args)
-    specs = plan_grid(args.models, args.fractions, args.seeds, args.images_per_door, stored)
-    eval_options = {"max_doors": args.max_test_doors}
-    adapt_specs = [
-        RunSpec(model, min(args.fractions), args.seeds[0], stored)
-        for model in args.adapt_models
-        if model in args.models
-    ]
+    return Experiment(
+        data=data,
+        out=out,
+        runs_dir=Path(args.runs_dir) if args.runs_dir else out / "runs",
+        specs=plan_grid(args.models, args.fractions, args.seeds, args.images_per_door, stored),
+        options=train_options(args),
+        eval_options={"max_doors": args.max_test_doors},
+        adapt_specs=[
+            RunSpec(model, min(args.fractions), args.seeds[0], stored)
+            for model in args.adapt_models
+            if model in args.models
+        ],
+        adapt_options={
+            "steps": args.adapt_steps,
+            "cap": args.adapt_cap,
+            "max_doors": args.adapt_doors,
+        },
+        command=command,
+    )
+
+
+def run_experiment(
+    plan: Experiment,
+    engine: engines.Engine,
+    steps: RunSteps | None = None,
+    write_report: Callable[..., Any] = report.write_report,
+    adapt_on_engine: bool = False,
+) -> list[report.RunResult]:
+    """Complete the grid's runs on ``engine`` (``steps``: :func:`run_one`'s), run the adaptive
+    deployments (on ``engine`` too if ``adapt_on_engine``, else here), and write the report
+    (``write_report``: :func:`learning.report.write_report`'s signature); the grid's results.
+
+    Raises ExperimentError for a runs directory of another dataset or other options, RunFailed
+    when a run fails.
+    """
+    check_runs_dir(plan.runs_dir, {"data": str(plan.data), "train_options": plan.options})
+    with engine:  # one pool or Ray session for the runs and the adaptive deployments
+        results = run_grid(
+            plan.specs,
+            plan.data,
+            plan.runs_dir,
+            plan.options,
+            plan.eval_options,
+            engine=engine,
+            steps=steps,
+        )
+        adapt_runs(
+            plan.adapt_specs,
+            plan.data,
+            plan.runs_dir,
+            plan.out,
+            plan.adapt_options,
+            engine=engine if adapt_on_engine else None,
+        )
+    section, numbers = adapt.load_adapt_section(plan.out / "adapt", plan.out)
+    write_report(
+        results, plan.out, adapt_section=section, adapt_summary=numbers, command=plan.command
+    )
+    return results
+
+
+def main(
+    argv: list[str] | None = None,
+    steps: RunSteps | None = None,
+    write_report: Callable[..., Any] = report.write_report,
+) -> int:
+    """The command line; returns the exit status: 0, 1 (a run failed), 2 (bad flags or data, a
+    runs directory of other options) or 130 (interrupted). ``steps`` and ``write_report``:
+    :func:`run_experiment`'s."""
+    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    args = parse_arguments(parser, argv)
+    plan = plan_experiment(parser, args, f"python -m learning.experiments {shlex.join(argv)}")
     engine = grid_engine(args.jobs, args.engine, args.ray_address, args.device)
     try:
-        check_runs_dir(runs_dir, {"data": str(data), "train_options": options})
-        with engine:  # one pool or Ray session for the runs and the adaptive deployments
-            results = run_grid(specs, data, runs_dir, options, eval_options, engine=engine)
-            adapt_runs(
-                adapt_specs,
-                data,
-                runs_dir,
-                out,
-                {
-                    "steps": args.adapt_steps,
-                    "cap": args.adapt_cap,
-                    "max_doors": args.adapt_doors,
-                },
-                engine=engine if args.engine == "ray" else None,
-            )
-        section, numbers = adapt.load_adapt_section(out / "adapt", out)
-        report.write_report(
-            results,
-            out,
-            adapt_section=section,
-            adapt_summary=numbers,
-            command=f"python -m learning.experiments {shlex.join(argv)}",
-        )
+        results = run_experiment(plan, engine, steps, write_report, args.engine == "ray")
     except (LearningError, DatasetError, EngineError) as exc:  # DatasetError: a damaged store
         print(f"error: {exc}", file=sys.stderr)
         return 1 if isinstance(exc, (RunFailed, TaskFailed)) else 2
     except KeyboardInterrupt:  # finished runs are kept; an interrupted one resumes
-        print(f"interrupted; run the same command again to resume {runs_dir}", file=sys.stderr)
+        print(f"interrupted; run the same command again to resume {plan.runs_dir}", file=sys.stderr)
         return 130
-    print(f"{len(results)} runs; report -> {out / 'report.md'}")
+    print(f"{len(results)} runs; report -> {plan.out / 'report.md'}")
     return 0
 
 

@@ -39,6 +39,8 @@ NS_FLAT_TOLERANCE = 0.01
 """Claim 3: NS counts as not adapting if its regret moves less than this between x=0 and 10."""
 COMPARABLE_TOLERANCE = 0.02
 """Claim 4: regrets within this (or within their summed 95 % half-widths) are comparable."""
+RUN_FILES = ("metrics.json", "summary.json")
+"""What makes a run count: its evaluation's metrics and its training's summary."""
 FIGURES = (
     "fig4_regret.png",
     "fig4_regret_optimum.png",
@@ -55,6 +57,12 @@ class RunResult:
     name: str
     metrics: dict[str, Any]
     summary: dict[str, Any]
+
+    @classmethod
+    def load(cls, run_dir: Path) -> RunResult:
+        """The evaluated run in ``run_dir``, from its ``metrics.json`` and ``summary.json``."""
+        metrics, summary = (json.loads((run_dir / n).read_text()) for n in RUN_FILES)
+        return cls(run_dir.name, metrics, summary)
 
     @property
     def key(self) -> tuple[str, float, int]:
@@ -73,16 +81,8 @@ class RunResult:
 
 def load_results(runs_dir: str | Path) -> list[RunResult]:
     """Every complete, evaluated run directly under ``runs_dir``, sorted by name."""
-    results = []
-    for run in sorted(Path(runs_dir).glob("*/metrics.json")):
-        summary = run.parent / "summary.json"
-        if summary.exists():
-            results.append(
-                RunResult(
-                    run.parent.name, json.loads(run.read_text()), json.loads(summary.read_text())
-                )
-            )
-    return results
+    runs = sorted(path.parent for path in Path(runs_dir).glob("*/metrics.json"))
+    return [RunResult.load(run) for run in runs if (run / "summary.json").exists()]
 
 
 @dataclass(frozen=True)

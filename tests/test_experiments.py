@@ -2,49 +2,66 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import os
 import threading
+from functools import partial
+from pathlib import Path
 
 import pytest
 from _tiny_store import write_store as write_tiny_store
 from learning_fakes import fake_metrics, fake_summary, write_store
 
+from doors.atomic import write_json
 from doors.config_flags import field_docs
+from learning import adapt, report
 from learning import experiments as ex
-from learning import report
-from learning.config import DEVICES, TrainConfig
+from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
 from learning.errors import TrainingError
+from learning.registry import MODELS
 
 
 class FakeTraining:
-    """Stands in for learning.train and learning.evaluate; counts what the grid asks of them."""
+    """Stands in for training, evaluation and the report (the grid's ``steps`` and
+    ``write_report``); counts what the grid asks of them."""
 
-    def __init__(self, monkeypatch, fail: bool = False):
+    def __init__(self, fail: bool = False):
         self.trained: list[tuple[TrainConfig, bool]] = []  # (configuration, resume)
         self.evaluated: list[str] = []
-        self.fail = fail
-        monkeypatch.setattr(ex, "train_run", self.train)
-        monkeypatch.setattr(ex.evaluate, "evaluate_run", self.evaluate)
-        monkeypatch.setattr(ex.evaluate, "plot_curves", lambda metrics, path: None)
         self.reported: list[int] = []  # the number of runs of each report
-        monkeypatch.setattr(
-            ex.report, "write_report", lambda results, out, **kw: self.reported.append(len(results))
+        self.fail = fail
+        self.steps = ex.RunSteps(
+            train_run=self.train, evaluate_run=self.evaluate, plot_curves=lambda metrics, path: None
         )
 
     def train(self, cfg, resume, progress):
         self.trained.append((cfg, resume))
         if self.fail:
             raise TrainingError("the loss became NaN")
-        run = ex.Path(cfg.out)
+        run = Path(cfg.out)
         run.mkdir(parents=True, exist_ok=True)
         (run / "last.pt").write_text("checkpoint")
         summary = fake_summary(cfg.model, cfg.labeled, cfg.seed)
         (run / "summary.json").write_text(json.dumps(summary))
 
     def evaluate(self, run_dir, data, images_per_door, **options):
-        self.evaluated.append(ex.Path(run_dir).name)
-        s = json.loads((ex.Path(run_dir) / "summary.json").read_text())
+        self.evaluated.append(Path(run_dir).name)
+        s = json.loads((Path(run_dir) / "summary.json").read_text())
         return fake_metrics(s["model"], s["labeled"], s["seed"], images_per_door)
+
+    def report(self, results, out, **options):
+        self.reported.append(len(results))
+
+    def main(self, argv: list[str], steps: ex.RunSteps | None = None) -> int:
+        """``learning.experiments``' command line with these steps (or ``steps``)."""
+        return ex.main(argv, steps=steps or self.steps, write_report=self.report)
+
+
+def train_in_a_worker(parent: int, cfg: TrainConfig, resume: bool, progress: bool) -> None:
+    """The real training step, refusing to run in the process ``parent``."""
+    assert os.getpid() != parent, "trained in the parent"
+    ex.train_run(cfg, resume, progress)
 
 
 @pytest.fixture()
@@ -92,89 +109,89 @@ def test_plan_grid_main_runs_then_the_ssnp_ablation():
     assert len({s.name for s in specs}) == len(specs)
 
 
-def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path, monkeypatch):
-    fake = FakeTraining(monkeypatch)
+def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path):
+    fake = FakeTraining()
     out = tmp_path / "report"
-    assert ex.main(grid_argv(store, out)) == 0
-    n_runs = len(ex.MODELS) * 2 * 2 + 2 * 2  # main grid + SSNP at 1 image per door
+    assert fake.main(grid_argv(store, out)) == 0
+    n_runs = len(MODELS) * 2 * 2 + 2 * 2  # main grid + SSNP at 1 image per door
     assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
     first, resumed = fake.trained[0]
     assert first.images_per_door == 3 and not resumed
 
-    assert ex.main(grid_argv(store, out)) == 0  # nothing finished is redone
+    assert fake.main(grid_argv(store, out)) == 0  # nothing finished is redone
     assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
 
     runs = out / "runs"
     (runs / "np_k0.5_s1_m3" / "summary.json").unlink()  # killed during training
     (runs / "np_k0.5_s1_m3" / "metrics.json").unlink()
     (runs / "ssnp_k0.1_s0_m1" / "metrics.json").unlink()  # killed during evaluation
-    assert ex.main(grid_argv(store, out)) == 0
+    assert fake.main(grid_argv(store, out)) == 0
     last, resumed = fake.trained[-1]
     assert len(fake.trained) == n_runs + 1 and resumed and last.out.endswith("np_k0.5_s1_m3")
     assert fake.evaluated[n_runs:] == ["np_k0.5_s1_m3", "ssnp_k0.1_s0_m1"]
     assert fake.reported == [n_runs] * 3
 
 
-def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp_path, monkeypatch):
-    fake = FakeTraining(monkeypatch)
+def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp_path):
+    fake = FakeTraining()
     argv = grid_argv(store, tmp_path / "r", "--epoch-scale", "0.25", "--max-doors", "40")
-    assert ex.main([*argv, "--models", "np", "ns", "--images-per-door", "3"]) == 0
+    assert fake.main([*argv, "--models", "np", "ns", "--images-per-door", "3"]) == 0
     configs = {cfg.model: cfg for cfg, _ in fake.trained}
     epochs = {m: cfg.epochs for m, cfg in configs.items()}
-    assert epochs == {m: round(0.25 * ex.DEFAULT_EPOCHS[m]) for m in ("np", "ns")}
-    assert configs["ns"].finetune_epochs == round(0.25 * ex.DEFAULT_FINETUNE_EPOCHS)
+    assert epochs == {m: round(0.25 * DEFAULT_EPOCHS[m]) for m in ("np", "ns")}
+    assert configs["ns"].finetune_epochs == round(0.25 * DEFAULT_FINETUNE_EPOCHS)
     assert all(cfg.max_doors == 40 for cfg, _ in fake.trained)
 
 
 def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch, capsys):
-    fake = FakeTraining(monkeypatch)
+    fake = FakeTraining()
     argv = ["--demo", "--data", str(store), "--out", str(tmp_path / "d"), "--adapt-models"]
-    assert ex.main([*argv, "--images-per-door", "1", "3"]) == 0
+    assert fake.main([*argv, "--images-per-door", "1", "3"]) == 0
     # one seed, the demo's fractions; the SSNP also at 1 image per door
     fractions = len(ex.DEMO["fractions"])
-    assert len(fake.trained) == (len(ex.MODELS) + 1) * fractions
+    assert len(fake.trained) == (len(MODELS) + 1) * fractions
     assert {cfg.seed for cfg, _ in fake.trained} == {0}
     ssnp = fake.trained[0][0]
-    assert ssnp.epochs == round(ex.DEMO["epoch_scale"] * ex.DEFAULT_EPOCHS["ssnp"])
+    assert ssnp.epochs == round(ex.DEMO["epoch_scale"] * DEFAULT_EPOCHS["ssnp"])
     monkeypatch.chdir(tmp_path)  # where there is no data/demo
     with pytest.raises(SystemExit):
         ex.main(["--demo"])
     assert ex.DEMO_GENERATE in capsys.readouterr().err
 
 
-def test_grid_refuses_a_runs_dir_of_other_options(store, tmp_path, monkeypatch, capsys):
-    FakeTraining(monkeypatch)
+def test_grid_refuses_a_runs_dir_of_other_options(store, tmp_path, capsys):
+    fake = FakeTraining()
     out = tmp_path / "report"
-    assert ex.main(grid_argv(store, out, "--epochs", "2")) == 0
-    assert ex.main(grid_argv(store, out, "--epochs", "3")) == 2
+    assert fake.main(grid_argv(store, out, "--epochs", "2")) == 0
+    assert fake.main(grid_argv(store, out, "--epochs", "3")) == 2
     assert "another --out" in capsys.readouterr().err
 
 
-def test_grid_stops_on_a_failed_run(store, tmp_path, monkeypatch, capsys):
-    fake = FakeTraining(monkeypatch, fail=True)
-    assert ex.main(grid_argv(store, tmp_path / "r")) == 1
+def test_grid_stops_on_a_failed_run(store, tmp_path, capsys):
+    fake = FakeTraining(fail=True)
+    assert fake.main(grid_argv(store, tmp_path / "r")) == 1
     assert len(fake.trained) == 1 and "training ssnp_k0.1_s0_m3 failed" in capsys.readouterr().err
 
 
-def test_an_interrupted_grid_says_so_in_one_line_and_resumes(store, tmp_path, monkeypatch, capsys):
-    fake = FakeTraining(monkeypatch)
+def test_an_interrupted_grid_says_so_in_one_line_and_resumes(store, tmp_path, capsys):
+    fake = FakeTraining()
 
     def interrupted(cfg, resume, progress):  # Ctrl-C during the second run's training
         if len(fake.trained) == 1:
             fake.trained.append((cfg, resume))
             raise KeyboardInterrupt
-        FakeTraining.train(fake, cfg, resume, progress)
+        fake.train(cfg, resume, progress)
 
-    monkeypatch.setattr(ex, "train_run", interrupted)
+    steps = dataclasses.replace(fake.steps, train_run=interrupted)
     out = tmp_path / "r"
-    assert ex.main(grid_argv(store, out)) == 130
+    assert fake.main(grid_argv(store, out), steps) == 130
     assert capsys.readouterr().err.strip().splitlines()[-1].startswith("interrupted; run the same")
-    assert ex.main(grid_argv(store, out)) == 0
-    assert fake.reported == [len(ex.MODELS) * 2 * 2 + 2 * 2]
+    assert fake.main(grid_argv(store, out), steps) == 0
+    assert fake.reported == [len(MODELS) * 2 * 2 + 2 * 2]
 
 
-def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path, monkeypatch):
-    fake = FakeTraining(monkeypatch)
+def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path):
+    fake = FakeTraining()
     runs = tmp_path / "runs"
     runs.mkdir()
     specs = ex.plan_grid(["np", "ns"], [0.5], [0], [3], stored_images=3)
@@ -186,28 +203,29 @@ def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path, m
             release.wait(30)
 
     def train(cfg, resume, progress):  # the holder lets go once the grid has done the rest
-        FakeTraining.train(fake, cfg, resume, progress)
+        fake.train(cfg, resume, progress)
         release.set()
 
     holder = threading.Thread(target=other_process)
     holder.start()
     held.wait(30)
-    monkeypatch.setattr(ex, "train_run", train)
-    results = ex.run_grid(specs, store, runs, progress=False)
+    steps = dataclasses.replace(fake.steps, train_run=train)
+    results = ex.run_grid(specs, store, runs, progress=False, steps=steps)
     holder.join()
-    trained = [ex.Path(cfg.out).name for cfg, _ in fake.trained]
+    trained = [Path(cfg.out).name for cfg, _ in fake.trained]
     assert trained == [specs[1].name, specs[0].name]
     assert [r.name for r in results] == [s.name for s in specs]
 
 
-def test_jobs_train_in_parallel_processes_as_a_serial_grid_does(tmp_path, monkeypatch):
+def test_jobs_train_in_parallel_processes_as_a_serial_grid_does(tmp_path):
     data = write_tiny_store(tmp_path / "doors", n_train=16, n_test=4)
     argv = ["--data", str(data), "--models", "np", "--fractions", "0.5", "--seeds", "0", "1"]
     argv += ["--images-per-door", "4", "--epochs", "1", "--adapt-models"]
     argv += ["--train-args", "--threads 1"]
-    with monkeypatch.context() as patch:  # this process must not train: its workers do
-        patch.setattr(ex, "train_run", lambda *args: pytest.fail("trained in the parent"))
-        assert ex.main([*argv, "--out", str(tmp_path / "parallel"), "--jobs", "2"]) == 0
+    # This process must not train: its workers do.
+    elsewhere = ex.RunSteps(train_run=partial(train_in_a_worker, os.getpid()))
+    parallel = [*argv, "--out", str(tmp_path / "parallel"), "--jobs", "2"]
+    assert ex.main(parallel, steps=elsewhere) == 0
     assert ex.main([*argv, "--out", str(tmp_path / "serial")]) == 0
     for run in ("np_k0.5_s0_m4", "np_k0.5_s1_m4"):
         parallel, serial = (
@@ -271,13 +289,13 @@ def fake_adapt(out):
         "n_candidates": 100,
         "strategies": {"greedy": strategy, "ucb": strategy},
     }
-    ex.evaluate.write_json(out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.json", result)
-    ex.adapt.plot_strategies(result, out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.png")
+    write_json(out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.json", result)
+    adapt.plot_strategies(result, out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.png")
 
 
 def test_report_writes_every_figure_and_the_claims(tmp_path):
     fake_adapt(tmp_path)
-    section, numbers = ex.adapt.load_adapt_section(tmp_path / "adapt", tmp_path)
+    section, numbers = adapt.load_adapt_section(tmp_path / "adapt", tmp_path)
     summary = report.write_report(
         fake_grid(), tmp_path, adapt_section=section, adapt_summary=numbers, command="make test"
     )
@@ -334,18 +352,18 @@ def test_curves_band_over_seeds_or_over_doors():
 
 def test_report_cli_regenerates_from_a_runs_dir(tmp_path, capsys):
     for r in fake_grid(models=("ssnp",), fractions=(0.5,), seeds=(0,), images=(10,)):
-        ex.evaluate.write_json(tmp_path / "runs" / r.name / "metrics.json", r.metrics)
-        ex.evaluate.write_json(tmp_path / "runs" / r.name / "summary.json", r.summary)
+        write_json(tmp_path / "runs" / r.name / "metrics.json", r.metrics)
+        write_json(tmp_path / "runs" / r.name / "summary.json", r.summary)
     assert report.main(["--runs-dir", str(tmp_path / "runs"), "--out", str(tmp_path / "rep")]) == 0
     assert (tmp_path / "rep" / "fig4_regret.png").exists()
     assert report.main(["--runs-dir", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
     assert "no evaluated runs" in capsys.readouterr().err
 
 
-def test_train_args_set_config_fields_but_not_the_grids(store, tmp_path, monkeypatch, capsys):
-    fake = FakeTraining(monkeypatch)
+def test_train_args_set_config_fields_but_not_the_grids(store, tmp_path, capsys):
+    fake = FakeTraining()
     argv = grid_argv(store, tmp_path / "r", "--models", "np", "--images-per-door", "3")
-    assert ex.main([*argv, "--train-args", "--lr 0.01 --channels 8 16"]) == 0
+    assert fake.main([*argv, "--train-args", "--lr 0.01 --channels 8 16"]) == 0
     assert {(cfg.lr, cfg.model_config.channels) for cfg, _ in fake.trained} == {(0.01, (8, 16))}
     capsys.readouterr()
     for extra, message in (("--seed 3", "cannot set --seed"), ("--bogus 1", "--bogus")):

@@ -222,13 +222,12 @@ def grid(tmp_path, monkeypatch):
     store = tmp_path / "data.zarr"
     write_store(store, m=3)
     reports: list[int] = []
-    monkeypatch.setattr(ex.report, "write_report", lambda r, out, **kw: reports.append(len(r)))
     monkeypatch.setattr(ex.adapt, "load_adapt_section", lambda adapt_dir, out: ("", []))
     argv = ["--data", str(store), "--out", str(tmp_path / "report"), "--fractions", "0.1", "0.5"]
     argv += ["--seeds", "0", "1", "--images-per-door", "1", "3", "--engine", "ray"]
 
     def main(*flags: str) -> int:
-        return ex.main([*argv, *flags])
+        return ex.main([*argv, *flags], write_report=lambda r, out, **kw: reports.append(len(r)))
 
     main.reports = reports
     return main
