@@ -20,6 +20,7 @@ from learning import experiments as ex
 from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
 from learning.errors import TrainingError
 from learning.registry import MODELS
+from learning.report.__main__ import main as report_main
 
 
 class FakeTraining:
@@ -354,9 +355,9 @@ def test_report_cli_regenerates_from_a_runs_dir(tmp_path, capsys):
     for r in fake_grid(models=("ssnp",), fractions=(0.5,), seeds=(0,), images=(10,)):
         write_json(tmp_path / "runs" / r.name / "metrics.json", r.metrics)
         write_json(tmp_path / "runs" / r.name / "summary.json", r.summary)
-    assert report.main(["--runs-dir", str(tmp_path / "runs"), "--out", str(tmp_path / "rep")]) == 0
+    assert report_main(["--runs-dir", str(tmp_path / "runs"), "--out", str(tmp_path / "rep")]) == 0
     assert (tmp_path / "rep" / "fig4_regret.png").exists()
-    assert report.main(["--runs-dir", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
+    assert report_main(["--runs-dir", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
     assert "no evaluated runs" in capsys.readouterr().err
 
 

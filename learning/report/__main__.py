@@ -1,0 +1,47 @@
+"""``python -m learning.report --runs-dir RUNS --out DIR [--adapt-dir DIR]``: the report again
+from evaluated runs (``learning.experiments`` writes it itself after the grid)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from doors.cli import ArgumentParser
+from learning.errors import ReportError
+from learning.report import load_results, write_report
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = ArgumentParser(
+        prog="python -m learning.report",
+        description="Figures, claims table, report.md and summary.json from evaluated runs "
+        "(learning.experiments writes them itself; this regenerates them).",
+    )
+    parser.add_argument("--runs-dir", required=True, help="directory holding the run directories")
+    parser.add_argument("--out", required=True, help="report directory")
+    parser.add_argument(
+        "--adapt-dir", help="directory of learning.adapt outputs to include (default: OUT/adapt)"
+    )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from learning.adapt import load_adapt_section
+
+    args = build_parser().parse_args(argv)
+    adapt_dir = Path(args.adapt_dir) if args.adapt_dir else Path(args.out) / "adapt"
+    section, numbers = load_adapt_section(adapt_dir, Path(args.out))
+    try:
+        write_report(
+            load_results(args.runs_dir), args.out, adapt_section=section, adapt_summary=numbers
+        )
+    except ReportError as exc:
+        print(f"error: {exc} under {args.runs_dir}", file=sys.stderr)
+        return 2
+    print(f"report -> {Path(args.out) / 'report.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
