@@ -1,4 +1,7 @@
-"""The generator: schema, labels that agree with the simulator, determinism, safe resumption."""
+"""The generator: schema, labels that agree with the simulator, determinism, safe resumption.
+
+``rendered_store`` (conftest.py) is the store of ``rendered_config`` made once, with one worker;
+the other stores made here are compared with it."""
 
 import json
 import signal
@@ -22,18 +25,16 @@ from doors.generate import (
     generate_block,
     main,
 )
-
-TINY = GenerateConfig(
-    n=5, n_test=2, images=2, actions=3, candidates=4, resolution=32, block_size=2, seed=7
-)
+from doors.store import read_config
 
 
 def arrays_of(path: Path) -> dict[str, np.ndarray]:
     root = zarr.open_group(str(path), mode="r")
+    config = read_config(root)
     return {
         f"{split}/{name}": np.asarray(root[f"{split}/{name}"][:])
         for split in ("train", "test")
-        for name in [*gen.array_specs(TINY, split), "block_complete"]
+        for name in [*gen.array_specs(config, split), "block_complete"]
     }
 
 
@@ -44,19 +45,11 @@ def assert_same_store(a: Path, b: Path) -> None:
         np.testing.assert_array_equal(left[name], right[name], err_msg=name)
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("ref") / "doors"
-    summary = generate(path, TINY, workers=1, progress=False)
-    assert summary.doors == 7 and summary.remaining_blocks == 0
-    return path
-
-
-def test_schema_and_attributes(reference):
-    root = zarr.open_group(str(reference), mode="r")
+def test_schema_and_attributes(rendered_config, rendered_store):
+    root = zarr.open_group(str(rendered_store), mode="r")
     assert root.attrs["schema_version"] == gen.SCHEMA_VERSION == 2
-    assert root.attrs["config"] == TINY.to_dict()
-    assert GenerateConfig.from_dict(root.attrs["config"]) == TINY
+    assert root.attrs["config"] == rendered_config.to_dict()
+    assert GenerateConfig.from_dict(root.attrs["config"]) == rendered_config
     assert root.attrs["seed"] == 7 and root.attrs["block_size"] == 2
     assert root.attrs["package_version"] == __version__
     for split, n in (("train", 5), ("test", 2)):
@@ -86,8 +79,8 @@ def test_schema_and_attributes(reference):
     assert "candidates" not in root["train"]
 
 
-def test_labels_are_the_simulators(reference):
-    root = zarr.open_group(str(reference), mode="r")
+def test_labels_are_the_simulators(rendered_store):
+    root = zarr.open_group(str(rendered_store), mode="r")
     for split in ("train", "test"):
         texts = root[f"{split}/params/json"][:]
         for i, text in enumerate(texts):
@@ -127,35 +120,37 @@ def test_labels_are_the_simulators(reference):
     assert not (images[:, 0] == images[:, 1]).all()
 
 
-def test_a_door_depends_only_on_seed_split_and_index():
-    whole = generate_block(TINY, "train", 0, 4)
-    part = generate_block(TINY, "train", 1, 3)
+def test_a_door_depends_only_on_seed_split_and_index(rendered_config):
+    whole = generate_block(rendered_config, "train", 0, 4)
+    part = generate_block(rendered_config, "train", 1, 3)
     for name, value in part.items():
         np.testing.assert_array_equal(value, whole[name][1:3], err_msg=name)
-    test_split = generate_block(TINY, "test", 0, 2)
+    test_split = generate_block(rendered_config, "test", 0, 2)
     assert (test_split["params/json"] != whole["params/json"][:2]).all()
-    reseeded = generate_block(GenerateConfig(**{**TINY.to_dict(), "seed": 8}), "train", 0, 1)
+    reseeded = generate_block(
+        GenerateConfig(**{**rendered_config.to_dict(), "seed": 8}), "train", 0, 1
+    )
     assert reseeded["params/json"][0] != whole["params/json"][0]
 
 
-def test_more_images_leave_the_doors_and_actions_unchanged():
-    more = GenerateConfig(**{**TINY.to_dict(), "images": 3})
-    a, b = generate_block(TINY, "train", 0, 2), generate_block(more, "train", 0, 2)
+def test_more_images_leave_the_doors_and_actions_unchanged(rendered_config):
+    more = GenerateConfig(**{**rendered_config.to_dict(), "images": 3})
+    a, b = generate_block(rendered_config, "train", 0, 2), generate_block(more, "train", 0, 2)
     for name in ("params/json", "actions", "rewards", "optimal_reward"):
         np.testing.assert_array_equal(a[name], b[name])
 
 
-def test_same_arrays_with_one_and_two_workers(reference, tmp_path):
-    summary = generate(tmp_path / "doors", TINY, workers=2, progress=False)
+def test_same_arrays_with_one_and_two_workers(rendered_config, rendered_store, tmp_path):
+    summary = generate(tmp_path / "doors", rendered_config, workers=2, progress=False)
     assert summary.doors == 7
-    assert_same_store(reference, tmp_path / "doors")
+    assert_same_store(rendered_store, tmp_path / "doors")
 
 
 def test_resume_completes_an_interrupted_run_without_redoing_blocks(
-    reference, tmp_path, monkeypatch
+    rendered_config, rendered_store, tmp_path, monkeypatch
 ):
     path = tmp_path / "doors"
-    first = generate(path, TINY, workers=1, max_blocks=2, progress=False)
+    first = generate(path, rendered_config, workers=1, max_blocks=2, progress=False)
     assert first.blocks == 2 and first.remaining_blocks == 2
     flags = zarr.open_group(str(path), mode="r")["train/block_complete"][:]
     assert flags.tolist() == [True, True, False]
@@ -165,24 +160,24 @@ def test_resume_completes_an_interrupted_run_without_redoing_blocks(
     monkeypatch.setattr(
         gen, "run_block", lambda c, s, b: computed.append((s, b)) or run_block(c, s, b)
     )
-    second = generate(path, TINY, workers=1, resume=True, progress=False)
+    second = generate(path, rendered_config, workers=1, resume=True, progress=False)
     assert computed == [("train", 2), ("test", 0)]
     assert second.remaining_blocks == 0
-    assert_same_store(reference, path)
+    assert_same_store(rendered_store, path)
 
 
-def test_resume_redoes_a_block_written_but_not_marked(reference, tmp_path):
+def test_resume_redoes_a_block_written_but_not_marked(rendered_config, rendered_store, tmp_path):
     """A kill between a block's data and its flag: the block is redone whole."""
     path = tmp_path / "doors"
-    generate(path, TINY, workers=1, progress=False)
+    generate(path, rendered_config, workers=1, progress=False)
     root = zarr.open_group(str(path), mode="r+")
     root["train/images"][2:4] = 0  # half-written data ...
     root["train/block_complete"][1] = False  # ... of a block not yet marked
     (path / "train" / "images" / "c" / "x.partial").write_bytes(b"torn")
-    summary = generate(path, TINY, workers=1, resume=True, progress=False)
+    summary = generate(path, rendered_config, workers=1, resume=True, progress=False)
     assert summary.blocks == 1
     assert not list(path.rglob("*.partial"))
-    assert_same_store(reference, path)
+    assert_same_store(rendered_store, path)
 
 
 @pytest.mark.slow  # a subprocess that imports the whole stack: ~5 s
@@ -236,35 +231,37 @@ def test_resume_of_a_killed_process(tmp_path):
             )
 
 
-def test_existing_output_is_refused_and_kept(reference, tmp_path, capsys):
-    before = sorted(p.relative_to(reference) for p in reference.rglob("*"))
+def test_existing_output_is_refused_and_kept(rendered_config, rendered_store, tmp_path, capsys):
+    before = sorted(p.relative_to(rendered_store) for p in rendered_store.rglob("*"))
     with pytest.raises(GenerateError, match="--resume"):
-        generate(reference, TINY, workers=1, progress=False)
+        generate(rendered_store, rendered_config, workers=1, progress=False)
     with pytest.raises(SystemExit) as exit_info:
-        main(["--n", "5", "--out", str(reference), "--no-progress"])
+        main(["--n", "5", "--out", str(rendered_store), "--no-progress"])
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "exists" in err
-    assert sorted(p.relative_to(reference) for p in reference.rglob("*")) == before
+    assert sorted(p.relative_to(rendered_store) for p in rendered_store.rglob("*")) == before
 
     other = tmp_path / "notes"
     other.mkdir()
     (other / "keep.txt").write_text("mine")
     with pytest.raises(GenerateError, match="not a door store"):
-        generate(other, TINY, workers=1, overwrite=True, progress=False)
+        generate(other, rendered_config, workers=1, overwrite=True, progress=False)
     assert (other / "keep.txt").read_text() == "mine"
 
 
-def test_overwrite_replaces_and_resume_checks_the_config(reference, tmp_path):
+def test_overwrite_replaces_and_resume_checks_the_config(rendered_config, rendered_store, tmp_path):
     path = tmp_path / "doors"
-    generate(path, TINY, workers=1, progress=False)
-    reseeded = GenerateConfig(**{**TINY.to_dict(), "seed": 8})
+    generate(path, rendered_config, workers=1, progress=False)
+    reseeded = GenerateConfig(**{**rendered_config.to_dict(), "seed": 8})
     with pytest.raises(GenerateError, match="seed: stored 7, asked 8"):
         generate(path, reseeded, workers=1, resume=True, progress=False)
     generate(path, reseeded, workers=1, overwrite=True, progress=False)
     root = zarr.open_group(str(path), mode="r")
     assert root.attrs["seed"] == 8
-    assert root["train/params/json"][0] != zarr.open_group(str(reference))["train/params/json"][0]
+    assert (
+        root["train/params/json"][0] != zarr.open_group(str(rendered_store))["train/params/json"][0]
+    )
     assert not [p for p in path.parent.iterdir() if p.name.startswith(".")]  # no staging left
 
 

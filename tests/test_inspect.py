@@ -1,4 +1,6 @@
-"""doors.inspect: the numbers it reports are the store's, and it names what is incomplete."""
+"""doors.inspect: the numbers it reports are the store's, and it names what is incomplete.
+
+The store is conftest.py's rendered one (5 training doors in 3 blocks, 2 test doors)."""
 
 import json
 import shutil
@@ -7,38 +9,19 @@ import numpy as np
 import pytest
 import zarr
 
-from doors.generate import GenerateConfig, generate
 from doors.inspect import inspect_store, main
 from planning import OUTCOMES
 
-TINY = GenerateConfig(
-    n=5, n_test=2, images=2, actions=4, candidates=3, resolution=16, block_size=2, seed=3
-)
 
-
-@pytest.fixture(scope="module")
-def store(tmp_path_factory):
-    path = tmp_path_factory.mktemp("inspect") / "doors"
-    generate(path, TINY, workers=1, progress=False)
-    return path
-
-
-@pytest.fixture
-def copy(store, tmp_path):
-    path = tmp_path / "doors"
-    shutil.copytree(store, path)
-    return path
-
-
-def test_report_of_a_complete_store(store):
-    report = inspect_store(store)
+def test_report_of_a_complete_store(rendered_store, rendered_config):
+    report = inspect_store(rendered_store)
     assert report["complete"] and report["problems"] == []
-    assert report["config"] == TINY.to_dict()
-    root = zarr.open_group(str(store), mode="r")
+    assert report["config"] == rendered_config.to_dict()
+    root = zarr.open_group(str(rendered_store), mode="r")
     train = report["splits"]["train"]
     assert train["doors"] == 5 and train["complete_doors"] == 5
-    assert train["shapes"]["images"] == [5, 2, 16, 16, 3]
-    assert report["splits"]["test"]["shapes"]["candidates"] == [2, 3, 3]
+    assert train["shapes"]["images"] == [5, 2, 32, 32, 3]
+    assert report["splits"]["test"]["shapes"]["candidates"] == [2, 4, 3]
     rewards = root["train/rewards"][:]
     assert train["rewards"]["mean"] == pytest.approx(rewards.mean())
     assert train["rewards"]["zero_fraction"] == pytest.approx((rewards <= 1e-6).mean())
@@ -56,36 +39,36 @@ def test_report_of_a_complete_store(store):
     assert set(train["outcomes"]) == set(OUTCOMES)
 
 
-def test_cli_text_and_json(store, capsys):
-    assert main([str(store)]) == 0
+def test_cli_text_and_json(rendered_store, capsys):
+    assert main([str(rendered_store)]) == 0
     text = capsys.readouterr().out
     assert "[train] 5 doors" in text and "integrity: complete" in text and "zero:" in text
     assert "outcomes of the candidates: completed" in text
-    assert main([str(store), "--json"]) == 0
+    assert main([str(rendered_store), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["complete"] is True and report["splits"]["test"]["doors"] == 2
 
 
-def test_incomplete_blocks_are_named_and_left_out_of_the_statistics(copy, capsys):
-    root = zarr.open_group(str(copy), mode="r+")
+def test_incomplete_blocks_are_named_and_left_out_of_the_statistics(rendered_copy, capsys):
+    root = zarr.open_group(str(rendered_copy), mode="r+")
     root["train/block_complete"][1] = False
-    report = inspect_store(copy)
+    report = inspect_store(rendered_copy)
     assert not report["complete"]
     assert report["problems"] == ["train: 1 of 3 blocks incomplete: [1]"]
     train = report["splits"]["train"]
     assert train["complete_doors"] == 3
     kept = np.asarray(root["train/rewards"][:])[[0, 1, 4]]
     assert train["rewards"]["mean"] == pytest.approx(kept.mean())
-    assert main([str(copy)]) == 1
+    assert main([str(rendered_copy)]) == 1
     out = capsys.readouterr().out
     assert "INCOMPLETE" in out and "blocks incomplete: [1]" in out
 
 
-def test_missing_arrays_are_named(copy):
-    shutil.rmtree(copy / "test" / "candidate_rewards")
-    report = inspect_store(copy)
+def test_missing_arrays_are_named(rendered_copy):
+    shutil.rmtree(rendered_copy / "test" / "candidate_rewards")
+    report = inspect_store(rendered_copy)
     assert "test/candidate_rewards is missing" in report["problems"]
-    assert main([str(copy)]) == 1
+    assert main([str(rendered_copy)]) == 1
 
 
 def test_not_a_store_is_a_one_line_error(tmp_path, capsys):

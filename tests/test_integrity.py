@@ -1,5 +1,7 @@
 """doors.integrity: per-block digests, inspect --verify, generate --resume --repair, and readers
-that name the damaged block instead of dying in a codec."""
+that name the damaged block instead of dying in a codec.
+
+The store is conftest.py's rendered one: 5 training doors in 3 blocks, 2 test doors in 1."""
 
 import json
 import shutil
@@ -12,28 +14,11 @@ import zarr
 from doors import inspect as inspect_cli
 from doors.dataset import DoorDataset
 from doors.errors import DamagedStore
-from doors.generate import GenerateConfig, array_specs, generate, generate_block
+from doors.generate import array_specs, generate_block
 from doors.generate import main as generate_main
 from doors.integrity import DIGEST_ARRAY, block_digest, read_split
 from doors.show import main as show_main
-
-TINY = GenerateConfig(
-    n=6, n_test=2, images=2, actions=3, candidates=4, resolution=16, block_size=2, seed=5
-)
-
-
-@pytest.fixture(scope="module")
-def clean(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("clean") / "doors"
-    generate(path, TINY, workers=1, progress=False)
-    return path
-
-
-@pytest.fixture
-def copy(clean, tmp_path) -> Path:
-    path = tmp_path / "doors"
-    shutil.copytree(clean, path)
-    return path
+from doors.store import read_config
 
 
 def status(main, argv) -> int:
@@ -46,8 +31,9 @@ def status(main, argv) -> int:
 
 def all_arrays(path: Path) -> dict[str, np.ndarray]:
     root = zarr.open_group(str(path), mode="r")
+    config = read_config(root)
     names = {
-        split: [*array_specs(TINY, split), "block_complete", DIGEST_ARRAY]
+        split: [*array_specs(config, split), "block_complete", DIGEST_ARRAY]
         for split in ("train", "test")
     }
     return {
@@ -74,10 +60,10 @@ def damage(path: Path) -> set[tuple[str, int]]:
     return {("train", 1), ("train", 2), ("test", 0)}
 
 
-def test_each_block_stores_the_digest_of_its_arrays(clean):
-    root = zarr.open_group(str(clean), mode="r")
-    start, stop = TINY.block_range("test", 0)
-    expected = block_digest(generate_block(TINY, "test", start, stop))
+def test_each_block_stores_the_digest_of_its_arrays(rendered_store, rendered_config):
+    root = zarr.open_group(str(rendered_store), mode="r")
+    start, stop = rendered_config.block_range("test", 0)
+    expected = block_digest(generate_block(rendered_config, "test", start, stop))
     assert str(root[f"test/{DIGEST_ARRAY}"][0]) == expected
     assert expected.startswith("sha256:") and len(expected) == len("sha256:") + 64
 
@@ -91,75 +77,78 @@ def test_the_digest_depends_on_every_value_and_not_on_the_container():
     assert block_digest(dict(arrays, s=np.array(["xy", "z"], object))) != block_digest(arrays)
 
 
-def test_verify_of_a_whole_store_exits_0(clean, capsys):
-    assert inspect_cli.main([str(clean), "--verify"]) == 0
+def test_verify_of_a_whole_store_exits_0(rendered_store, capsys):
+    assert inspect_cli.main([str(rendered_store), "--verify"]) == 0
     out = capsys.readouterr().out
     assert "integrity: complete (4 blocks decoded, 4 digests recomputed)" in out
 
 
-def test_without_verify_inspect_says_it_read_only_the_flags(copy, capsys):
-    damage(copy)
-    inspect_cli.main([str(copy)])
+def test_without_verify_inspect_says_it_read_only_the_flags(rendered_copy, capsys):
+    damage(rendered_copy)
+    inspect_cli.main([str(rendered_copy)])
     assert "completion flags only" in capsys.readouterr().out
 
 
-def test_verify_names_every_damaged_block_and_exits_1(copy, capsys):
-    damaged = damage(copy)
-    assert inspect_cli.main([str(copy), "--verify", "--json", "--workers", "2"]) == 1
+def test_verify_names_every_damaged_block_and_exits_1(rendered_copy, capsys):
+    damaged = damage(rendered_copy)
+    assert inspect_cli.main([str(rendered_copy), "--verify", "--json", "--workers", "2"]) == 1
     report = json.loads(capsys.readouterr().out)
     found = {(d["split"], d["block"]) for d in report["verify"]["damaged"]}
     assert found == damaged and not report["whole"]
-    assert inspect_cli.main([str(copy), "--verify"]) == 1
+    assert inspect_cli.main([str(rendered_copy), "--verify"]) == 1
     assert "--resume --repair" in capsys.readouterr().out
 
 
-def test_repair_makes_the_store_bit_identical_to_a_clean_one(clean, copy, capsys):
-    damage(copy)
-    assert generate_main(["--out", str(copy), "--resume", "--repair", "--no-progress"]) == 0
+def test_repair_makes_the_store_bit_identical_to_a_clean_one(rendered_store, rendered_copy, capsys):
+    damage(rendered_copy)
+    argv = ["--out", str(rendered_copy), "--resume", "--repair", "--no-progress"]
+    assert generate_main(argv) == 0
     assert "3 damaged blocks found and regenerated" in capsys.readouterr().out
-    left, right = all_arrays(clean), all_arrays(copy)
+    left, right = all_arrays(rendered_store), all_arrays(rendered_copy)
     for name in left:
         np.testing.assert_array_equal(left[name], right[name], err_msg=name)
-    assert inspect_cli.main([str(copy), "--verify"]) == 0
+    assert inspect_cli.main([str(rendered_copy), "--verify"]) == 0
 
 
-def test_repair_needs_resume(copy, capsys):
-    assert status(generate_main, ["--out", str(copy), "--repair"]) == 2
+def test_repair_needs_resume(rendered_copy, capsys):
+    assert status(generate_main, ["--out", str(rendered_copy), "--repair"]) == 2
     assert "--repair needs --resume" in capsys.readouterr().err
 
 
-def test_a_store_without_digests_stays_readable_and_is_decoded_only(copy, capsys):
+def test_a_store_without_digests_stays_readable_and_is_decoded_only(rendered_copy, capsys):
     for split in ("train", "test"):
-        shutil.rmtree(copy / split / DIGEST_ARRAY)
-        meta = json.loads((copy / split / "zarr.json").read_text())
-        (copy / split / "zarr.json").write_text(json.dumps(meta))
-    assert len(DoorDataset(copy, "train", 1.0, 0)) == 6
-    assert inspect_cli.main([str(copy), "--verify"]) == 0
+        shutil.rmtree(rendered_copy / split / DIGEST_ARRAY)
+        meta = json.loads((rendered_copy / split / "zarr.json").read_text())
+        (rendered_copy / split / "zarr.json").write_text(json.dumps(meta))
+    assert len(DoorDataset(rendered_copy, "train", 1.0, 0)) == 5
+    assert inspect_cli.main([str(rendered_copy), "--verify"]) == 0
     assert "written before digests: decoded only" in capsys.readouterr().out
 
 
-def test_readers_name_the_store_split_and_block(copy, capsys):
-    damage(copy)
-    dataset = DoorDataset(copy, "train", 1.0, 0)
+def test_readers_name_the_store_split_and_block(rendered_copy, capsys):
+    damage(rendered_copy)
+    dataset = DoorDataset(rendered_copy, "train", 1.0, 0)
     assert len(dataset[0]["images"]) == 2  # block 0 is whole
     with pytest.raises(DamagedStore) as info:
         dataset[2]  # block 1: the truncated image chunk
     assert (info.value.split, info.value.block) == ("train", 1)
     assert "--resume --repair" in str(info.value)
     with pytest.raises(DamagedStore, match="test block 0"):
-        read_split(zarr.open_group(str(copy), mode="r")["test"], "params/handle_offset")
-    argv = [str(copy), "--start", "2", "--doors", "1", "--out", str(copy / "s.png")]
+        read_split(zarr.open_group(str(rendered_copy), mode="r")["test"], "params/handle_offset")
+    sheet = rendered_copy / "s.png"
+    argv = [str(rendered_copy), "--start", "2", "--doors", "1", "--out", str(sheet)]
     assert status(show_main, argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "train block 1 is damaged" in err[0]
-    assert not (copy / "s.png").exists()
+    assert not sheet.exists()
 
 
-def test_training_on_a_damaged_store_is_a_one_line_error(copy, tmp_path, capsys):
+def test_training_on_a_damaged_store_is_a_one_line_error(rendered_copy, tmp_path, capsys):
     from learning.train import main as train_main
 
-    damage(copy)
-    argv = ["--data", str(copy), "--out", str(tmp_path / "run"), "--epochs", "1", "--quiet"]
+    damage(rendered_copy)
+    run = tmp_path / "run"
+    argv = ["--data", str(rendered_copy), "--out", str(run), "--epochs", "1", "--quiet"]
     assert train_main([*argv, "--labeled", "1.0", "--threads", "1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "is damaged" in err[0] and "--resume --repair" in err[0]

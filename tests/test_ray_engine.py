@@ -21,7 +21,6 @@ import numpy as np
 import pytest
 import zarr
 from learning_fakes import fake_metrics, fake_summary, write_store
-from test_generate import TINY
 
 import doors.generate as gen
 from doors import engine as engines
@@ -31,6 +30,7 @@ TESTS = Path(__file__).resolve().parent
 FAULTS = "DOORS_TEST_FAULTS"
 """The environment variable naming the faults directory in the workers."""
 TINY_ARGS = "--n 5 --n-test 2 --images 2 --actions 3 --candidates 4 --resolution 32"
+"""The flags of conftest.py's ``rendered_config``, whose ``rendered_store`` Ray's must equal."""
 TINY_ARGS = [*TINY_ARGS.split(), "--block-size", "2", "--seed", "7", "--no-progress"]
 
 
@@ -118,13 +118,6 @@ def faults(tmp_path_factory):
     ray.shutdown()
 
 
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory) -> Path:
-    path = tmp_path_factory.mktemp("local") / "doors"
-    gen.generate(path, TINY, workers=1, progress=False)
-    return path
-
-
 def every_array(path: Path) -> dict[str, np.ndarray]:
     root = zarr.open_group(str(path), mode="r")
     return {
@@ -158,26 +151,29 @@ def lines(path: Path) -> list[str]:
 
 
 # The generator ---------------------------------------------------------------------------------
-def test_ray_writes_the_same_store_as_local(faults, reference, tmp_path, capsys):
+def test_ray_writes_the_same_store_as_local(faults, rendered_store, tmp_path, capsys):
     out = tmp_path / "doors"
     assert gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray"]) == 0
     assert "store complete" in capsys.readouterr().out
-    assert_identical(reference, out)
+    assert_identical(rendered_store, out)
 
 
-def test_a_killed_worker_is_retried(faults, reference, tmp_path):
+def test_a_killed_worker_is_retried(rendered_config, faults, rendered_store, tmp_path):
     (faults / "train-2").write_text("crash once")
-    summary = gen.generate(tmp_path / "doors", TINY, workers=2, progress=False, engine="ray")
+    summary = gen.generate(
+        tmp_path / "doors", rendered_config, workers=2, progress=False, engine="ray"
+    )
     assert summary.remaining_blocks == 0 and not (faults / "train-2").exists()
     assert lines(faults / "train-2.attempts") == ["attempt"]
-    assert_identical(reference, tmp_path / "doors")
+    assert_identical(rendered_store, tmp_path / "doors")
 
 
 def test_a_failing_block_stops_the_run_in_one_line_and_resume_completes(
-    faults, reference, tmp_path, capsys
+    rendered_config, faults, rendered_store, tmp_path, capsys
 ):
     out = tmp_path / "doors"
-    gen.generate(out, TINY, workers=1, max_blocks=1, progress=False)  # a driver killed early
+    # A driver killed early:
+    gen.generate(out, rendered_config, workers=1, max_blocks=1, progress=False)
     (faults / "test-0").write_text("raise")
     try:
         with pytest.raises(SystemExit) as exit_info:
@@ -191,11 +187,11 @@ def test_a_failing_block_stops_the_run_in_one_line_and_resume_completes(
     assert len(lines(faults / "test-0.attempts")) == 1 + engines.MAX_RETRIES
     assert flags(out, "train")[0] and flags(out, "test") == [False]
     assert gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"]) == 0
-    assert_identical(reference, out)
+    assert_identical(rendered_store, out)
 
 
 def test_ctrl_c_stops_generation_in_one_line_with_status_130(
-    faults, reference, tmp_path, monkeypatch, capsys
+    faults, rendered_store, tmp_path, monkeypatch, capsys
 ):
     out = tmp_path / "doors"
     write_block = gen.write_block
@@ -210,7 +206,7 @@ def test_ctrl_c_stops_generation_in_one_line_with_status_130(
     assert capsys.readouterr().err.splitlines()[-1] == f"interrupted; complete {out} with --resume"
     assert sum(flags(out, "train") + flags(out, "test")) == 1
     assert gen.main([*TINY_ARGS, "--out", str(out), "--engine", "ray", "--resume"]) == 0
-    assert_identical(reference, out)
+    assert_identical(rendered_store, out)
 
 
 # The experiment grid ---------------------------------------------------------------------------

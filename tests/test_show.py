@@ -1,29 +1,19 @@
-"""doors.show: a contact sheet of the doors of complete blocks, one row per door."""
+"""doors.show: a contact sheet of the doors of complete blocks, one row per door.
+
+The store is conftest.py's rendered one (5 training doors in blocks of 2, 2 test doors)."""
 
 import matplotlib.image
 import pytest
 import zarr
 
-from doors.generate import GenerateConfig, generate
 from doors.show import contact_sheet, door_caption, main, select_doors
 from doors.store import open_store, read_config
 
-TINY = GenerateConfig(
-    n=5, n_test=2, images=3, actions=2, candidates=2, resolution=16, block_size=2, seed=4
-)
 
-
-@pytest.fixture(scope="module")
-def store(tmp_path_factory):
-    path = tmp_path_factory.mktemp("show") / "doors"
-    generate(path, TINY, workers=1, progress=False)
-    return path
-
-
-def test_sheet_has_one_row_per_door(store, tmp_path):
+def test_sheet_has_one_row_per_door(rendered_store, tmp_path):
     heights = []
     for n in (1, 3):
-        out = contact_sheet(store, "train", n, tmp_path / f"sheet{n}.png")
+        out = contact_sheet(rendered_store, "train", n, tmp_path / f"sheet{n}.png")
         image = matplotlib.image.imread(out)
         assert image.ndim == 3 and image.std() > 0.05  # drawn, not blank
         heights.append(image.shape[0])
@@ -31,17 +21,13 @@ def test_sheet_has_one_row_per_door(store, tmp_path):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
 
 
-def test_only_doors_of_complete_blocks_are_shown(store, tmp_path):
-    root = open_store(store)
+def test_only_doors_of_complete_blocks_are_shown(rendered_copy):
+    root = open_store(rendered_copy)
     config = read_config(root)
     assert select_doors(root, config, "train", 8) == [0, 1, 2, 3, 4]
     assert select_doors(root, config, "train", 2, start=3) == [3, 4]
-    writable = zarr.open_group(str(store), mode="r+")
-    writable["train/block_complete"][0] = False
-    try:
-        assert select_doors(root, config, "train", 2) == [2, 3]
-    finally:
-        writable["train/block_complete"][0] = True
+    zarr.open_group(str(rendered_copy), mode="r+")["train/block_complete"][0] = False
+    assert select_doors(root, config, "train", 2) == [2, 3]
 
 
 def test_caption_names_the_kinematics_and_rewards():
@@ -57,13 +43,13 @@ def test_caption_names_the_kinematics_and_rewards():
     assert "rewards [cm]: 1.2c 0.0j" in text and "optimum 15.0" in text and "j jammed" in text
 
 
-def test_cli(store, tmp_path, capsys):
+def test_cli(rendered_store, tmp_path, capsys):
     out = tmp_path / "test.png"
-    assert main([str(store), "--split", "test", "--doors", "2", "--out", str(out)]) == 0
+    assert main([str(rendered_store), "--split", "test", "--doors", "2", "--out", str(out)]) == 0
     assert out.exists() and str(out) in capsys.readouterr().out
     for args in (["--doors", "0"], ["--split", "valid"], ["--start", "9"]):
         with pytest.raises(SystemExit) as exit_info:
-            main([str(store), *args, "--out", str(out)])
+            main([str(rendered_store), *args, "--out", str(out)])
         assert exit_info.value.code == 2
         assert capsys.readouterr().err.count("\n") == 1
     with pytest.raises(SystemExit):

@@ -1,0 +1,46 @@
+"""Fixtures shared by the test files.
+
+One door store rendered by the real generator (``doors.generate``: URDF, kinematics, pyrender,
+the simulator's labels) serves every test that only reads such a store: rendering is the
+slowest part of making one, so the session makes it once. A test that changes a store works on
+``rendered_copy``.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def rendered_config():
+    """The configuration of :func:`rendered_store`: 5 training doors in blocks of 2 (the last
+    one short), 2 test doors, 2 images of 32 x 32 pixels, 3 actions and 4 candidates per door.
+    (The doors modules are imported here, not when this file is: a session that needs no
+    store does not pay for them.)"""
+    from doors.store import GenerateConfig
+
+    return GenerateConfig(
+        n=5, n_test=2, images=2, actions=3, candidates=4, resolution=32, block_size=2, seed=7
+    )
+
+
+@pytest.fixture(scope="session")
+def rendered_store(rendered_config, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A whole store of ``rendered_config`` (one worker); tests only read it."""
+    from doors.generate import generate
+
+    path = tmp_path_factory.mktemp("rendered") / "doors"
+    summary = generate(path, rendered_config, workers=1, progress=False)
+    assert summary.doors == 7 and summary.remaining_blocks == 0
+    return path
+
+
+@pytest.fixture
+def rendered_copy(rendered_store: Path, tmp_path: Path) -> Path:
+    """A copy of ``rendered_store`` of this test's own, to change."""
+    path = tmp_path / "doors"
+    shutil.copytree(rendered_store, path)
+    return path
