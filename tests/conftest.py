@@ -3,12 +3,14 @@
 One door store rendered by the real generator (``doors.generate``: URDF, kinematics, pyrender,
 the simulator's labels) serves every test that only reads such a store: rendering is the
 slowest part of making one, so the session makes it once. A test that changes a store works on
-``rendered_copy``.
+``rendered_copy``. ``cli_error`` checks that a command line refuses its arguments the
+project's way (one line, exit status 2).
 """
 
 from __future__ import annotations
 
 import shutil
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -44,3 +46,19 @@ def rendered_copy(rendered_store: Path, tmp_path: Path) -> Path:
     path = tmp_path / "doors"
     shutil.copytree(rendered_store, path)
     return path
+
+
+@pytest.fixture
+def cli_error(capsys: pytest.CaptureFixture[str]) -> Callable[..., str]:
+    """``cli_error(main, argv)``: run a command line's ``main`` that must refuse ``argv``;
+    checks that it exits with status 2 and one line on stderr, and returns that line."""
+
+    def run(main: Callable[[list[str]], int], argv: list[str]) -> str:
+        with pytest.raises(SystemExit) as exit_info:
+            main(argv)
+        assert exit_info.value.code == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1, err
+        return err
+
+    return run

@@ -94,9 +94,5 @@ def test_median_seconds_is_the_median():
         (["--out", "/no/such/dir/b.json"], "does not exist"),
     ],
 )
-def test_cli_bad_input_is_one_line_and_status_2(args, message, capsys):
-    with pytest.raises(SystemExit) as exit_info:
-        main(args)
-    assert exit_info.value.code == 2
-    err = capsys.readouterr().err
-    assert message in err and err.count("\n") == 1
+def test_cli_bad_input_is_one_line_and_status_2(args, message, cli_error):
+    assert message in cli_error(main, args)
