@@ -16,8 +16,11 @@ from learning_fakes import TINY, tiny_config
 import learning
 from doors.dataset import DoorDataset, param_columns
 from doors.store import PARAM_FIELDS
+from learning.config import TrainConfig
+from learning.data import Featurizer, load_doors
 from learning.errors import InputError
 from learning.evaluate import evaluate_run
+from learning.models import build_model
 from learning.modules import KeypointEncoder, SpatialSoftmax, coordinate_channels
 from learning.neural_process import ActionModel
 from learning.train import train
@@ -150,13 +153,14 @@ def test_the_posterior_sees_the_image_code_only_when_configured():
         assert torch.equal(empty.loc, torch.zeros(2, 8))  # no pairs: the prior, whatever c
 
 
-def test_ssnp_trains_with_the_new_options(store, tmp_path):
+def test_ssnp_trains_with_the_new_options_and_each_changes_what_it_says(store, tmp_path):
     options = dataclasses.replace(
         TINY,
         encoder="keypoints",
         encoder_size=16,
         image_size=8,
         keypoints=4,
+        context_prior=False,  # with the context prior the posterior sees c whatever the option
         posterior_sees_context=True,
         context_subsets=True,
         context_dropout=0.2,
@@ -165,3 +169,41 @@ def test_ssnp_trains_with_the_new_options(store, tmp_path):
     out = run(store, tmp_path / "ssnp", "ssnp", epochs=1, model_config=options)
     metrics = evaluate_run(out, store)
     assert np.all(np.isfinite(metrics["regret"]))
+    trained = learning.load(out)
+    assert TrainConfig.from_dict(trained.config).model_config == options
+    ssnp = trained.model
+    # The keypoint encoder reads 16-pixel images; the decoder reconstructs 8-pixel ones.
+    encoder = ssnp.statistician.encoder
+    assert isinstance(encoder, KeypointEncoder) and encoder.keypoint_maps.out_channels == 4
+    assert encoder(torch.zeros(1, 3, 16, 16)).shape == (1, TINY.hidden)
+    decoded = ssnp.statistician.decoder(torch.zeros(1, TINY.c_dim + TINY.z_dim))
+    assert decoded.shape == (1, 3, 8, 8)
+    # q(c_a | A, R, c): the action posterior reads the image code.
+    features, rewards, context = torch.randn(2, 3, 4), torch.randn(2, 3), torch.randn(2, 8)
+    a = ssnp.actions.posterior(features, rewards, context=context).loc
+    assert not torch.allclose(a, ssnp.actions.posterior(features, rewards, context=context + 1).loc)
+
+    # The training options, each against the same weights, batch and random stream without it.
+    dataset = DoorDataset(store, "train", 0.5, 0)
+    featurize = Featurizer(dataset.preset)
+    batch = load_doors(dataset, range(8), featurize, torch.device("cpu"))
+    assert batch.labeled.any() and not batch.labeled.all()
+
+    def loss(doors, **changes):
+        model = build_model("ssnp", dataclasses.replace(options, **changes), featurize.dim)
+        model.load_state_dict(ssnp.state_dict())
+        return model.loss(doors, 1.0, torch.Generator().manual_seed(0))
+
+    total, terms = loss(batch)
+    image_terms = ("image_nll", "kl_z", "kl_c")
+    # reward_weight scales the reward loss, so it changes nothing on unlabeled doors.
+    total_1, terms_1 = loss(batch, reward_weight=1.0)
+    assert all(torch.equal(terms[k], terms_1[k]) for k in terms) and total != total_1
+    unlabeled = batch.select(torch.nonzero(~batch.labeled).squeeze(1))
+    assert torch.equal(loss(unlabeled)[0], loss(unlabeled, reward_weight=1.0)[0])
+    # Dropout on c and c from a subset of the images change what the reward decoder gets,
+    # not the images' own loss.
+    for changes in ({"context_dropout": 0.0}, {"context_subsets": False}):
+        _, other = loss(batch, **changes)
+        assert all(torch.equal(terms[k], other[k]) for k in image_terms), changes
+        assert not torch.equal(terms["reward_nll"], other["reward_nll"]), changes
