@@ -4,7 +4,7 @@
 
 Two measurements, each engine ``--workers`` wide, alternating, ``--repeats`` times each:
 
-1. **The command as a user runs it**: ``doors.generate.generate`` into a fresh store under
+1. **The command as a user runs it**: ``doors.data.generation.generate`` into a fresh store under
    ``--out``, everything included (the local pool's spawned workers, the Ray instance's start);
    the two stores' arrays are compared.
 2. **Per block, warm**: on an engine already started whose workers have each done one block
@@ -18,17 +18,20 @@ from __future__ import annotations
 
 import shutil
 import statistics
-import sys
 import time
 from functools import partial
 from pathlib import Path
 
 import numpy as np
-import zarr
 
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.engine import ENGINES, Engine, make_engine
-from doors.generate import GenerateConfig, generate, run_block
+
+with needs_extra(__name__, "data"):
+    import zarr
+
+    from doors.data.generation import generate, run_block
+    from doors.data.store import GenerateConfig
 
 
 def timed_generate(path: Path, config: GenerateConfig, workers: int, engine: str) -> float:
@@ -103,4 +106,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "data")

@@ -28,6 +28,7 @@ door needs more than 10 interactions; the set encoders' mean-pooling accepts any
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -37,26 +38,34 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 import planning
 from doors import DoorParams
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
 from doors.errors import DoorError
-from doors.integrity import read_split
-from doors.store import open_test_split
 from learning.errors import LearningError
-from learning.evaluate import (
-    DEFAULT_BATCH_DOORS,
-    EvaluationError,
-    RewardModel,
-    ci95,
-    configured_images_per_door,
-)
 from planning.presets import infer_preset
 
+with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
+    from tqdm import tqdm
+
+    from doors.data.integrity import read_split
+    from doors.data.store import open_test_split
+    from learning.evaluate import (
+        DEFAULT_BATCH_DOORS,
+        EvaluationError,
+        RewardModel,
+        ci95,
+        configured_images_per_door,
+    )
+    from learning.predictor import derive_seed
+    from learning.residual_gp import Kernel, ResidualGP
+
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
+DEFAULT_STRATEGY = "ucb"
+"""The strategy a robot should use (:func:`next_action`): the best of the model-based ones
+behind the residual GP on the development doors and on the test doors (docs/learning.md)."""
 THRESHOLD = 0.05
 """Regret below which an interaction counts as a success (Moses et al. 2020)."""
 CAP = 100
@@ -67,6 +76,11 @@ STEPS = 10
 """Interactions per door reported step by step (the paper's x = 0..10)."""
 CANDIDATES = 100
 """Fresh random candidate actions each strategy chooses from at each interaction."""
+RESIDUALS = ("gp", "cpp", "none")
+DEFAULT_RESIDUAL = "gp"
+"""How the model is deployed: behind a GP on its residuals at the door's tries
+(:mod:`learning.residual_gp`; ``cpp``: on the residuals of its images-only prediction, the
+model not conditioned on the tries), or as it is."""
 MOSES_REFERENCE = (
     ("GP-UCB without a learned prior", "≈ 67"),
     ("random search", "100 (the cap)"),
@@ -114,11 +128,13 @@ def choose(
     candidates: np.ndarray,
     rng: np.random.Generator,
     beta: float = DEFAULT_BETA,
-    seed: int = 0,
+    seed: int | Sequence[int] = 0,
     params: Sequence[Any] | None = None,
 ) -> np.ndarray:
     """Index (B,) of the candidate (B, C, 3) each door executes next under ``strategy``;
-    ``params`` (the doors' ``DoorParams``) is read only by the ``oracle``."""
+    ``seed`` is Thompson sampling's, one per door or one for the batch
+    (``learning.predictor.door_seeds``); ``params`` (the doors' ``DoorParams``) is read only
+    by the ``oracle``."""
     if strategy not in STRATEGIES:
         raise EvaluationError(f"unknown strategy {strategy!r}; expected one of {STRATEGIES}")
     if strategy == "random":
@@ -131,6 +147,50 @@ def choose(
         mean, std = model.predict(images, ctx_actions, ctx_rewards, candidates, params=params)
         score = mean + beta * std if strategy == "ucb" else mean
     return np.argmax(np.asarray(score), axis=1)
+
+
+def deploy(model: RewardModel, residual: str = DEFAULT_RESIDUAL, kernel: Kernel | None = None):
+    """``model`` as the robot uses it: behind the residual GP (``"gp"``) or as it is."""
+    if residual not in RESIDUALS:
+        raise EvaluationError(f"unknown residual {residual!r}; expected one of {RESIDUALS}")
+    if residual == "none":
+        return model
+    return ResidualGP(model, kernel or Kernel(), conditioned=residual == "gp")
+
+
+def next_action(
+    model: RewardModel,
+    images: np.ndarray,
+    tried_actions: np.ndarray,
+    tried_rewards: np.ndarray,
+    candidates: np.ndarray,
+    strategy: str = DEFAULT_STRATEGY,
+    residual: str = DEFAULT_RESIDUAL,
+    kernel: Kernel | None = None,
+    beta: float = DEFAULT_BETA,
+    seed: int = 0,
+) -> np.ndarray:
+    """The action (3,) a robot executes next on one door, as :func:`run_episodes` chooses it.
+
+    ``images`` uint8 (m, H, W, 3) of the door, ``tried_actions`` (k, 3) and ``tried_rewards``
+    (k,) [m] its tries so far (k >= 0), ``candidates`` (C, 3) raw actions to choose from (e.g.
+    ``planning.ActionSpace(preset).sample(rng, 100)``); ``seed`` feeds Thompson sampling and
+    random choice.
+    """
+    deployed = deploy(model, residual, kernel)
+    candidates = np.asarray(candidates, np.float32)
+    index = choose(
+        strategy,
+        deployed,
+        np.asarray(images)[None],
+        np.asarray(tried_actions, np.float32).reshape(1, -1, 3),
+        np.asarray(tried_rewards, np.float32).reshape(1, -1),
+        candidates[None],
+        np.random.default_rng(seed),
+        beta,
+        seed=[seed],
+    )
+    return candidates[int(index[0])]
 
 
 def run_episodes(
@@ -223,7 +283,8 @@ def _choose_active(
                 candidates[idx],
                 pick_rng,
                 beta,
-                seed=seed,
+                # Each door's own Thompson draw, from the step's seed and the door's index.
+                seed=[derive_seed(seed, i) for i in idx],
                 params=[doors.params[i] for i in idx],
             )
             for idx in np.array_split(active, -(-len(active) // batch_doors))
@@ -339,7 +400,8 @@ def adapt_table(result: dict[str, Any]) -> str:
     ]
     for name, s in result["strategies"].items():
         lines.append(
-            f"| {name} | {s['interactions_median']:g} [{s['interactions_q25']:g}, "
+            f"| {name}{' (default)' if name == DEFAULT_STRATEGY else ''} "
+            f"| {s['interactions_median']:g} [{s['interactions_q25']:g}, "
             f"{s['interactions_q75']:g}] | {100 * s['solved_fraction']:.0f} % "
             f"| {s['regret'][0]:.3f} | {s['regret'][-1]:.3f} | {s['best_regret'][-1]:.3f} "
             f"| {s['cumulative_reward'][-1]:.3f} |"
@@ -356,6 +418,8 @@ def adapt_markdown(result: dict[str, Any], image: str) -> str:
             f"seed {result['seed']}",
             "",
             adapt_table(result),
+            "",
+            breakdown_markdown(result),
             "",
             f"![adaptive deployment]({image})",
         ]
@@ -384,7 +448,7 @@ def load_adapt_section(adapt_dir: Path, report_dir: Path) -> tuple[str, list[dic
         {k: result[k] for k in ("run", "model", "labeled", "seed", "threshold", "cap")}
         | {
             "strategies": {
-                name: {k: v for k, v in s.items() if k != "interactions"}
+                name: {k: v for k, v in s.items() if k not in ("interactions", "solved")}
                 for name, s in result["strategies"].items()
             }
         }
@@ -410,19 +474,26 @@ def adapt_run(
     strategies: Sequence[str],
     simulate: Simulator,
     sample_candidates: Sampler,
+    residual: str = DEFAULT_RESIDUAL,
+    kernel: Kernel | None = None,
     **options: Any,
 ) -> dict[str, Any]:
     """Run every strategy on the doors; returns the ``adapt.json`` dictionary.
 
+    ``residual="gp"`` deploys the model behind :class:`learning.residual_gp.ResidualGP`
+    (``kernel``, default :class:`~learning.residual_gp.Kernel`), ``"none"`` as it is;
     ``options`` are :func:`run_episodes`'s keywords.
     """
     start = time.perf_counter()
+    kernel = kernel or Kernel()
+    deployed = deploy(model, residual, kernel)
     cap = options.get("cap", CAP)
     strategies_out = {}
     for strategy in strategies:
-        episodes = run_episodes(model, doors, strategy, simulate, sample_candidates, **options)
+        episodes = run_episodes(deployed, doors, strategy, simulate, sample_candidates, **options)
         strategies_out[strategy] = summarise(episodes, cap) | {
-            "interactions": episodes.interactions.tolist()
+            "interactions": episodes.interactions.tolist(),
+            "solved": episodes.solved.tolist(),
         }
     return {
         "model": model.model_name,
@@ -435,10 +506,115 @@ def adapt_run(
         "threshold": options.get("threshold", THRESHOLD),
         "n_candidates": options.get("n_candidates", CANDIDATES),
         "beta": options.get("beta", DEFAULT_BETA),
+        "residual": residual,
+        "kernel": None if residual == "none" else dataclasses.asdict(kernel),
         "strategies": strategies_out,
+        "doors": door_table(doors.params),
         "reference_moses_2020": dict(MOSES_REFERENCE),
         "seconds": time.perf_counter() - start,
     }
+
+
+DOOR_FIELDS = ("handle_offset", "hinge_side", "width", "opening_limit")
+"""The parameters of each test door that ``adapt.json`` keeps (``doors``), to tell which doors a
+strategy fails: the hinge-to-handle distance the radius must match, the side, the size, the
+limit the goal must reach."""
+
+
+def door_table(params: Sequence[Any]) -> dict[str, list] | None:
+    """The doors' :data:`DOOR_FIELDS` as columns, or None for doors that are not
+    ``doors.DoorParams`` (the tests' closed-form doors)."""
+    if not all(isinstance(p, DoorParams) for p in params):
+        return None
+    return {name: [getattr(p, name) for p in params] for name in DOOR_FIELDS}
+
+
+def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
+    """Solved share per strategy by handle-offset quintile and by hinge side, and the doors no
+    strategy solved, from an ``adapt.json`` dictionary (None without ``doors``)."""
+    table = result.get("doors")
+    if not table:
+        return None
+    offsets = np.asarray(table["handle_offset"])
+    edges = np.quantile(offsets, [0.2, 0.4, 0.6, 0.8])
+    quintile = np.searchsorted(edges, offsets, side="right")
+    bounds = np.concatenate([[offsets.min()], edges, [offsets.max()]])
+    sides = np.asarray(table["hinge_side"])
+    solved = {name: np.asarray(s["solved"]) for name, s in result["strategies"].items()}
+    counts = {name: np.asarray(s["interactions"]) for name, s in result["strategies"].items()}
+    never = ~np.any(list(solved.values()), axis=0)
+
+    def share(x: np.ndarray, mask: np.ndarray) -> float:
+        return float(x[mask].mean()) if mask.any() else float("nan")
+
+    return {
+        "quintile_bounds": bounds.tolist(),
+        "by_quintile": {
+            name: [share(x, quintile == q) for q in range(5)] for name, x in solved.items()
+        },
+        "median_by_quintile": {
+            name: [
+                float(np.median(x[quintile == q])) if (quintile == q).any() else float("nan")
+                for q in range(5)
+            ]
+            for name, x in counts.items()
+        },
+        "by_side": {
+            name: {side: share(x, sides == side) for side in ("left", "right")}
+            for name, x in solved.items()
+        },
+        "unsolved": [
+            {"door": int(i)} | {name: table[name][i] for name in DOOR_FIELDS}
+            for i in np.flatnonzero(never)
+        ],
+    }
+
+
+def breakdown_markdown(result: dict[str, Any]) -> str:
+    """Markdown tables of :func:`breakdown` (empty without door parameters)."""
+    info = breakdown(result)
+    if info is None:
+        return ""
+    mm = np.asarray(info["quintile_bounds"]) * 1000
+    heads = [f"{mm[q]:.0f}–{mm[q + 1]:.0f} mm" for q in range(5)]
+    lines = [
+        "Doors solved within the cap, by handle offset (hinge axis → handle; quintiles of the "
+        "test doors) and by hinge side:",
+        "",
+        f"| strategy | {' | '.join(heads)} | left | right |",
+        "|---|" + "---|" * 7,
+    ]
+    for name, shares in info["by_quintile"].items():
+        side = info["by_side"][name]
+        cells = [
+            "–" if np.isnan(x) else f"{100 * x:.0f} %"
+            for x in (*shares, side["left"], side["right"])
+        ]
+        lines.append(f"| {name} | {' | '.join(cells)} |")
+    lines += [
+        "",
+        f"Median interactions to regret < {result['threshold']:g} by handle-offset quintile:",
+        "",
+        f"| strategy | {' | '.join(heads)} |",
+        "|---|" + "---|" * 5,
+    ]
+    for name, medians in info["median_by_quintile"].items():
+        lines.append(
+            f"| {name} | {' | '.join('–' if np.isnan(m) else f'{m:g}' for m in medians)} |"
+        )
+    lines += ["", f"Doors no strategy solved: {len(info['unsolved'])}."]
+    if info["unsolved"]:
+        lines += [
+            "",
+            "| door | handle offset [mm] | hinge side | width [mm] | opening limit [deg] |",
+            "|---|---|---|---|---|",
+        ]
+        lines += [
+            f"| {d['door']} | {1000 * d['handle_offset']:.1f} | {d['hinge_side']} "
+            f"| {1000 * d['width']:.1f} | {np.degrees(d['opening_limit']):.1f} |"
+            for d in info["unsolved"]
+        ]
+    return "\n".join(lines)
 
 
 def doors_preset(params: Sequence[DoorParams]) -> str:
@@ -506,7 +682,24 @@ def build_parser() -> argparse.ArgumentParser:
         "--candidates", type=int, default=CANDIDATES, help="fresh candidates per step"
     )
     parser.add_argument("--beta", type=float, default=DEFAULT_BETA, help="UCB's weight on std")
-    parser.add_argument("--seed", type=int, default=0, help="candidate and choice streams")
+    parser.add_argument(
+        "--residual",
+        choices=RESIDUALS,
+        default=DEFAULT_RESIDUAL,
+        help="gp: a Gaussian process on the model's residuals at the door's tries "
+        "(learning.residual_gp); cpp: on the residuals of its images-only prediction; "
+        "none: the model as it is (default: %(default)s)",
+    )
+    for f in dataclasses.fields(Kernel):
+        parser.add_argument(
+            f"--gp-{f.name}",
+            type=float,
+            default=f.default,
+            help=f"the residual GP's {f.name} "
+            + ("noise fraction" if f.name == "noise" else "length scale")
+            + " (learning.residual_gp.Kernel; default: %(default)s)",
+        )
+    parser.add_argument("--seed", type=random_seed, default=0, help="candidate and choice streams")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")
     parser.add_argument("--preset", help="action-space preset (default: the doors')")
@@ -538,6 +731,10 @@ def main(argv: list[str] | None = None) -> int:
             n_candidates=args.candidates,
             threshold=args.threshold,
             beta=args.beta,
+            residual=args.residual,
+            kernel=Kernel(
+                **{f.name: getattr(args, f"gp_{f.name}") for f in dataclasses.fields(Kernel)}
+            ),
             seed=args.seed,
             progress=True,
         )
@@ -551,4 +748,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

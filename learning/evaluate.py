@@ -34,16 +34,19 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-import zarr
-from tqdm import tqdm
 
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.errors import DatasetError
-from doors.integrity import read_split
-from doors.store import open_test_split
 from learning.errors import EvaluationError, LearningError
 from learning.metrics import ci95, regret, rmse
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.evaluate says so
+    import zarr
+    from tqdm import tqdm
+
+    from doors.data.integrity import read_split
+    from doors.data.store import open_test_split
 
 DEFAULT_MAX_CONTEXT = 10
 """The paper caps the number of context actions at 10."""
@@ -386,4 +389,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

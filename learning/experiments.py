@@ -42,18 +42,20 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from doors import engine as engines
 from doors.atomic import write_json
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
 from doors.config_flags import given_values
 from doors.errors import DatasetError, EngineError, TaskFailed
-from doors.store import open_test_split
-from learning import adapt, evaluate, report
-from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, TrainConfig, override
 from learning.errors import ExperimentError, LearningError, RunFailed
 from learning.registry import ADAPTING_MODELS, MODELS, info
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.experiments says so
+    from tqdm import tqdm
+
+    from doors.data.store import open_test_split
+    from learning import adapt, evaluate, report
+    from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, TrainConfig, override
 
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
@@ -379,7 +381,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="labeled fractions of the training doors (default: %(default)s)",
     )
     parser.add_argument(
-        "--seeds", nargs="+", type=int, default=list(DEFAULT_SEEDS), help="default: %(default)s"
+        "--seeds",
+        nargs="+",
+        type=random_seed,
+        default=list(DEFAULT_SEEDS),
+        help="default: %(default)s",
     )
     parser.add_argument(
         "--images-per-door",
@@ -630,4 +636,4 @@ def main(
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

@@ -29,30 +29,34 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
-from torch import Tensor, nn
-from tqdm import tqdm
 
 from doors.atomic import save_torch, write_json, write_text
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.config_flags import add_flags, given_values
-from doors.dataset import DatasetError, DoorDataset
-from learning.config import CHOICES, SPECIAL_DEFAULTS, ModelConfig, TrainConfig, override
-from learning.data import (
-    Batch,
-    DoorSplits,
-    Featurizer,
-    door_loader,
-    epoch_doors,
-    load_doors,
-    split_doors,
-    to_batch,
-    with_context,
-)
 from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
-from learning.models import MODEL_CLASSES, build_model
-from learning.predictor import predictive_moments
 from learning.registry import info
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.train says so
+    import torch
+    from torch import Tensor, nn
+    from tqdm import tqdm
+
+    from doors.data.dataset import DoorDataset
+    from doors.errors import DatasetError
+    from learning.config import CHOICES, SPECIAL_DEFAULTS, ModelConfig, TrainConfig, override
+    from learning.data import (
+        Batch,
+        DoorSplits,
+        Featurizer,
+        door_loader,
+        epoch_doors,
+        load_doors,
+        split_doors,
+        to_batch,
+        with_context,
+    )
+    from learning.models import MODEL_CLASSES, build_model
+    from learning.predictor import predictive_moments
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
 # Fields that may change when a run is resumed; any other difference is a ConfigError.
@@ -619,4 +623,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")

@@ -1,9 +1,9 @@
 """Fixtures shared by the test files.
 
-One door store rendered by the real generator (``doors.generate``: URDF, kinematics, pyrender,
-the simulator's labels) serves every test that only reads such a store: rendering is the
-slowest part of making one, so the session makes it once. A test that changes a store works on
-``rendered_copy``. ``cli_error`` checks that a command line refuses its arguments the
+One door store rendered by the real generator (``doors.data.generation``: URDF, kinematics,
+pyrender, the simulator's labels) serves every test that only reads such a store: rendering is
+the slowest part of making one, so the session makes it once. A test that changes a store works
+on ``rendered_copy``. ``cli_error`` checks that a command line refuses its arguments the
 project's way (one line, exit status 2).
 """
 
@@ -22,7 +22,7 @@ def rendered_config():
     one short), 2 test doors, 2 images of 32 x 32 pixels, 3 actions and 4 candidates per door.
     (The doors modules are imported here, not when this file is: a session that needs no
     store does not pay for them.)"""
-    from doors.store import GenerateConfig
+    from doors.data.store import GenerateConfig
 
     return GenerateConfig(
         n=5, n_test=2, images=2, actions=3, candidates=4, resolution=32, block_size=2, seed=7
@@ -32,7 +32,7 @@ def rendered_config():
 @pytest.fixture(scope="session")
 def rendered_store(rendered_config, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A whole store of ``rendered_config`` (one worker); tests only read it."""
-    from doors.generate import generate
+    from doors.data.generation import generate
 
     path = tmp_path_factory.mktemp("rendered") / "doors"
     summary = generate(path, rendered_config, workers=1, progress=False)

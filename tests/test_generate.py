@@ -14,18 +14,13 @@ import numpy as np
 import pytest
 import zarr
 
-import doors.generate as gen
+import doors.data.generation as gen
 import planning
 from doors import DoorParams, __version__
-from doors.generate import (
-    PARAM_FIELDS,
-    GenerateConfig,
-    GenerateError,
-    generate,
-    generate_block,
-    main,
-)
-from doors.store import read_config
+from doors.data.generation import generate, generate_block
+from doors.data.store import PARAM_FIELDS, SCHEMA_VERSION, GenerateConfig, array_specs, read_config
+from doors.errors import GenerateError
+from doors.generate import main
 
 
 def arrays_of(path: Path) -> dict[str, np.ndarray]:
@@ -34,7 +29,7 @@ def arrays_of(path: Path) -> dict[str, np.ndarray]:
     return {
         f"{split}/{name}": np.asarray(root[f"{split}/{name}"][:])
         for split in ("train", "test")
-        for name in [*gen.array_specs(config, split), "block_complete"]
+        for name in [*array_specs(config, split), "block_complete"]
     }
 
 
@@ -47,7 +42,7 @@ def assert_same_store(a: Path, b: Path) -> None:
 
 def test_schema_and_attributes(rendered_config, rendered_store):
     root = zarr.open_group(str(rendered_store), mode="r")
-    assert root.attrs["schema_version"] == gen.SCHEMA_VERSION == 2
+    assert root.attrs["schema_version"] == SCHEMA_VERSION == 2
     assert root.attrs["config"] == rendered_config.to_dict()
     assert GenerateConfig.from_dict(root.attrs["config"]) == rendered_config
     assert root.attrs["seed"] == 7 and root.attrs["block_size"] == 2
@@ -225,7 +220,7 @@ def test_resume_of_a_killed_process(tmp_path):
     root_a = zarr.open_group(str(path), mode="r")
     root_b = zarr.open_group(str(tmp_path / "whole"), mode="r")
     for split in ("train", "test"):
-        for name in [*gen.array_specs(config, split), "block_complete"]:
+        for name in [*array_specs(config, split), "block_complete"]:
             np.testing.assert_array_equal(
                 root_a[f"{split}/{name}"][:], root_b[f"{split}/{name}"][:], err_msg=name
             )

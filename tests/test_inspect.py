@@ -1,4 +1,5 @@
-"""doors.inspect: the numbers it reports are the store's, and it names what is incomplete.
+"""doors.inspect and doors.data.inspection: the numbers it reports are the store's, and it names
+what is incomplete.
 
 The store is conftest.py's rendered one (5 training doors in 3 blocks, 2 test doors)."""
 
@@ -9,7 +10,8 @@ import numpy as np
 import pytest
 import zarr
 
-from doors.inspect import inspect_store, main
+from doors.data.inspection import inspect_store
+from doors.inspect import main
 from planning import OUTCOMES
 
 

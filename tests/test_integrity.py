@@ -1,5 +1,5 @@
-"""doors.integrity: per-block digests, inspect --verify, generate --resume --repair, and readers
-that name the damaged block instead of dying in a codec.
+"""doors.data.integrity: per-block digests, inspect --verify, generate --resume --repair, and
+readers that name the damaged block instead of dying in a codec.
 
 The store is conftest.py's rendered one: 5 training doors in 3 blocks, 2 test doors in 1."""
 
@@ -12,13 +12,13 @@ import pytest
 import zarr
 
 from doors import inspect as inspect_cli
-from doors.dataset import DoorDataset
+from doors.data.dataset import DoorDataset
+from doors.data.generation import generate_block
+from doors.data.integrity import block_digest, read_split
+from doors.data.store import DIGEST_ARRAY, array_specs, read_config
 from doors.errors import DamagedStore
-from doors.generate import array_specs, generate_block
 from doors.generate import main as generate_main
-from doors.integrity import DIGEST_ARRAY, block_digest, read_split
 from doors.show import main as show_main
-from doors.store import read_config
 
 
 def status(main, argv) -> int:
@@ -115,14 +115,14 @@ def test_repair_needs_resume(rendered_copy, capsys):
     assert "--repair needs --resume" in capsys.readouterr().err
 
 
-def test_a_store_without_digests_stays_readable_and_is_decoded_only(rendered_copy, capsys):
+def test_a_store_that_lost_its_digests_is_damaged_not_decoded_only(rendered_copy, capsys):
+    """Every store of the schema has digests: one without them was damaged, not written so."""
     for split in ("train", "test"):
         shutil.rmtree(rendered_copy / split / DIGEST_ARRAY)
-        meta = json.loads((rendered_copy / split / "zarr.json").read_text())
-        (rendered_copy / split / "zarr.json").write_text(json.dumps(meta))
-    assert len(DoorDataset(rendered_copy, "train", 1.0, 0)) == 5
-    assert inspect_cli.main([str(rendered_copy), "--verify"]) == 0
-    assert "written before digests: decoded only" in capsys.readouterr().out
+    assert inspect_cli.main([str(rendered_copy), "--verify", "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert report["verify"]["digests_checked"] == 0
+    assert len(report["verify"]["damaged"]) == report["verify"]["blocks_checked"] == 4
 
 
 def test_readers_name_the_store_split_and_block(rendered_copy, capsys):

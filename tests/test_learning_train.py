@@ -16,7 +16,7 @@ from learning_fakes import tiny_config
 import learning
 import learning.train
 from doors.config_flags import field_docs
-from doors.dataset import labeled_mask
+from doors.data.dataset import labeled_mask
 from learning.config import ModelConfig, TrainConfig
 from learning.train import build_parser, config_from_args, main, train
 
@@ -68,6 +68,7 @@ def test_every_config_field_has_a_flag_with_its_docstring_that_sets_it():
         (["--labeled", "0"], "labeled must lie in (0, 1]"),
         (["--labeled", "1.5"], "labeled must lie in (0, 1]"),
         (["--epochs", "0"], "epochs must be at least 1"),
+        (["--seed", "-1"], "seed must be a non-negative integer"),
     ],
 )
 def test_configuration_errors_exit_2_with_one_line(store, tmp_path, capsys, argv, message):
@@ -263,6 +264,14 @@ def test_load_predict_and_sample(store, tmp_path):
         draws, model.sample(images, actions[:, :2], rewards[:, :2], queries, n_samples=5, seed=1)
     )
     assert not np.allclose(draws[0], draws[1])
+    # Thompson draws are each door's own: two doors with identical inputs draw differently,
+    # and a door with its seed draws the same alone as within a batch.
+    twins = [np.repeat(a[:1], 2, axis=0) for a in (images, actions[:, :2], rewards[:, :2])]
+    pair = model.sample(*twins, np.repeat(queries[:1], 2, axis=0), n_samples=2, seed=[5, 6])
+    assert not np.allclose(pair[:, 0], pair[:, 1])
+    alone = model.sample(images[1:2], actions[1:2, :2], rewards[1:2, :2], queries[1:2], 5, [7])
+    batched = model.sample(images, actions[:, :2], rewards[:, :2], queries, 5, seed=[3, 7, 9])
+    assert np.allclose(alone[:, 0], batched[:, 1], atol=1e-5)
     # One door alone gets the same prediction as within a batch.
     one, _ = model.predict(images[1:2], actions[1:2, :4], rewards[1:2, :4], queries[1:2])
     batched, _ = model.predict(images, actions[:, :4], rewards[:, :4], queries)

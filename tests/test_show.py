@@ -1,4 +1,5 @@
-"""doors.show: a contact sheet of the doors of complete blocks, one row per door.
+"""doors.show and doors.data.sheet: a contact sheet of the doors of complete blocks, one row per
+door.
 
 The store is conftest.py's rendered one (5 training doors in blocks of 2, 2 test doors)."""
 
@@ -6,8 +7,9 @@ import matplotlib.image
 import pytest
 import zarr
 
-from doors.show import contact_sheet, door_caption, main, select_doors
-from doors.store import open_store, read_config
+from doors.data.sheet import contact_sheet, door_caption, select_doors
+from doors.data.store import open_store, read_config
+from doors.show import main
 
 
 def test_sheet_has_one_row_per_door(rendered_store, tmp_path):

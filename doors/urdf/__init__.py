@@ -1,5 +1,9 @@
 """DoorParams -> URDF text, rendered from the Jinja2 templates in ``urdf_templates/``.
 
+The templates live in the repository's ``urdf_templates/`` folder; the wheel carries them as the
+package data ``doors/urdf_templates/`` (pyproject.toml maps the folder there), and
+:func:`template_folder` is the one place that knows both.
+
 The URDF uses primitives only (boxes and cylinders), so it loads anywhere with no mesh paths:
 Pinocchio, yourdfpy, PyBullet, MuJoCo's URDF importer, ROS tools. Names are stable (``base``,
 ``hinge``, ``door``, ``handle_mount``, ``handle``; see ``docs/conventions.md``).
@@ -12,19 +16,25 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import jinja2
 import numpy as np
 
 from doors.atomic import write_text
-from doors.errors import DoorError, URDFGenerationError
+from doors.errors import DoorError, InvalidName, URDFGenerationError
 from doors.params import DoorParams
 
-TEMPLATE_PACKAGE = "urdf_templates"
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable  # Python 3.11+; annotations only
+
+TEMPLATE_FOLDER = "urdf_templates"
+"""The templates' folder: beside ``doors/`` in a checkout, inside it in an installed wheel."""
 DOOR_TEMPLATE = "door.urdf.j2"
 HINGE_EFFORT = (
     100.0  # [N·m] generous: the limit is for simulators, the door is driven by the gripper
@@ -169,20 +179,49 @@ def template_context(params: DoorParams, name: str = "door") -> dict:
     }
 
 
+def template_folder() -> Traversable:
+    """The folder of the URDF templates: the package data ``doors/urdf_templates/`` of an
+    installed wheel, else the repository's ``urdf_templates/`` beside ``doors/`` (a checkout, or
+    an editable install of one)."""
+    package = resources.files("doors")
+    installed = package.joinpath(TEMPLATE_FOLDER)
+    if installed.is_dir():
+        return installed
+    return Path(os.fspath(package)).parent / TEMPLATE_FOLDER
+
+
 @cache
 def _template(name: str) -> jinja2.Template:
+    folder = template_folder()
     try:
-        source = resources.files(TEMPLATE_PACKAGE).joinpath(name).read_text(encoding="utf-8")
-    except (FileNotFoundError, ModuleNotFoundError) as error:
-        raise URDFGenerationError(f"URDF template {name!r} not found: {error}") from error
+        source = folder.joinpath(name).read_text(encoding="utf-8")
+    except OSError as error:
+        raise URDFGenerationError(f"URDF template {name!r} not found in {folder}") from error
     env = jinja2.Environment(undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
     return env.from_string(source)
 
 
+_NAME_START = (
+    ":A-Z_a-z\u00c0-\u00d6\u00d8-\u00f6\u00f8-\u02ff\u0370-\u037d\u037f-\u1fff\u200c-\u200d"
+    "\u2070-\u218f\u2c00-\u2fef\u3001-\ud7ff\uf900-\ufdcf\ufdf0-\ufffd\U00010000-\U000effff"
+)
+_NAME_CHAR = _NAME_START + "\\-.0-9\u00b7\u0300-\u036f\u203f-\u2040"
+XML_NAME = re.compile(f"[{_NAME_START}][{_NAME_CHAR}]*")
+"""XML 1.0's ``Name`` production (5th edition): what a URDF's robot name must be."""
+
+
+def is_xml_name(name: object) -> bool:
+    """Whether ``name`` is an XML name (:data:`XML_NAME`), usable as the robot's name."""
+    return isinstance(name, str) and XML_NAME.fullmatch(name) is not None
+
+
 def door_urdf(params: DoorParams, name: str = "door") -> str:
-    """The URDF text of the door described by ``params``."""
+    """The URDF text of the door described by ``params``, its robot called ``name`` (an XML
+    name, else :class:`doors.errors.InvalidName`)."""
     if not isinstance(params, DoorParams):
         raise TypeError(f"door_urdf expects DoorParams, got {type(params).__name__}")
+    if not is_xml_name(name):
+        raise InvalidName(name)
     try:
         return _template(DOOR_TEMPLATE).render(**template_context(params, name))
     except jinja2.TemplateError as error:

@@ -7,9 +7,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from doors.cli import ArgumentParser
+from doors.cli import ArgumentParser, needs_extra, run_cli
 from learning.errors import ReportError
 from learning.report import load_results, write_report
+
+with needs_extra(__name__, "learning"):  # without it, python -m learning.report says so
+    from learning.adapt import load_adapt_section
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -27,8 +30,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from learning.adapt import load_adapt_section
-
     args = build_parser().parse_args(argv)
     adapt_dir = Path(args.adapt_dir) if args.adapt_dir else Path(args.out) / "adapt"
     section, numbers = load_adapt_section(adapt_dir, Path(args.out))
@@ -44,4 +45,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli(main, "learning")
