@@ -44,9 +44,11 @@ def add_flags(
     only: Collection[str] | None = None,
     choices: Mapping[str, Sequence[Any]] | None = None,
     described: Mapping[str, str] | None = None,
+    prefix: str = "",
 ) -> None:
     """Add ``--field-name`` for every field of the dataclass instance ``defaults`` (nested
-    dataclasses aside), or for the fields named in ``only``.
+    dataclasses aside), or for the fields named in ``only``; ``--PREFIX-field-name`` with a
+    ``prefix`` (the flags of a nested dataclass, or of fields passed on to another command).
 
     ``bool`` fields take ``true``/``false``, ``tuple[T, ...]`` fields one or more ``T``, and
     ``T | None`` fields a ``T``. ``choices`` (field -> allowed values) restricts a flag;
@@ -72,18 +74,24 @@ def add_flags(
             shown = (described or {}).get(f.name, value)
         default = "" if shown is None else f" (default: {shown})"
         help_text = (docs.get(f.name, "") + default).replace("%", "%%")
-        parser.add_argument(f"--{f.name.replace('_', '-')}", help=help_text, **options)
+        flag = "-".join(filter(None, (prefix, f.name.replace("_", "-"))))
+        parser.add_argument(f"--{flag}", help=help_text, **options)
 
 
 def given_values(
-    args: argparse.Namespace, *classes: type, only: Collection[str] | None = None
+    args: argparse.Namespace,
+    *classes: type,
+    only: Collection[str] | None = None,
+    prefix: str = "",
 ) -> dict[str, Any]:
     """The fields of the dataclasses ``classes`` (or those of them named in ``only``) that
-    flags of :func:`add_flags` set in ``args``: field name -> value; a flag not given is None
-    and left out."""
+    flags of :func:`add_flags` (with the same ``prefix``) set in ``args``: field name ->
+    value; a flag not given is None and left out."""
     names = [f.name for cls in classes for f in dataclasses.fields(cls)]
     names = [name for name in names if only is None or name in only]
-    return {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
+    dest = prefix.replace("-", "_") + "_" if prefix else ""
+    values = {name: getattr(args, dest + name, None) for name in names}
+    return {name: value for name, value in values.items() if value is not None}
 
 
 def boolean(text: str) -> bool:

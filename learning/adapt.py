@@ -42,9 +42,11 @@ import numpy as np
 import planning
 from doors import DoorParams
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
+from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, given_values
 from doors.errors import DoorError
-from learning.errors import LearningError
+from learning.errors import ConfigError, LearningError
+from learning.metrics import ci95, regret_against
 from planning.presets import infer_preset
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
@@ -56,7 +58,6 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt 
         DEFAULT_BATCH_DOORS,
         EvaluationError,
         RewardModel,
-        ci95,
         configured_images_per_door,
     )
     from learning.predictor import derive_seed
@@ -66,21 +67,45 @@ STRATEGIES = ("greedy", "ucb", "thompson", "random")
 DEFAULT_STRATEGY = "ucb"
 """The strategy a robot should use (:func:`next_action`): the best of the model-based ones
 behind the residual GP on the development doors and on the test doors (docs/learning.md)."""
-THRESHOLD = 0.05
-"""Regret below which an interaction counts as a success (Moses et al. 2020)."""
-CAP = 100
-"""Attempts after which a door counts as unsolved, at this value (Moses et al. 2020)."""
-DEFAULT_BETA = 1.0
-"""UCB's weight on the predicted standard deviation."""
-STEPS = 10
-"""Interactions per door reported step by step (the paper's x = 0..10)."""
-CANDIDATES = 100
-"""Fresh random candidate actions each strategy chooses from at each interaction."""
 RESIDUALS = ("gp", "cpp", "none")
-DEFAULT_RESIDUAL = "gp"
-"""How the model is deployed: behind a GP on its residuals at the door's tries
-(:mod:`learning.residual_gp`; ``cpp``: on the residuals of its images-only prediction, the
-model not conditioned on the tries), or as it is."""
+
+
+@dataclass(frozen=True)
+class AdaptConfig:
+    """How the robot deploys a model on new doors and how its tries are counted: the flags of
+    ``python -m learning.adapt`` (``--field-name``, the kernel's ``--gp-field``), the
+    settings ``adapt.json`` records, the defaults ``learning.experiments`` passes on."""
+
+    steps: int = 10
+    """Interactions per door reported step by step (the paper's x = 0..10)."""
+    cap: int = 100
+    """Attempts after which a door counts as unsolved, at this value (Moses et al. 2020)."""
+    threshold: float = 0.05
+    """Regret below which an interaction counts as a success (Moses et al. 2020)."""
+    candidates: int = 100
+    """Fresh random candidate actions each strategy chooses from at each interaction."""
+    beta: float = 1.0
+    """UCB's weight on the predicted standard deviation."""
+    residual: str = "gp"
+    """How the model is deployed: gp, behind a Gaussian process on its residuals at the door's
+    tries (learning.residual_gp); cpp, on the residuals of its images-only prediction (the
+    model not conditioned on the tries); none, the model as it is."""
+    kernel: Kernel = dataclasses.field(default_factory=Kernel)
+    """The residual GP's length scales and noise (learning.residual_gp.Kernel)."""
+    seed: int = 0
+    """Seed of the candidate and choice streams."""
+
+    def __post_init__(self) -> None:
+        for name in ("steps", "cap", "candidates"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if not 0 < self.threshold < 1:
+            raise ConfigError(f"threshold must lie in (0, 1), got {self.threshold}")
+        if self.seed < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {self.seed}")
+
+
+DEFAULTS = AdaptConfig()
 MOSES_REFERENCE = (
     ("GP-UCB without a learned prior", "≈ 67"),
     ("random search", "100 (the cap)"),
@@ -127,7 +152,7 @@ def choose(
     ctx_rewards: np.ndarray,
     candidates: np.ndarray,
     rng: np.random.Generator,
-    beta: float = DEFAULT_BETA,
+    beta: float = DEFAULTS.beta,
     seed: int | Sequence[int] = 0,
     params: Sequence[Any] | None = None,
 ) -> np.ndarray:
@@ -149,8 +174,9 @@ def choose(
     return np.argmax(np.asarray(score), axis=1)
 
 
-def deploy(model: RewardModel, residual: str = DEFAULT_RESIDUAL, kernel: Kernel | None = None):
-    """``model`` as the robot uses it: behind the residual GP (``"gp"``) or as it is."""
+def deploy(model: RewardModel, residual: str = DEFAULTS.residual, kernel: Kernel | None = None):
+    """``model`` as the robot uses it (:attr:`AdaptConfig.residual`): behind the residual GP
+    (``"gp"``, ``"cpp"``) or as it is (``"none"``)."""
     if residual not in RESIDUALS:
         raise EvaluationError(f"unknown residual {residual!r}; expected one of {RESIDUALS}")
     if residual == "none":
@@ -165,9 +191,9 @@ def next_action(
     tried_rewards: np.ndarray,
     candidates: np.ndarray,
     strategy: str = DEFAULT_STRATEGY,
-    residual: str = DEFAULT_RESIDUAL,
+    residual: str = DEFAULTS.residual,
     kernel: Kernel | None = None,
-    beta: float = DEFAULT_BETA,
+    beta: float = DEFAULTS.beta,
     seed: int = 0,
 ) -> np.ndarray:
     """The action (3,) a robot executes next on one door, as :func:`run_episodes` chooses it.
@@ -200,11 +226,11 @@ def run_episodes(
     simulate: Simulator,
     sample_candidates: Sampler,
     *,
-    steps: int = STEPS,
-    cap: int = CAP,
-    n_candidates: int = CANDIDATES,
-    threshold: float = THRESHOLD,
-    beta: float = DEFAULT_BETA,
+    steps: int = DEFAULTS.steps,
+    cap: int = DEFAULTS.cap,
+    n_candidates: int = DEFAULTS.candidates,
+    threshold: float = DEFAULTS.threshold,
+    beta: float = DEFAULTS.beta,
     seed: int = 0,
     batch_doors: int = DEFAULT_BATCH_DOORS,
     progress: bool = False,
@@ -212,29 +238,21 @@ def run_episodes(
     """Interact with every door, ``steps`` times and then on until success or ``cap``."""
     n = len(doors.params)
     optimum = np.asarray(doors.optimal_reward, dtype=np.float64)
-    ctx_actions = np.zeros((n, 0, 3), np.float32)
-    ctx_rewards = np.zeros((n, 0), np.float32)
-    rewards = np.full((n, steps), np.nan)
-    regrets = np.full((n, steps), np.nan)
-    interactions = np.full(n, cap)
-    solved = np.zeros(n, dtype=bool)
+    loop = _Loop.start(n, steps, cap)
     pick_rng = np.random.default_rng([seed, 1])
     horizon = max(steps, cap)
     for t in tqdm(range(horizon), desc=strategy, unit="step", disable=not progress, leave=False):
-        active = np.flatnonzero(~solved) if t >= steps else np.arange(n)
+        active = loop.active(t)
         if len(active) == 0:
             break
-        # Drawn for every door whatever is active, so all strategies see the same candidates.
-        candidates = sample_candidates(np.random.default_rng([seed, 0, t]), n * n_candidates)
-        candidates = np.asarray(candidates, np.float32).reshape(n, n_candidates, 3)
-        context = (ctx_actions, ctx_rewards)
+        candidates = _step_candidates(sample_candidates, seed, t, n, n_candidates)
         step_seed = seed * 1_000_003 + t
         choice = _choose_active(
             strategy,
             model,
             doors,
             active,
-            context,
+            loop.context,
             candidates,
             pick_rng,
             beta,
@@ -242,19 +260,86 @@ def run_episodes(
             batch_doors,
         )
         executed = candidates[active, choice]
-        reward = np.array(
-            [float(simulate(doors.params[i], executed[j : j + 1])[0]) for j, i in enumerate(active)]
+        reward = _execute(simulate, doors, active, executed)
+        loop.record(t, active, executed, reward, regret_against(optimum[active], reward), threshold)
+    return Episodes(strategy, loop.rewards, loop.regret, loop.interactions, loop.solved)
+
+
+@dataclass
+class _Loop:
+    """What :func:`run_episodes` knows of every door after each step: the contexts (one
+    (action, reward) per step, NaN where the door was not active), the reported steps'
+    rewards and regrets, the success counts."""
+
+    steps: int
+    cap: int
+    ctx_actions: np.ndarray
+    ctx_rewards: np.ndarray
+    rewards: np.ndarray
+    regret: np.ndarray
+    interactions: np.ndarray
+    solved: np.ndarray
+
+    @classmethod
+    def start(cls, n: int, steps: int, cap: int) -> _Loop:
+        """``n`` doors before their first try: empty contexts, nothing solved."""
+        return cls(
+            steps,
+            cap,
+            ctx_actions=np.zeros((n, 0, 3), np.float32),
+            ctx_rewards=np.zeros((n, 0), np.float32),
+            rewards=np.full((n, steps), np.nan),
+            regret=np.full((n, steps), np.nan),
+            interactions=np.full(n, cap),
+            solved=np.zeros(n, dtype=bool),
         )
-        regret = _regret(optimum[active], reward)
-        ctx_actions = _append(ctx_actions, active, executed)
-        ctx_rewards = _append(ctx_rewards, active, reward)
-        if t < steps:
-            rewards[active, t], regrets[active, t] = reward, regret
-        success = active[(regret < threshold) & ~solved[active]]
-        if t < cap:
-            interactions[success] = t + 1
-            solved[success] = True
-    return Episodes(strategy, rewards, regrets, interactions, solved)
+
+    @property
+    def context(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.ctx_actions, self.ctx_rewards
+
+    def active(self, t: int) -> np.ndarray:
+        """The doors that try at step ``t``: every door in the reported steps, then the
+        unsolved ones."""
+        return np.flatnonzero(~self.solved) if t >= self.steps else np.arange(len(self.solved))
+
+    def record(
+        self,
+        t: int,
+        active: np.ndarray,
+        executed: np.ndarray,
+        reward: np.ndarray,
+        regret: np.ndarray,
+        threshold: float,
+    ) -> None:
+        """Step ``t``'s tries of the ``active`` doors: into their contexts, the reported
+        curves, and (before the cap) the first success of each."""
+        self.ctx_actions = _append(self.ctx_actions, active, executed)
+        self.ctx_rewards = _append(self.ctx_rewards, active, reward)
+        if t < self.steps:
+            self.rewards[active, t], self.regret[active, t] = reward, regret
+        success = active[(regret < threshold) & ~self.solved[active]]
+        if t < self.cap:
+            self.interactions[success] = t + 1
+            self.solved[success] = True
+
+
+def _step_candidates(
+    sample_candidates: Sampler, seed: int, t: int, n: int, n_candidates: int
+) -> np.ndarray:
+    """Step ``t``'s candidates (n, n_candidates, 3), from the stream ``[seed, 0, t]``: drawn for
+    every door whatever is active, so all strategies see the same candidates."""
+    candidates = sample_candidates(np.random.default_rng([seed, 0, t]), n * n_candidates)
+    return np.asarray(candidates, np.float32).reshape(n, n_candidates, 3)
+
+
+def _execute(
+    simulate: Simulator, doors: Doors, active: np.ndarray, executed: np.ndarray
+) -> np.ndarray:
+    """The rewards [m] of the ``executed`` actions (one per active door) in the simulator."""
+    return np.array(
+        [float(simulate(doors.params[i], executed[j : j + 1])[0]) for j, i in enumerate(active)]
+    )
 
 
 def _choose_active(
@@ -292,11 +377,6 @@ def _choose_active(
     )
 
 
-def _regret(optimum: np.ndarray, reward: np.ndarray) -> np.ndarray:
-    """``(r* - r) / r*``, 0 for a door whose optimum is 0."""
-    return np.where(optimum > 0, (optimum - reward) / np.where(optimum > 0, optimum, 1.0), 0.0)
-
-
 def _append(context: np.ndarray, active: np.ndarray, values: np.ndarray) -> np.ndarray:
     """``context`` (n, k, ...) with a (k+1)-th entry: ``values`` for the ``active`` doors,
     NaN for the others (doors no longer active never read their context again)."""
@@ -305,7 +385,7 @@ def _append(context: np.ndarray, active: np.ndarray, values: np.ndarray) -> np.n
     return np.concatenate([context, column], axis=1)
 
 
-def summarise(episodes: Episodes, cap: int = CAP) -> dict[str, Any]:
+def summarise(episodes: Episodes, cap: int = DEFAULTS.cap) -> dict[str, Any]:
     """Per-step means with 95 % half-widths over doors, and the interactions' quartiles."""
     best = np.minimum.accumulate(episodes.regret, axis=1)
     cumulative = np.cumsum(episodes.rewards, axis=1)
@@ -474,24 +554,33 @@ def adapt_run(
     strategies: Sequence[str],
     simulate: Simulator,
     sample_candidates: Sampler,
-    residual: str = DEFAULT_RESIDUAL,
-    kernel: Kernel | None = None,
-    **options: Any,
+    config: AdaptConfig = DEFAULTS,
+    *,
+    batch_doors: int = DEFAULT_BATCH_DOORS,
+    progress: bool = False,
 ) -> dict[str, Any]:
-    """Run every strategy on the doors; returns the ``adapt.json`` dictionary.
-
-    ``residual="gp"`` deploys the model behind :class:`learning.residual_gp.ResidualGP`
-    (``kernel``, default :class:`~learning.residual_gp.Kernel`), ``"none"`` as it is;
-    ``options`` are :func:`run_episodes`'s keywords.
-    """
+    """Run every strategy on the doors, deployed as ``config.residual`` says
+    (:func:`deploy`); returns the ``adapt.json`` dictionary."""
     start = time.perf_counter()
-    kernel = kernel or Kernel()
-    deployed = deploy(model, residual, kernel)
-    cap = options.get("cap", CAP)
+    deployed = deploy(model, config.residual, config.kernel)
     strategies_out = {}
     for strategy in strategies:
-        episodes = run_episodes(deployed, doors, strategy, simulate, sample_candidates, **options)
-        strategies_out[strategy] = summarise(episodes, cap) | {
+        episodes = run_episodes(
+            deployed,
+            doors,
+            strategy,
+            simulate,
+            sample_candidates,
+            steps=config.steps,
+            cap=config.cap,
+            n_candidates=config.candidates,
+            threshold=config.threshold,
+            beta=config.beta,
+            seed=config.seed,
+            batch_doors=batch_doors,
+            progress=progress,
+        )
+        strategies_out[strategy] = summarise(episodes, config.cap) | {
             "interactions": episodes.interactions.tolist(),
             "solved": episodes.solved.tolist(),
         }
@@ -501,13 +590,13 @@ def adapt_run(
         "seed": int(model.seed),
         "images_per_door": int(doors.images.shape[1]),
         "n_doors": len(doors.params),
-        "steps": options.get("steps", STEPS),
-        "cap": cap,
-        "threshold": options.get("threshold", THRESHOLD),
-        "n_candidates": options.get("n_candidates", CANDIDATES),
-        "beta": options.get("beta", DEFAULT_BETA),
-        "residual": residual,
-        "kernel": None if residual == "none" else dataclasses.asdict(kernel),
+        "steps": config.steps,
+        "cap": config.cap,
+        "threshold": config.threshold,
+        "n_candidates": config.candidates,
+        "beta": config.beta,
+        "residual": config.residual,
+        "kernel": None if config.residual == "none" else dataclasses.asdict(config.kernel),
         "strategies": strategies_out,
         "doors": door_table(doors.params),
         "reference_moses_2020": dict(MOSES_REFERENCE),
@@ -630,11 +719,12 @@ def adapt_run_dir(
     data_dir: str | Path,
     out: str | Path,
     strategies: Sequence[str] = STRATEGIES,
+    config: AdaptConfig = DEFAULTS,
     *,
     preset: str | None = None,
     max_doors: int | None = None,
     images_per_door: int | None = None,
-    **options: Any,
+    progress: bool = False,
 ) -> dict[str, Any]:
     """Load a run, adapt on the dataset's test doors in the simulator, write JSON, PNG, MD."""
     import learning
@@ -650,7 +740,9 @@ def adapt_run_dir(
         raise EvaluationError(f"images per door must lie in [1, {stored}], got {m}")
     doors = load_doors(split, m, max_doors)
     space = planning.ActionSpace(preset or doors_preset(doors.params))
-    result = adapt_run(model, doors, strategies, planning.rewards, space.sample, **options)
+    result = adapt_run(
+        model, doors, strategies, planning.rewards, space.sample, config, progress=progress
+    )
     result = {"run": str(run), "data": str(Path(data_dir).resolve()), **result}
     out = Path(out)
     write_json(out / "adapt.json", result)
@@ -662,9 +754,11 @@ def adapt_run_dir(
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
         prog="python -m learning.adapt",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
         description="Adaptive deployment on the test doors: choose, execute in the simulator, "
         "add to the context; per-step regret, cumulative reward and the median interactions "
-        f"to regret < {THRESHOLD} (capped at {CAP}) of each strategy, plotted together.",
+        f"to regret < {DEFAULTS.threshold} (capped at {DEFAULTS.cap}) of each strategy, "
+        "plotted together.",
     )
     parser.add_argument("--run", required=True, help="run directory written by learning.train")
     parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
@@ -675,31 +769,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=list(STRATEGIES),
         help="one or more strategies (default: all)",
     )
-    parser.add_argument("--steps", type=int, default=STEPS, help="reported interactions per door")
-    parser.add_argument("--cap", type=int, default=CAP, help="attempts counted before giving up")
-    parser.add_argument("--threshold", type=float, default=THRESHOLD, help="success regret")
-    parser.add_argument(
-        "--candidates", type=int, default=CANDIDATES, help="fresh candidates per step"
-    )
-    parser.add_argument("--beta", type=float, default=DEFAULT_BETA, help="UCB's weight on std")
-    parser.add_argument(
-        "--residual",
-        choices=RESIDUALS,
-        default=DEFAULT_RESIDUAL,
-        help="gp: a Gaussian process on the model's residuals at the door's tries "
-        "(learning.residual_gp); cpp: on the residuals of its images-only prediction; "
-        "none: the model as it is (default: %(default)s)",
-    )
-    for f in dataclasses.fields(Kernel):
-        parser.add_argument(
-            f"--gp-{f.name}",
-            type=float,
-            default=f.default,
-            help=f"the residual GP's {f.name} "
-            + ("noise fraction" if f.name == "noise" else "length scale")
-            + " (learning.residual_gp.Kernel; default: %(default)s)",
-        )
-    parser.add_argument("--seed", type=random_seed, default=0, help="candidate and choice streams")
+    add_flags(parser, DEFAULTS, choices={"residual": RESIDUALS})
+    add_flags(parser, DEFAULTS.kernel, prefix="gp")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")
     parser.add_argument("--preset", help="action-space preset (default: the doors')")
@@ -707,15 +778,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def config_from_args(parser: argparse.ArgumentParser, args: argparse.Namespace) -> AdaptConfig:
+    """The :class:`AdaptConfig` of the flags given (the defaults for the others); a bad value
+    is the parser's one-line error."""
+    try:
+        kernel = Kernel(**given_values(args, Kernel, prefix="gp"))
+        return AdaptConfig(**given_values(args, AdaptConfig), kernel=kernel)
+    except LearningError as exc:  # ConfigError, and the kernel's InputError
+        parser.error(str(exc))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    for flag in ("steps", "cap", "candidates", "max_doors", "images_per_door"):
+    config = config_from_args(parser, args)
+    for flag in ("max_doors", "images_per_door"):
         value = getattr(args, flag)
         if value is not None and value < 1:
             parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
-    if not 0 < args.threshold < 1:
-        parser.error(f"--threshold must lie in (0, 1), got {args.threshold}")
     out = Path(args.out) if args.out else Path(args.run) / "adapt"
     try:
         result = adapt_run_dir(
@@ -723,19 +803,10 @@ def main(argv: list[str] | None = None) -> int:
             args.data,
             out,
             args.strategy,
+            config,
             preset=args.preset,
             max_doors=args.max_doors,
             images_per_door=args.images_per_door,
-            steps=args.steps,
-            cap=args.cap,
-            n_candidates=args.candidates,
-            threshold=args.threshold,
-            beta=args.beta,
-            residual=args.residual,
-            kernel=Kernel(
-                **{f.name: getattr(args, f"gp_{f.name}") for f in dataclasses.fields(Kernel)}
-            ),
-            seed=args.seed,
             progress=True,
         )
     # DoorError: a damaged store, an unknown --preset (doors.errors.UnknownPreset)

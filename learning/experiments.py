@@ -433,13 +433,13 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--adapt-steps",
         type=int,
-        default=adapt.STEPS,
+        default=adapt.DEFAULTS.steps,
         help="reported interactions per door (default: %(default)s)",
     )
     ev.add_argument(
         "--adapt-cap",
         type=int,
-        default=adapt.CAP,
+        default=adapt.DEFAULTS.cap,
         help="attempts before giving up (default: %(default)s)",
     )
     ev.add_argument("--adapt-doors", type=int, help="adapt on the first N test doors")
@@ -562,8 +562,7 @@ def plan_experiment(parser: ArgumentParser, args: argparse.Namespace, command: s
             if model in args.models
         ],
         adapt_options={
-            "steps": args.adapt_steps,
-            "cap": args.adapt_cap,
+            "config": adapt.AdaptConfig(steps=args.adapt_steps, cap=args.adapt_cap),
             "max_doors": args.adapt_doors,
         },
         command=command,

@@ -44,11 +44,11 @@ class Kernel:
     """
 
     psi: float = 0.1
-    """[rad] along the circle (chord length between the two directions)."""
+    """Length scale of psi [rad] along the circle (chord length between the two directions)."""
     radius: float = 0.006
-    """[m]."""
+    """Length scale of the radius [m]."""
     goal: float = 0.4
-    """[rad]."""
+    """Length scale of the goal angle [rad]."""
     noise: float = 0.1
     """Std of a try's observation noise, as a fraction of the model's predictive std there
     (the simulator is deterministic; this is the model's misfit and numerical slack)."""

@@ -10,6 +10,7 @@ from learning_fakes import StubModel, door_params, reward, sample_actions, write
 
 import learning
 from learning import adapt
+from learning.residual_gp import Kernel
 
 
 def fake_doors(n=6, m=2):
@@ -228,15 +229,15 @@ def test_adapt_run_deploys_behind_the_residual_gp_or_as_it_is():
     doors = fake_doors(n=4)
     model = StubModel(doors.params, "constant")
     for residual in adapt.RESIDUALS:
-        result = adapt.adapt_run(
-            model, doors, ["greedy"], reward, sample_actions, residual, steps=2, cap=3
-        )
+        config = adapt.AdaptConfig(residual=residual, steps=2, cap=3)
+        result = adapt.adapt_run(model, doors, ["greedy"], reward, sample_actions, config)
         assert result["residual"] == residual and result["doors"] is None
         assert (result["kernel"] is None) == (residual == "none")
     deployed = adapt.deploy(model, "cpp")
     assert not deployed.conditioned and adapt.deploy(model, "gp").conditioned
     with pytest.raises(adapt.EvaluationError, match="unknown residual"):
-        adapt.adapt_run(model, doors, ["greedy"], reward, sample_actions, "bogus")
+        bogus = adapt.AdaptConfig(residual="bogus")
+        adapt.adapt_run(model, doors, ["greedy"], reward, sample_actions, bogus)
 
 
 def test_next_action_is_the_loops_choice_for_one_door():
@@ -250,3 +251,35 @@ def test_next_action_is_the_loops_choice_for_one_door():
     assert not np.allclose(failed, chosen)
     with pytest.raises(adapt.EvaluationError, match="unknown residual"):
         adapt.next_action(model, doors.images[1], np.zeros((0, 3)), [], cands[1], residual="x")
+
+
+def test_every_setting_is_a_flag_with_its_default_that_sets_the_config(cli_error):
+    parser = adapt.build_parser()
+    assert adapt.config_from_args(parser, parser.parse_args(["--run", "r"])) == adapt.AdaptConfig()
+    defaults = {
+        "--steps": 10,
+        "--cap": 100,
+        "--threshold": 0.05,
+        "--candidates": 100,
+        "--beta": 1.0,
+        "--residual": "gp",
+        "--gp-psi": 0.1,
+        "--gp-radius": 0.006,
+        "--gp-goal": 0.4,
+        "--gp-noise": 0.1,
+        "--seed": 0,
+    }
+    for flag, value in defaults.items():
+        assert parser._option_string_actions[flag].help.endswith(f"(default: {value})"), flag
+    argv = "--steps 3 --cap 7 --threshold 0.1 --candidates 9 --beta 2 --residual cpp --seed 4"
+    argv += " --gp-psi 0.2 --gp-radius 0.01 --gp-goal 0.5 --gp-noise 0.3"
+    config = adapt.config_from_args(parser, parser.parse_args(["--run", "r", *argv.split()]))
+    kernel = Kernel(psi=0.2, radius=0.01, goal=0.5, noise=0.3)
+    assert config == adapt.AdaptConfig(3, 7, 0.1, 9, 2.0, "cpp", kernel, 4)
+    for bad, message in (
+        (["--steps", "0"], "steps must be at least 1, got 0"),
+        (["--threshold", "1"], "threshold must lie in (0, 1), got 1.0"),
+        (["--seed", "-1"], "seed must be a non-negative integer, got -1"),
+        (["--gp-radius", "0"], "Kernel.radius must be positive, got 0.0"),
+    ):
+        assert message in cli_error(adapt.main, ["--run", "r", *bad])

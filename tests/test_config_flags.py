@@ -95,6 +95,21 @@ def test_given_values_are_the_flags_set():
     assert both == {"name": "x", "size": 0, "loud": False, "depth": 5}
 
 
+def test_a_prefix_names_the_flags_and_given_values_reads_them_back():
+    parser = parser_of(only=["size", "loud"])
+    add_flags(parser, Inner(), prefix="inner")
+    add_flags(parser, Settings(), only=["size"], prefix="other-door")
+    assert (
+        "--inner-depth" in parser._option_string_actions
+        and "--depth" not in parser._option_string_actions
+    )
+    args = parser.parse_args(["--size", "1", "--inner-depth", "5", "--other-door-size", "7"])
+    assert given_values(args, Inner, prefix="inner") == {"depth": 5}
+    assert given_values(args, Settings, prefix="other-door") == {"size": 7}
+    assert given_values(args, Settings) == {"size": 1}
+    assert parser._option_string_actions["--inner-depth"].help == "How deep. (default: 2)"
+
+
 def test_boolean_names_what_it_expected():
     assert boolean("True") is True and boolean("0") is False
     with pytest.raises(argparse.ArgumentTypeError, match="expected true or false, got 'y'"):
