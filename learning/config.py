@@ -9,27 +9,19 @@ see docs/learning.md and docs/benchmarks.md.
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import inspect
 import json
-import textwrap
 from dataclasses import dataclass, field
 from typing import Any
 
 from learning.errors import ConfigError
 from learning.modules import ENCODERS
+from learning.registry import MODELS, REGISTRY
 
-MODELS = ("ssnp", "np", "ns", "oracle", "probe")
-PAPER_MODELS = ("ssnp", "np", "ns")
-"""The paper's models; ``oracle`` and ``probe`` are references that see the doors' true
-parameters in training (see learning/reference.py)."""
 DEVICES = ("auto", "cpu", "cuda")
 
-# Training length, in epochs over the doors each model trains on: every training door for
-# the SSNP and the NS pretraining, only the labeled ones for the NP and the NS finetuning,
-# which therefore need more (but much cheaper) epochs.
-DEFAULT_EPOCHS = {"ssnp": 12, "np": 200, "ns": 12, "oracle": 200, "probe": 8}
+DEFAULT_EPOCHS = {m.name: m.epochs for m in REGISTRY}
+"""Each model's training length (learning.registry), in epochs over the doors it trains on."""
 DEFAULT_FINETUNE_EPOCHS = 300
 
 
@@ -219,11 +211,10 @@ class TrainConfig:
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> TrainConfig:
-        """Inverse of :meth:`to_dict`; unknown keys are a ConfigError. A key missing from a
-        configuration saved before its field existed takes the value that reproduces how that
-        run was trained (LEGACY_VALUES), not today's default."""
-        values = {**LEGACY_VALUES["train"], **values}
-        model = {**LEGACY_VALUES["model"], **values.pop("model_config", {})}
+        """Inverse of :meth:`to_dict`; unknown keys are a ConfigError, missing ones take
+        today's defaults."""
+        values = dict(values)
+        model = dict(values.pop("model_config", {}))
         if "channels" in model:
             model["channels"] = tuple(model["channels"])
         _known(cls, values)
@@ -231,30 +222,12 @@ class TrainConfig:
         return cls(**values, model_config=ModelConfig(**model))
 
 
-LEGACY_VALUES = {
-    "train": {"action_steps": 0},
-    "model": {"context_prior": False, "subset_decoding": False},
-}
-"""Fields added after runs were saved, with the value those runs were trained with."""
-
-
 CHOICES = {"model": MODELS, "device": DEVICES, "encoder": ENCODERS}
 """The fields whose values are one of a fixed set."""
-
-
-def field_docs(cls: type) -> dict[str, str]:
-    """Each field's docstring (the string under it in the class body), whitespace collapsed."""
-    body = ast.parse(textwrap.dedent(inspect.getsource(cls))).body[0].body
-    docs = {}
-    for node, after in zip(body, body[1:], strict=False):
-        if (
-            isinstance(node, ast.AnnAssign)
-            and isinstance(after, ast.Expr)
-            and isinstance(after.value, ast.Constant)
-            and isinstance(after.value.value, str)
-        ):
-            docs[node.target.id] = " ".join(after.value.value.split())
-    return docs
+SPECIAL_DEFAULTS = {
+    "epochs": "per model: " + ", ".join(f"{m} {n}" for m, n in DEFAULT_EPOCHS.items()),
+}
+"""Defaults the flags' help states in words, where the field's default is None."""
 
 
 def override(cfg: TrainConfig, values: dict[str, Any]) -> TrainConfig:

@@ -23,9 +23,7 @@ import json
 import math
 import sys
 import time
-import types
-import typing
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Collection, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,7 +32,9 @@ import numpy as np
 
 from doors.atomic import save_torch, write_json, write_text
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, given_values
 from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
+from learning.registry import info
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.train says so
     import torch
@@ -43,14 +43,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
 
     from doors.data.dataset import DoorDataset
     from doors.errors import DatasetError
-    from learning.config import (
-        CHOICES,
-        DEFAULT_EPOCHS,
-        ModelConfig,
-        TrainConfig,
-        field_docs,
-        override,
-    )
+    from learning.config import CHOICES, SPECIAL_DEFAULTS, ModelConfig, TrainConfig, override
     from learning.data import (
         Batch,
         DoorSplits,
@@ -62,7 +55,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
         to_batch,
         with_context,
     )
-    from learning.models import MODEL_CLASSES, build_model, trains_on_params
+    from learning.models import MODEL_CLASSES, build_model
     from learning.predictor import predictive_moments
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
@@ -111,13 +104,11 @@ def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
                 action_steps=cfg.action_steps,
             )
         ]
-    if model.name in ("np", "oracle"):
+    if not info(model.name).pretrains:
         return [Phase("train", epochs, "labeled", model.loss, list(model.parameters()), True)]
-    # ns and probe: an image part trained on every door, then a reward part on the labeled
-    # doors with the image part frozen.
-    image_part, reward_part = (
-        (model.statistician, model.head) if model.name == "ns" else (model.reader, model.actions)
-    )
+    # An image part trained on every door, then a reward part on the labeled doors with the
+    # image part frozen.
+    image_part, reward_part = model.phase_parts
     return [
         Phase("pretrain", epochs, "all", model.pretrain_loss, list(image_part.parameters()), False),
         Phase(
@@ -205,7 +196,7 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         cfg.labeled,
         cfg.seed,
         images_per_door=cfg.images_per_door if MODEL_CLASSES[cfg.model].uses_images else 0,
-        with_params=trains_on_params(cfg.model),
+        with_params=info(cfg.model).reference,
     )
     splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
     if len(splits.labeled) == 0:
@@ -305,7 +296,7 @@ def _summary(run: Run) -> dict[str, Any]:
         "device": str(run.plan.device),
         **{k: v for k, v in run.data_info.items() if k.startswith("n_")},
     }
-    if cfg.model in ("ns", "probe"):  # the models with an image phase and a reward phase
+    if info(cfg.model).pretrains:  # an image phase and a reward phase
         summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)
         summary["finetune_seconds"] = seconds.get("finetune", 0.0)
     return summary
@@ -585,59 +576,18 @@ def build_parser() -> ArgumentParser:
     return p
 
 
-SPECIAL_DEFAULTS = {
-    "epochs": "per model: " + ", ".join(f"{m} {n}" for m, n in DEFAULT_EPOCHS.items()),
-}
-"""Defaults the help states in words, where the field's default is None."""
-
-
-def config_flags(parser: argparse._ActionsContainer, defaults: Any) -> None:
-    """Add ``--field-name`` for every field of the dataclass ``defaults`` (nested dataclasses
-    aside): its type from the annotation, its help from the field's docstring and default.
-    Every flag defaults to None, so that the flags given explicitly can be told apart (what
-    ``--resume`` applies on top of a saved run)."""
-    docs = field_docs(type(defaults))
-    hints = typing.get_type_hints(type(defaults))
-    for f in dataclasses.fields(defaults):
-        if dataclasses.is_dataclass(hints[f.name]):
-            continue
-        value = getattr(defaults, f.name)
-        base = _base_type(hints[f.name])
-        options: dict[str, Any] = {"choices": CHOICES.get(f.name)}
-        if base is bool:
-            options.update(type=_boolean, metavar="{true,false}")
-            shown = str(value).lower()
-        elif typing.get_origin(base) is tuple:
-            options.update(type=typing.get_args(base)[0], nargs="+")
-            shown = " ".join(map(str, value))
-        else:
-            options["type"] = base
-            shown = SPECIAL_DEFAULTS.get(f.name, value)
-        default = "" if shown is None else f" (default: {shown})"
-        help_text = (docs.get(f.name, "") + default).replace("%", "%%")
-        parser.add_argument(f"--{f.name.replace('_', '-')}", help=help_text, **options)
-
-
-def _base_type(annotation: Any) -> Any:
-    """``int`` of ``int | None``; anything else as it is."""
-    args = [a for a in typing.get_args(annotation) if a is not type(None)]
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType) and len(args) == 1:
-        return args[0]
-    return annotation
-
-
-def _boolean(text: str) -> bool:
-    if text.lower() in ("true", "1", "yes"):
-        return True
-    if text.lower() in ("false", "0", "no"):
-        return False
-    raise argparse.ArgumentTypeError(f"expected true or false, got {text!r}")
+def config_flags(
+    parser: argparse._ActionsContainer, defaults: Any, only: Collection[str] | None = None
+) -> None:
+    """``--field-name`` for every field of the config dataclass ``defaults`` (or the fields
+    in ``only``), by :func:`doors.config_flags.add_flags`, with the fields' fixed choices
+    and the defaults stated in words (learning.config's ``CHOICES``, ``SPECIAL_DEFAULTS``)."""
+    add_flags(parser, defaults, only=only, choices=CHOICES, described=SPECIAL_DEFAULTS)
 
 
 def explicit_values(args: argparse.Namespace) -> dict[str, Any]:
     """The configuration fields set by flags (of TrainConfig and ModelConfig alike)."""
-    names = [f.name for cls in (TrainConfig, ModelConfig) for f in dataclasses.fields(cls)]
-    return {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
+    return given_values(args, TrainConfig, ModelConfig)
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:

@@ -47,7 +47,7 @@ CLIS = {
     "learning.evaluate": (["--run", "run"], "sim", "zarr", "learning"),
     "learning.adapt": (["--run", "run"], "sim", "tqdm", "learning"),
     "learning.experiments": ([], "sim", "tqdm", "learning"),
-    "learning.report": ([], "sim", "zarr", "learning"),
+    "learning.report": ([], "sim", "tqdm", "learning"),
     "bench": ([], "sim", "tqdm", "data"),
     "bench.physics": ([], "learning", "scipy", "data,physics,dev"),
     "bench.bench_engine": ([], "sim", "zarr", "data"),
