@@ -5,7 +5,9 @@ python -m bench                              # full sizes
 python -m bench --only rewards,render        # some stages; the others' figures are kept
 
 Writes the figures as JSON (``--out``) and regenerates the part of the Markdown file between
-``<!-- bench:begin -->`` and ``<!-- bench:end -->`` (``--markdown``), keeping the rest. With
+``<!-- bench:begin -->`` and ``<!-- bench:end -->`` (``--markdown``), keeping the rest. By default
+these are the tracked docs/benchmarks.json and docs/benchmarks.md; ``--out FILE`` alone puts
+both beside FILE (FILE and FILE with ``.md``) and leaves the tracked docs alone. With
 ``--only``, the stages not run keep the figures of the previous JSON record. Stages and what they
 measure: bench/_stages.py; how: bench/_measure.py.
 """
@@ -72,6 +74,21 @@ def run(
     return record
 
 
+DEFAULT_OUT = "docs/benchmarks.json"
+DEFAULT_MARKDOWN = "docs/benchmarks.md"
+
+
+def output_paths(out: str | None, markdown: str | None) -> tuple[Path, Path]:
+    """Where the JSON record and the Markdown tables go: the tracked docs by default; with
+    ``--out`` alone, both beside it, so a run elsewhere never rewrites the tracked report."""
+    record = Path(out or DEFAULT_OUT)
+    if markdown:
+        report = Path(markdown)
+    else:
+        report = record.with_suffix(".md") if out else Path(DEFAULT_MARKDOWN)
+    return record, report
+
+
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m bench",
@@ -80,8 +97,14 @@ def build_parser() -> ArgumentParser:
         "Markdown report.",
     )
     parser.add_argument("--quick", action="store_true", help="small sizes: a few minutes")
-    parser.add_argument("--out", default="docs/benchmarks.json", help="JSON record of the figures")
-    parser.add_argument("--markdown", default="docs/benchmarks.md", help="report to update")
+    parser.add_argument(
+        "--out",
+        help=f"JSON record of the figures (default: {DEFAULT_OUT}); given alone, the Markdown "
+        "tables go beside it (same name, .md) and the tracked docs are left alone",
+    )
+    parser.add_argument(
+        "--markdown", help=f"report to update (default: {DEFAULT_MARKDOWN}, or beside --out)"
+    )
     parser.add_argument(
         "--only", metavar="STAGES", help=f"comma-separated subset of: {', '.join(STAGES)}"
     )
@@ -98,13 +121,16 @@ def main(argv: list[str] | None = None) -> int:
         if unknown or not names:
             parser.error(f"--only: unknown stage {', '.join(unknown) or '(none given)'}; "
                          f"expected some of {', '.join(STAGES)}")  # fmt: skip
-    for option, value in (("--out", args.out), ("--markdown", args.markdown)):
-        if not Path(value).resolve().parent.is_dir():
+    out, markdown = output_paths(args.out, args.markdown)
+    if out.resolve() == markdown.resolve():
+        parser.error(f"--out and --markdown name the same file {out}")
+    for option, value in (("--out", out), ("--markdown", markdown)):
+        if not value.resolve().parent.is_dir():
             parser.error(f"{option}: the directory of {value} does not exist")
     command = "python -m bench " + shlex.join(sys.argv[1:] if argv is None else argv)
     record = run(
         names, QUICK if args.quick else FULL, "quick" if args.quick else "full",
-        args.out, args.markdown, command.strip(), progress=True,
+        out, markdown, command.strip(), progress=True,
     )  # fmt: skip
     for name in names:
         stage = record["stages"][name]
@@ -113,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
             continue
         for f in stage["figures"]:
             print(f"{stage['title']}: {f['name']} = {f['value']:.4g} {f['unit']}")
-    print(f"wrote {args.out} and the generated tables of {args.markdown}")
+    print(f"wrote {out} and the generated tables of {markdown}")
     return 0
 
 

@@ -2,6 +2,7 @@
 
 import json
 import time
+from pathlib import Path
 
 import pytest
 
@@ -96,3 +97,11 @@ def test_median_seconds_is_the_median():
 )
 def test_cli_bad_input_is_one_line_and_status_2(args, message, cli_error):
     assert message in cli_error(main, args)
+
+
+def test_out_alone_keeps_the_tracked_report_untouched():
+    from bench.__main__ import output_paths
+
+    assert output_paths(None, None) == (Path("docs/benchmarks.json"), Path("docs/benchmarks.md"))
+    assert output_paths("/tmp/b.json", None) == (Path("/tmp/b.json"), Path("/tmp/b.md"))
+    assert output_paths("/tmp/b.json", "r.md") == (Path("/tmp/b.json"), Path("r.md"))
