@@ -292,7 +292,9 @@ def test_ctrl_c_stops_the_grid_in_one_line_and_the_run_resumes(faults, grid, tmp
     (runs / "hold").touch()  # the fake training waits while this exists
 
     def press_ctrl_c():
-        deadline = time.monotonic() + 60
+        # Only once the fake training has started (a Ray worker can take a minute to start on
+        # a loaded machine; pressing earlier tests nothing).
+        deadline = time.monotonic() + 300
         while not lines(runs / "trained.log") and time.monotonic() < deadline:
             time.sleep(0.05)
         os.kill(os.getpid(), signal.SIGINT)
