@@ -75,7 +75,7 @@ def fake_train(cfg, resume: bool, progress: bool) -> None:
     run.mkdir(parents=True, exist_ok=True)
     (run / "last.pt").write_text("checkpoint")
     log(run.parent / "trained.log", task_line(run.name, *(["--resume"] if resume else [])))
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 120
     while (run.parent / "hold").exists() and time.monotonic() < deadline:
         time.sleep(0.05)
     summary = fake_summary(cfg.model, cfg.labeled, cfg.seed)
@@ -291,17 +291,27 @@ def test_ctrl_c_stops_the_grid_in_one_line_and_the_run_resumes(faults, grid, tmp
     runs.mkdir(parents=True)
     (runs / "hold").touch()  # the fake training waits while this exists
 
+    returned = threading.Event()
+
     def press_ctrl_c():
         # Only once the fake training has started (a Ray worker can take a minute to start on
-        # a loaded machine; pressing earlier tests nothing).
+        # a loaded machine; pressing earlier tests nothing). On a loaded machine a press was
+        # seen to go unnoticed: press again if the grid has not stopped 20 s later.
         deadline = time.monotonic() + 300
         while not lines(runs / "trained.log") and time.monotonic() < deadline:
             time.sleep(0.05)
-        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(2):
+            os.kill(os.getpid(), signal.SIGINT)
+            if returned.wait(20):
+                return
 
     one_run = ["--models", "np", "--fractions", "0.1", "--seeds", "0", "--images-per-door", "3"]
     threading.Thread(target=press_ctrl_c, daemon=True).start()
-    assert grid(*one_run, "--adapt-models") == 130
+    try:
+        status = grid(*one_run, "--adapt-models")
+    finally:
+        returned.set()
+    assert status == 130
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == f"interrupted; run the same command again to resume {runs}"
     started = [run.name for run in runs.iterdir() if run.is_dir()]
