@@ -633,23 +633,21 @@ def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
     counts = {name: np.asarray(s["interactions"]) for name, s in result["strategies"].items()}
     never = ~np.any(list(solved.values()), axis=0)
 
-    def share(x: np.ndarray, mask: np.ndarray) -> float:
-        return float(x[mask].mean()) if mask.any() else float("nan")
+    def over(x: np.ndarray, mask: np.ndarray, reduce=np.mean) -> float:
+        """``reduce`` of the doors in ``mask`` (NaN for an empty group)."""
+        return float(reduce(x[mask])) if mask.any() else float("nan")
 
     return {
         "quintile_bounds": bounds.tolist(),
         "by_quintile": {
-            name: [share(x, quintile == q) for q in range(5)] for name, x in solved.items()
+            name: [over(x, quintile == q) for q in range(5)] for name, x in solved.items()
         },
         "median_by_quintile": {
-            name: [
-                float(np.median(x[quintile == q])) if (quintile == q).any() else float("nan")
-                for q in range(5)
-            ]
+            name: [over(x, quintile == q, np.median) for q in range(5)]
             for name, x in counts.items()
         },
         "by_side": {
-            name: {side: share(x, sides == side) for side in ("left", "right")}
+            name: {side: over(x, sides == side) for side in ("left", "right")}
             for name, x in solved.items()
         },
         "unsolved": [
