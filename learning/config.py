@@ -16,7 +16,7 @@ from typing import Any
 
 from learning.errors import ConfigError
 from learning.modules import ENCODERS
-from learning.registry import MODELS, REGISTRY
+from learning.registry import MODELS, REGISTRY, info
 
 DEVICES = ("auto", "cpu", "cuda")
 
@@ -133,6 +133,11 @@ class TrainConfig:
     DEFAULT_EPOCHS."""
     finetune_epochs: int = DEFAULT_FINETUNE_EPOCHS
     """Epochs of the ``ns`` and ``probe`` finetuning phase (ignored by the other models)."""
+    labeled_steps: int | None = None
+    """The most optimiser steps of the phase on the labeled doors (the oracle's and the NP's
+    training, the NS's and the probe's finetuning): its epochs are cut to fit. None: the
+    model's entry in learning.registry (7000 for the references, no cap for the others), which
+    leaves their 10 % runs as they are and caps their 25 % and 50 % runs."""
     labeled_repeat: int | None = None
     """Visits of each labeled door per SSNP epoch; None: round(0.5 / labeled), at least 1
     (so the reward part sees each labeled door about as often as at 50 % labeled)."""
@@ -174,6 +179,11 @@ class TrainConfig:
         _check(self.epochs is None or self.epochs >= 1, "epochs", "must be at least 1")
         _check(self.finetune_epochs >= 1, "finetune_epochs", "must be at least 1")
         _check(
+            self.labeled_steps is None or self.labeled_steps >= 1,
+            "labeled_steps",
+            "must be at least 1",
+        )
+        _check(
             self.images_per_door is None or self.images_per_door >= 1,
             "images_per_door",
             "must be at least 1",
@@ -193,6 +203,13 @@ class TrainConfig:
     def run_epochs(self) -> int:
         """Epochs of the main phase, with the model's default filled in."""
         return DEFAULT_EPOCHS[self.model] if self.epochs is None else self.epochs
+
+    @property
+    def run_labeled_steps(self) -> int | None:
+        """The step cap of the labeled-door phase, with the model's default filled in."""
+        if self.labeled_steps is not None:
+            return self.labeled_steps
+        return info(self.model).labeled_steps
 
     @property
     def run_labeled_repeat(self) -> int:
@@ -226,6 +243,9 @@ CHOICES = {"model": MODELS, "device": DEVICES, "encoder": ENCODERS}
 """The fields whose values are one of a fixed set."""
 SPECIAL_DEFAULTS = {
     "epochs": "per model: " + ", ".join(f"{m} {n}" for m, n in DEFAULT_EPOCHS.items()),
+    "labeled_steps": "per model: "
+    + ", ".join(f"{m.name} {m.labeled_steps}" for m in REGISTRY if m.labeled_steps)
+    + ", none for the others",
 }
 """Defaults the flags' help states in words, where the field's default is None."""
 

@@ -2,10 +2,11 @@
 
 ``python -m learning.experiments --data DIR --out reports/paper`` trains every
 (model, labeled fraction, seed) at the dataset's number of images per door (the *main* grid,
-Figure 4 and its RMSE version), and the SSNP at each ``--images-per-door`` value below that
-(the appendix's ablation), evaluates every run (``learning.evaluate``), runs the adaptive
-deployment loop (``learning.adapt``) on the lowest fraction's first seed, and writes
-``report.md``, ``summary.json`` and the figures (``learning.report``) into ``--out``.
+Figure 4 and its RMSE version), and the SSNP at each ``--images-per-door`` value below that,
+at every fraction with the first seed (``--ablation-seeds``; the appendix's ablation),
+evaluates every run (``learning.evaluate``), runs the adaptive deployment loop
+(``learning.adapt``) on the lowest fraction's first seed, and writes ``report.md``,
+``summary.json`` and the figures (``learning.report``) into ``--out``.
 
 Runs live in ``--runs-dir`` (default ``OUT/runs``), one directory each, named
 ``{model}_k{fraction}_s{seed}_m{images}``. The grid can be interrupted at any point and
@@ -99,8 +100,10 @@ def plan_grid(
     seeds: Sequence[int],
     images_per_door: Sequence[int],
     stored_images: int,
+    ablation_seeds: Sequence[int] | None = None,
 ) -> list[RunSpec]:
-    """The main grid at ``stored_images``, then the SSNP ablation at the smaller values.
+    """The main grid at ``stored_images``, then the SSNP ablation at the smaller values, with
+    ``ablation_seeds`` (default: all of ``seeds``).
 
     An ablation value equal to ``stored_images`` is the main SSNP run itself.
     """
@@ -114,7 +117,7 @@ def plan_grid(
         RunSpec("ssnp", f, seed, m)
         for m in sorted(set(images_per_door) - {stored_images})
         for f in fractions
-        for seed in seeds
+        for seed in (seeds if ablation_seeds is None else ablation_seeds)
     ]
     return main + ablation
 
@@ -396,6 +399,13 @@ def build_parser() -> argparse.ArgumentParser:
         "(default: %(default)s)",
     )
     parser.add_argument(
+        "--ablation-seeds",
+        nargs="+",
+        type=random_seed,
+        help="seeds of the ablation's runs (default: the first of --seeds; its bands are "
+        "then over test doors, as the appendix's figure)",
+    )
+    parser.add_argument(
         "--jobs",
         type=int,
         default=1,
@@ -450,7 +460,7 @@ def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None
     for f in args.fractions:
         if not 0.0 < f <= 1.0:
             parser.error(f"--fractions must lie in (0, 1], got {f:g}")
-    if any(s < 0 for s in args.seeds):
+    if any(s < 0 for s in args.seeds + (args.ablation_seeds or [])):
         parser.error("--seeds must be non-negative")
     for flag in (
         "jobs",
@@ -546,14 +556,23 @@ def stored_images(parser: ArgumentParser, args: argparse.Namespace, data: Path) 
 def plan_experiment(parser: ArgumentParser, args: argparse.Namespace, command: str) -> Experiment:
     """The :class:`Experiment` the parsed flags ask for (one-line errors as
     :func:`stored_images` and :func:`train_options` give them)."""
-    data = Path(args.data).resolve()
+    # Ray workers may start in another directory; local ones share this one, and the runs'
+    # records keep the path as given (no machine's absolute path in committed files).
+    data = Path(args.data).resolve() if args.engine == "ray" else Path(args.data)
     stored = stored_images(parser, args, data)
     out = Path(args.out)
     return Experiment(
         data=data,
         out=out,
         runs_dir=Path(args.runs_dir) if args.runs_dir else out / "runs",
-        specs=plan_grid(args.models, args.fractions, args.seeds, args.images_per_door, stored),
+        specs=plan_grid(
+            args.models,
+            args.fractions,
+            args.seeds,
+            args.images_per_door,
+            stored,
+            args.ablation_seeds or args.seeds[:1],
+        ),
         options=train_options(args),
         eval_options={"max_doors": args.max_test_doors},
         adapt_specs=[

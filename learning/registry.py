@@ -35,15 +35,27 @@ class ModelInfo:
     adapts: bool = True
     """Its prediction follows the door's interactions (a latent over reward functions), so
     ``learning.experiments`` runs the adaptive deployment with it by default."""
+    labeled_steps: int | None = None
+    """Default of ``TrainConfig.labeled_steps``: the most optimiser steps of its phase on the
+    labeled doors (None: no cap). The references' cost would otherwise grow with the labeled
+    fraction (epochs over a growing set); capped, it stays near the 10 % cost."""
 
 
 REGISTRY: tuple[ModelInfo, ...] = (
     ModelInfo("ssnp", "SSNP", "C0", epochs=12),
     ModelInfo("np", "NP", "C1", epochs=200),
     ModelInfo("ns", "NS (finetuned)", "C2", epochs=12, pretrains=True, adapts=False),
-    ModelInfo("oracle", "oracle (true params)", "C3", epochs=200, reference=True),
     ModelInfo(
-        "probe", "probe (params from images)", "C7", epochs=8, pretrains=True, reference=True
+        "oracle", "oracle (true params)", "C3", epochs=200, reference=True, labeled_steps=7000
+    ),
+    ModelInfo(
+        "probe",
+        "probe (params from images)",
+        "C7",
+        epochs=8,
+        pretrains=True,
+        reference=True,
+        labeled_steps=7000,
     ),
 )
 """Every model, in the order of figures and tables."""

@@ -170,7 +170,12 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
     """
     if resume and overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
-    cfg = dataclasses.replace(cfg, epochs=cfg.run_epochs, labeled_repeat=cfg.run_labeled_repeat)
+    cfg = dataclasses.replace(
+        cfg,
+        epochs=cfg.run_epochs,
+        labeled_repeat=cfg.run_labeled_repeat,
+        labeled_steps=cfg.run_labeled_steps,
+    )
     out = Path(cfg.run_dir)
     device = resolve_device(cfg.device)
     checkpoint = None
@@ -204,7 +209,21 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
             f"no labeled training doors at --labeled {cfg.labeled} among "
             f"{len(splits.all) + len(splits.val)} doors; label more doors"
         )
+    cfg = cap_labeled_epochs(cfg, len(splits.labeled))
     return Plan(cfg, out, device, dataset, splits, checkpoint)
+
+
+def cap_labeled_epochs(cfg: TrainConfig, n_labeled: int) -> TrainConfig:
+    """``cfg`` with the epochs of its phase on the labeled doors (``epochs`` for the NP and
+    the oracle, ``finetune_epochs`` for the NS and the probe; the SSNP has none) cut so the
+    phase takes at most ``cfg.run_labeled_steps`` optimiser steps over ``n_labeled`` doors."""
+    cap = cfg.run_labeled_steps
+    if cap is None or cfg.model == "ssnp":
+        return cfg
+    field = "finetune_epochs" if info(cfg.model).pretrains else "epochs"
+    steps_per_epoch = math.ceil(n_labeled / cfg.batch_size)
+    epochs = min(getattr(cfg, field), max(1, cap // steps_per_epoch))
+    return dataclasses.replace(cfg, **{field: epochs})
 
 
 def train(

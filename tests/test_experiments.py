@@ -110,11 +110,27 @@ def test_plan_grid_main_runs_then_the_ssnp_ablation():
     assert len({s.name for s in specs}) == len(specs)
 
 
+def test_plan_grid_ablation_seeds_are_their_own():
+    specs = ex.plan_grid(["ssnp", "np"], [0.1, 0.5], [0, 1, 2], [1, 10], 10, ablation_seeds=[2])
+    ablation = specs[2 * 2 * 3 :]
+    assert [(s.labeled, s.seed, s.images_per_door) for s in ablation] == [(0.1, 2, 1), (0.5, 2, 1)]
+
+
+def test_the_ablation_runs_the_first_seed_unless_told(store):
+    parser = ex.build_parser()
+    plan = ex.plan_experiment(parser, ex.parse_arguments(parser, grid_argv(store, "r")), "cmd")
+    assert {s.seed for s in plan.specs if s.images_per_door == 1} == {0}
+    argv = grid_argv(store, "r") + ["--ablation-seeds", "0", "1"]
+    plan = ex.plan_experiment(parser, ex.parse_arguments(parser, argv), "cmd")
+    assert {s.seed for s in plan.specs if s.images_per_door == 1} == {0, 1}
+    assert plan.data == Path(store)  # as given, not resolved: the runs record it
+
+
 def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path):
     fake = FakeTraining()
     out = tmp_path / "report"
     assert fake.main(grid_argv(store, out)) == 0
-    n_runs = len(MODELS) * 2 * 2 + 2 * 2  # main grid + SSNP at 1 image per door
+    n_runs = len(MODELS) * 2 * 2 + 2  # main grid + SSNP at 1 image per door, first seed
     assert len(fake.trained) == n_runs and len(fake.evaluated) == n_runs
     first, resumed = fake.trained[0]
     assert first.images_per_door == 3 and not resumed
@@ -188,7 +204,7 @@ def test_an_interrupted_grid_says_so_in_one_line_and_resumes(store, tmp_path, ca
     assert fake.main(grid_argv(store, out), steps) == 130
     assert capsys.readouterr().err.strip().splitlines()[-1].startswith("interrupted; run the same")
     assert fake.main(grid_argv(store, out), steps) == 0
-    assert fake.reported == [len(MODELS) * 2 * 2 + 2 * 2]
+    assert fake.reported == [len(MODELS) * 2 * 2 + 2]
 
 
 def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path):

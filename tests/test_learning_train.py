@@ -290,3 +290,30 @@ def test_ns_samples_repeat_its_mean(store, tmp_path):
     assert draws.shape == (3, 2, 6) and np.allclose(draws, mean[None])
     blind, _ = model.predict(images, actions[:, :0], rewards[:, :0], actions)
     assert np.allclose(blind, mean)  # no adaptation to context
+
+
+def test_the_labeled_step_cap_cuts_the_epochs_of_the_labeled_doors_phase():
+    cap = learning.train.cap_labeled_epochs
+    # 100 labeled doors in batches of 32: 4 steps an epoch, so 10 steps allow 2 epochs.
+    oracle = TrainConfig(model="oracle", epochs=50, labeled_steps=10)
+    assert cap(oracle, 100).epochs == 2
+    probe = TrainConfig(model="probe", epochs=8, finetune_epochs=300, labeled_steps=10)
+    assert (cap(probe, 100).epochs, cap(probe, 100).finetune_epochs) == (8, 2)
+    assert cap(TrainConfig(model="oracle", epochs=50, labeled_steps=1000), 100).epochs == 50
+    assert cap(TrainConfig(model="oracle", epochs=50, labeled_steps=1), 100).epochs == 1
+    ssnp = TrainConfig(model="ssnp", epochs=12, labeled_steps=1)
+    assert cap(ssnp, 100) == ssnp  # no phase of its own on the labeled doors
+    # The defaults: the references are capped, the paper's models are not.
+    assert TrainConfig(model="oracle").run_labeled_steps == 7000
+    assert TrainConfig(model="probe").run_labeled_steps == 7000
+    assert TrainConfig(model="np").run_labeled_steps is None
+    assert cap(TrainConfig(model="np", epochs=200), 10_000).epochs == 200
+
+
+def test_a_capped_run_records_its_cut_epochs_and_resumes(store, tmp_path):
+    cfg = config(store, tmp_path / "o", model="oracle", epochs=40, labeled_steps=3)
+    run = train(cfg, progress=False)
+    saved = json.loads((run / "config.json").read_text())
+    assert saved["labeled_steps"] == 3 and saved["epochs"] < 40
+    assert json.loads((run / "summary.json").read_text())["epochs"] == saved["epochs"]
+    train(cfg, resume=True, progress=False)  # the same configuration, filled in alike

@@ -79,7 +79,8 @@ def render_markdown(
 
 def _header_lines(g: Grid, command: str | None) -> list[str]:
     first = g.results[0].metrics
-    seeds = sorted({r.metrics["seed"] for r in g.results})
+    seeds = sorted({r.metrics["seed"] for r in g.results if r.key[2] == g.main_images})
+    ablation_seeds = sorted({r.metrics["seed"] for r in g.results if r.key[2] != g.main_images})
     return [
         "# Semi-supervised neural processes on doors: the paper's experiments",
         "",
@@ -94,7 +95,9 @@ def _header_lines(g: Grid, command: str | None) -> list[str]:
         ),
         f"Grid: models {', '.join(g.models)}; labeled fractions "
         f"{', '.join(percent(f) for f in g.fractions)}; seeds {', '.join(map(str, seeds))}; "
-        f"{g.main_images} images per door (ablation: {', '.join(map(str, g.ablation_images))}).",
+        f"{g.main_images} images per door (ablation: {', '.join(map(str, g.ablation_images))}"
+        + (f", seeds {', '.join(map(str, ablation_seeds))}" if ablation_seeds else "")
+        + ").",
         "Curves are means over seeds; bands are 95 % confidence half-widths over seeds "
         "(over test doors where a group has one seed). x is the number of the test door's "
         "labeled actions in the model's context. Regret is `(r* - r(a_hat)) / r*` with `r*` "
