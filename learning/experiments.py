@@ -410,7 +410,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         default=1,
         help="runs trained at once, each in its own process with cores/JOBS torch threads "
-        "(default: %(default)s; on a 2-core CPU, 2 gives 1.2-1.4x the throughput)",
+        "(default: %(default)s; on a 2-core CPU, 2 gives 1.14-1.4x the throughput: "
+        "docs/benchmarks.md)",
     )
     engines.add_arguments(parser, "--jobs")
     group = parser.add_argument_group("passed to learning.train (quick runs)")

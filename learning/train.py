@@ -170,12 +170,7 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
     """
     if resume and overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
-    cfg = dataclasses.replace(
-        cfg,
-        epochs=cfg.run_epochs,
-        labeled_repeat=cfg.run_labeled_repeat,
-        labeled_steps=cfg.run_labeled_steps,
-    )
+    cfg = filled_in(cfg)
     out = Path(cfg.run_dir)
     device = resolve_device(cfg.device)
     checkpoint = None
@@ -211,6 +206,17 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         )
     cfg = cap_labeled_epochs(cfg, len(splits.labeled))
     return Plan(cfg, out, device, dataset, splits, checkpoint)
+
+
+def filled_in(cfg: TrainConfig) -> TrainConfig:
+    """``cfg`` with the defaults that depend on the model or the fraction written in (what
+    ``config.json`` records, so a run never depends on a default that may change)."""
+    return dataclasses.replace(
+        cfg,
+        epochs=cfg.run_epochs,
+        labeled_repeat=cfg.run_labeled_repeat,
+        labeled_steps=cfg.run_labeled_steps,
+    )
 
 
 def cap_labeled_epochs(cfg: TrainConfig, n_labeled: int) -> TrainConfig:

@@ -1,0 +1,107 @@
+"""How long a grid would take on more cores, from the runs' own measured times.
+
+``python -m bench.grid_schedule [--runs-dir docs/results/runs] [--cores 2 4 8 16 32 64]``
+replays the grid's schedule (``learning.experiments``: runs started in the grid's order as a
+core frees up, one one-thread run per core, as ``--jobs`` and ``--engine ray`` do) over each
+committed run's training and evaluation seconds (``summary.json``'s ``train_seconds``,
+``metrics.json``'s ``eval_seconds``), then adds the adaptive deployments (``adapt.json``'s
+``seconds``, beside ``--runs-dir`` in ``adapt/``), run after the grid, in turn.
+
+An estimate, not a measurement: it assumes cores as fast as those the runs were timed on, and
+that a run's time does not depend on what runs beside it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import heapq
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+from doors.cli import ArgumentParser, run_cli
+
+
+def run_seconds(runs_dir: Path) -> dict[str, float]:
+    """Each evaluated run's training plus evaluation time [s], by run name."""
+    seconds = {}
+    for metrics_path in sorted(runs_dir.glob("*/metrics.json")):
+        summary = json.loads((metrics_path.parent / "summary.json").read_text())
+        metrics = json.loads(metrics_path.read_text())
+        seconds[metrics_path.parent.name] = summary["train_seconds"] + metrics["eval_seconds"]
+    return seconds
+
+
+def grid_order(names: Sequence[str]) -> list[str]:
+    """The runs in the order ``learning.experiments.plan_grid`` starts them (the main grid,
+    then the ablation), planned from the runs' own models, fractions, seeds and images."""
+    from learning.experiments import plan_grid
+    from learning.registry import MODELS
+
+    specs = [name.split("_") for name in names]  # model, k{fraction}, s{seed}, m{images}
+    images = {int(m[1:]) for _, _, _, m in specs}
+    main = [s for s in specs if int(s[3][1:]) == max(images)]
+    planned = plan_grid(
+        [model for model in MODELS if any(s[0] == model for s in specs)],
+        sorted({float(k[1:]) for _, k, _, _ in specs}),
+        sorted({int(seed[1:]) for _, _, seed, _ in main}),
+        sorted(images),
+        max(images),
+        sorted({int(seed[1:]) for _, _, seed, m in specs if int(m[1:]) != max(images)}),
+    )
+    present = set(names)
+    return [spec.name for spec in planned if spec.name in present]
+
+
+def makespan(durations: Sequence[float], cores: int) -> float:
+    """Wall time of running ``durations`` in order, each on the first core to free up."""
+    free = [0.0] * cores
+    for duration in durations:
+        heapq.heappush(free, heapq.heappop(free) + duration)
+    return max(free)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = ArgumentParser(
+        prog="python -m bench.grid_schedule",
+        description="Estimate a grid's wall time on more cores from its runs' measured times.",
+    )
+    parser.add_argument(
+        "--runs-dir", default="docs/results/runs", help="evaluated runs (default: %(default)s)"
+    )
+    parser.add_argument(
+        "--cores",
+        nargs="+",
+        type=int,
+        default=[2, 4, 8, 16, 32, 64],
+        help="core counts to estimate (default: %(default)s)",
+    )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if any(c < 1 for c in args.cores):
+        parser.error("--cores must be positive")
+    runs_dir = Path(args.runs_dir)
+    seconds = run_seconds(runs_dir)
+    if not seconds:
+        parser.error(f"no evaluated runs (metrics.json beside summary.json) under {runs_dir}")
+    durations = [seconds[name] for name in grid_order(list(seconds))]
+    adapt = sum(
+        json.loads(p.read_text()).get("seconds", 0.0)
+        for p in (runs_dir.parent / "adapt").glob("*/adapt.json")
+    )
+    print(f"{len(durations)} runs, {sum(durations) / 3600:.2f} h of one-thread run time;")
+    print(f"adaptive deployments {adapt:.0f} s, in turn after the grid\n")
+    print("| cores | grid | grid + deployments |")
+    print("|---|---|---|")
+    for cores in args.cores:
+        grid = makespan(durations, cores)
+        print(f"| {cores} | {grid / 60:.0f} min | {(grid + adapt) / 60:.0f} min |")
+    return 0
+
+
+if __name__ == "__main__":
+    run_cli(main)
