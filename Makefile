@@ -33,6 +33,8 @@ demo: setup
 	$(PY) -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo --resume
 	$(PY) -m learning.experiments --demo --jobs $(JOBS)
 
+# The paper's grid, the deployment and the report into reports/paper: 2 h 29 min on the 2-core
+# CPU with the store generated (docs/results/README.md).
 reproduce: setup
 	$(PY) -m doors.generate --n 8000 --n-test 200 --out data/doors --resume
 	$(PY) -m learning.experiments --data data/doors --out reports/paper --jobs $(JOBS)

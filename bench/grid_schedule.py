@@ -19,7 +19,11 @@ import json
 from collections.abc import Sequence
 from pathlib import Path
 
-from doors.cli import ArgumentParser, run_cli
+from doors.cli import ArgumentParser, needs_extra, run_cli
+
+with needs_extra(__name__, "learning"):  # the grid's order is learning.experiments'
+    from learning.experiments import plan_grid
+    from learning.registry import MODELS
 
 
 def run_seconds(runs_dir: Path) -> dict[str, float]:
@@ -35,9 +39,6 @@ def run_seconds(runs_dir: Path) -> dict[str, float]:
 def grid_order(names: Sequence[str]) -> list[str]:
     """The runs in the order ``learning.experiments.plan_grid`` starts them (the main grid,
     then the ablation), planned from the runs' own models, fractions, seeds and images."""
-    from learning.experiments import plan_grid
-    from learning.registry import MODELS
-
     specs = [name.split("_") for name in names]  # model, k{fraction}, s{seed}, m{images}
     images = {int(m[1:]) for _, _, _, m in specs}
     main = [s for s in specs if int(s[3][1:]) == max(images)]
@@ -104,4 +105,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    run_cli(main)
+    run_cli(main, "learning")

@@ -55,6 +55,7 @@ CLIS = {
     "bench.bench_rewards": ([], "core", "pinocchio", "sim"),
     "bench.bench_training": ([], "data", "torch", "learning"),
     "bench.probe_encoders": ([], "data", "torch", "learning"),
+    "bench.grid_schedule": ([], "data", "torch", "learning"),
 }
 
 RUNNER = """
