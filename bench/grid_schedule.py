@@ -22,7 +22,7 @@ from pathlib import Path
 from doors.cli import ArgumentParser, needs_extra, run_cli
 
 with needs_extra(__name__, "learning"):  # the grid's order is learning.experiments'
-    from learning.experiments import plan_grid
+    from learning.experiments import RunSpec, plan_grid
     from learning.registry import MODELS
 
 
@@ -39,16 +39,15 @@ def run_seconds(runs_dir: Path) -> dict[str, float]:
 def grid_order(names: Sequence[str]) -> list[str]:
     """The runs in the order ``learning.experiments.plan_grid`` starts them (the main grid,
     then the ablation), planned from the runs' own models, fractions, seeds and images."""
-    specs = [name.split("_") for name in names]  # model, k{fraction}, s{seed}, m{images}
-    images = {int(m[1:]) for _, _, _, m in specs}
-    main = [s for s in specs if int(s[3][1:]) == max(images)]
+    specs = [RunSpec.from_name(name) for name in names]
+    main_images = max(spec.images_per_door for spec in specs)
     planned = plan_grid(
-        [model for model in MODELS if any(s[0] == model for s in specs)],
-        sorted({float(k[1:]) for _, k, _, _ in specs}),
-        sorted({int(seed[1:]) for _, _, seed, _ in main}),
-        sorted(images),
-        max(images),
-        sorted({int(seed[1:]) for _, _, seed, m in specs if int(m[1:]) != max(images)}),
+        [model for model in MODELS if any(spec.model == model for spec in specs)],
+        sorted({spec.labeled for spec in specs}),
+        sorted({spec.seed for spec in specs if spec.images_per_door == main_images}),
+        sorted({spec.images_per_door for spec in specs}),
+        main_images,
+        sorted({spec.seed for spec in specs if spec.images_per_door != main_images}),
     )
     present = set(names)
     return [spec.name for spec in planned if spec.name in present]

@@ -16,8 +16,7 @@ use raises :class:`doors.errors.MissingExtra`, which says what to install.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from doors.errors import (
     DoorError,
@@ -27,6 +26,7 @@ from doors.errors import (
     UnknownPreset,
     URDFGenerationError,
 )
+from doors.lazy import lazy_getattr
 from doors.mjcf import door_mjcf
 from doors.params import PRESETS, DoorParams, Preset, get_preset
 from doors.urdf import door_urdf, write_urdf
@@ -57,10 +57,4 @@ __all__ = [
 _LAZY = {"DoorKinematics": "doors.kinematics"}
 """Public names whose module needs an extra, and that module: imported on first access."""
 
-
-def __getattr__(name: str) -> Any:
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_LAZY[name]), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _LAZY)

@@ -14,9 +14,9 @@ and the other CLIs can say in one line that the extra is missing.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
+from doors.lazy import lazy_getattr
 from learning.errors import ConfigError, InputError, LearningError, RunDirError
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time see __getattr__ below
@@ -42,10 +42,4 @@ _LAZY = {
 }
 """Public names whose module needs torch, and that module: imported on first access."""
 
-
-def __getattr__(name: str) -> Any:
-    if name not in _LAZY:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_LAZY[name]), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _LAZY)

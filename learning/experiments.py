@@ -93,6 +93,12 @@ class RunSpec:
     def name(self) -> str:
         return f"{self.model}_k{self.labeled:g}_s{self.seed}_m{self.images_per_door}"
 
+    @classmethod
+    def from_name(cls, name: str) -> RunSpec:
+        """Inverse of :attr:`name`."""
+        model, fraction, seed, images = name.split("_")
+        return cls(model, float(fraction[1:]), int(seed[1:]), int(images[1:]))
+
 
 def plan_grid(
     models: Sequence[str],

@@ -110,6 +110,11 @@ def test_plan_grid_main_runs_then_the_ssnp_ablation():
     assert len({s.name for s in specs}) == len(specs)
 
 
+def test_a_run_name_parses_back_into_its_spec():
+    spec = ex.RunSpec("probe", 0.25, 2, 5)
+    assert ex.RunSpec.from_name(spec.name) == spec
+
+
 def test_plan_grid_ablation_seeds_are_their_own():
     specs = ex.plan_grid(["ssnp", "np"], [0.1, 0.5], [0, 1, 2], [1, 10], 10, ablation_seeds=[2])
     ablation = specs[2 * 2 * 3 :]
