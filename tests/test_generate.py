@@ -42,7 +42,7 @@ def assert_same_store(a: Path, b: Path) -> None:
 
 def test_schema_and_attributes(rendered_config, rendered_store):
     root = zarr.open_group(str(rendered_store), mode="r")
-    assert root.attrs["schema_version"] == SCHEMA_VERSION == 2
+    assert root.attrs["schema_version"] == SCHEMA_VERSION == 3
     assert root.attrs["config"] == rendered_config.to_dict()
     assert GenerateConfig.from_dict(root.attrs["config"]) == rendered_config
     assert root.attrs["seed"] == 7 and root.attrs["block_size"] == 2

@@ -34,14 +34,15 @@ import planning
 from doors import engine as engines
 from doors.cli import needs_extra
 from doors.errors import GenerateError
-from doors.params import get_preset
+from doors.params import DoorParams, get_preset
 
 with needs_extra(__name__, "data"):  # without it, MissingExtra names the data extra
     import zarr
     from tqdm import tqdm
 
-    from doors.data.cameras import sample_views
+    from doors.data.cameras import Camera, sample_views
     from doors.data.integrity import block_digest, complete_blocks, iter_checks
+    from doors.data.keypoints import view_keypoints
     from doors.data.render import DoorRenderer, shared_renderer
     from doors.data.store import (
         COMPLETE_ARRAY,
@@ -75,6 +76,22 @@ def door_streams(seed: int, split: str, index: int) -> dict[str, np.random.Gener
     }
 
 
+def door_views(
+    config: GenerateConfig, split: str, index: int
+) -> tuple[DoorParams, np.ndarray, list[Camera]]:
+    """One door's parameters, its images' hinge angles [rad] (float32, as stored) and cameras:
+    what its images and keypoint labels are computed from, without rendering."""
+    return _door_views(config, door_streams(config.seed, split, index))
+
+
+def _door_views(config: GenerateConfig, streams: dict[str, np.random.Generator]):
+    params = get_preset(config.preset).sample(streams["params"])
+    angles, cameras = sample_views(
+        streams["views"], params, config.images, config.preset, config.views
+    )
+    return params, angles.astype(np.float32), cameras  # rendered at exactly the stored angles
+
+
 def generate_block(config: GenerateConfig, split: str, start: int, stop: int) -> dict[str, Any]:
     """The arrays of doors ``start .. stop-1`` of ``split``: name -> array with first axis
     ``stop - start``, as in :func:`array_specs`. Pure: the same arguments give the same arrays
@@ -103,11 +120,7 @@ def _generate_door(
 ) -> dict[str, Any]:
     """One door's entries of every array of :func:`array_specs`."""
     streams = door_streams(config.seed, split, index)
-    params = get_preset(config.preset).sample(streams["params"])
-    angles, cameras = sample_views(
-        streams["views"], params, config.images, config.preset, config.views
-    )
-    angles = angles.astype(np.float32)  # render at exactly the stored angles
+    params, angles, cameras = _door_views(config, streams)
     actions = space.sample(streams["actions"], config.actions)
     optimal = planning.optimal_action(params)
     batch = [actions, optimal[None]]
@@ -120,9 +133,12 @@ def _generate_door(
     rewards, outcomes = planning.rewards(params, batch.astype(np.float64), outcomes=True)
     rewards = rewards.astype(np.float32)
     n = config.actions
+    keypoints, visible = view_keypoints(params, angles, cameras, config.resolution)
     door: dict[str, Any] = {
         "images": renderer.render_views(params, angles, cameras),
         "image_angles": angles,
+        "keypoints": keypoints,
+        "keypoint_visible": visible,
         "actions": batch[:n],
         "rewards": rewards[:n],
         "outcomes": outcomes[:n],

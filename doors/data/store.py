@@ -32,11 +32,13 @@ from zarr.codecs import BloscCodec, BloscShuffle
 
 from doors import __version__
 from doors.data.cameras import ViewDistribution
+from doors.data.keypoints import KEYPOINTS
 from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPreset
 from doors.params import PRESETS, DoorParams
 
-SCHEMA_VERSION = 2
-"""2 added ``outcomes`` and ``test/candidate_outcomes``; stores of version 1 must be
+SCHEMA_VERSION = 3
+"""2 added ``outcomes`` and ``test/candidate_outcomes``; 3 added the renderer's keypoint labels
+``keypoints`` and ``keypoint_visible`` (:mod:`doors.data.keypoints`). Older stores must be
 regenerated (``python -m doors.generate ... --overwrite``)."""
 SPLITS = ("train", "test")
 PARAM_FIELDS = tuple(f.name for f in dataclasses.fields(DoorParams))
@@ -144,6 +146,8 @@ def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int
     specs: dict[str, tuple[tuple[int, ...], Any]] = {
         "images": ((m, res, res, 3), np.uint8),
         "image_angles": ((m,), np.float32),
+        "keypoints": ((m, len(KEYPOINTS), 2), np.float32),
+        "keypoint_visible": ((m, len(KEYPOINTS)), np.bool_),
         "actions": ((n, 3), np.float32),
         "rewards": ((n,), np.float32),
         "outcomes": ((n,), np.int8),
