@@ -420,7 +420,8 @@ def training(sizes: Sizes, workdir: Path) -> list[Figure]:
     single-phase training time against NS pretraining plus finetuning, and memory peaks."""
     _require("bench.bench_training")
     _require("doors.data.generation")
-    from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS
+    from learning.config import DEFAULT_FINETUNE_EPOCHS
+    from learning.registry import info
 
     speed = in_fresh_process(_learning_speed_in_child, sizes.learning_repeats)
     s, threads = speed.value, speed.value["threads"]
@@ -442,7 +443,7 @@ def training(sizes: Sizes, workdir: Path) -> list[Figure]:
     data = workdir / "train_store"
     in_fresh_process(_generate_in_child, str(data), _generate_config(sizes, sizes.train_doors))
     # NS finetuning epochs in the defaults' proportion to its pretraining epochs (100 : 20).
-    finetune = max(1, round(sizes.train_epochs * DEFAULT_FINETUNE_EPOCHS / DEFAULT_EPOCHS["ns"]))
+    finetune = max(1, round(sizes.train_epochs * DEFAULT_FINETUNE_EPOCHS / info("ns").epochs))
     runs = {
         model: [
             in_fresh_process(_train_in_child, str(data), str(workdir / model), model,

@@ -23,7 +23,7 @@ from doors.cli import ArgumentParser, needs_extra, run_cli
 
 with needs_extra(__name__, "learning"):  # the grid's order is learning.experiments'
     from learning.experiments import RunSpec, plan_grid
-    from learning.registry import MODELS
+    from learning.registry import models
 
 
 def run_seconds(runs_dir: Path) -> dict[str, float]:
@@ -42,7 +42,7 @@ def grid_order(names: Sequence[str]) -> list[str]:
     specs = [RunSpec.from_name(name) for name in names]
     main_images = max(spec.images_per_door for spec in specs)
     planned = plan_grid(
-        [model for model in MODELS if any(spec.model == model for spec in specs)],
+        [model for model in models() if any(spec.model == model for spec in specs)],
         sorted({spec.labeled for spec in specs}),
         sorted({spec.seed for spec in specs if spec.images_per_door == main_images}),
         sorted({spec.images_per_door for spec in specs}),

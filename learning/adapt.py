@@ -57,7 +57,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt 
     from learning.evaluate import (
         DEFAULT_BATCH_DOORS,
         EvaluationError,
-        RewardModel,
+        RewardPredictor,
         configured_images_per_door,
     )
     from learning.predictor import derive_seed
@@ -146,7 +146,7 @@ class Episodes:
 
 def choose(
     strategy: str,
-    model: RewardModel,
+    model: RewardPredictor,
     images: np.ndarray,
     ctx_actions: np.ndarray,
     ctx_rewards: np.ndarray,
@@ -174,7 +174,7 @@ def choose(
     return np.argmax(np.asarray(score), axis=1)
 
 
-def deploy(model: RewardModel, residual: str = DEFAULTS.residual, kernel: Kernel | None = None):
+def deploy(model: RewardPredictor, residual: str = DEFAULTS.residual, kernel: Kernel | None = None):
     """``model`` as the robot uses it (:attr:`AdaptConfig.residual`): behind the residual GP
     (``"gp"``, ``"cpp"``) or as it is (``"none"``)."""
     if residual not in RESIDUALS:
@@ -185,7 +185,7 @@ def deploy(model: RewardModel, residual: str = DEFAULTS.residual, kernel: Kernel
 
 
 def next_action(
-    model: RewardModel,
+    model: RewardPredictor,
     images: np.ndarray,
     tried_actions: np.ndarray,
     tried_rewards: np.ndarray,
@@ -220,7 +220,7 @@ def next_action(
 
 
 def run_episodes(
-    model: RewardModel,
+    model: RewardPredictor,
     doors: Doors,
     strategy: str,
     simulate: Simulator,
@@ -344,7 +344,7 @@ def _execute(
 
 def _choose_active(
     strategy: str,
-    model: RewardModel,
+    model: RewardPredictor,
     doors: Doors,
     active: np.ndarray,
     context: tuple[np.ndarray, np.ndarray],
@@ -537,7 +537,7 @@ def load_adapt_section(adapt_dir: Path, report_dir: Path) -> tuple[str, list[dic
     return "\n".join(parts), numbers
 
 
-def load_doors(split: Any, images_per_door: int, max_doors: int | None = None) -> Doors:
+def load_test_doors(split: Any, images_per_door: int, max_doors: int | None = None) -> Doors:
     """The first ``max_doors`` test doors with ``doors.DoorParams`` for the simulator."""
     n = split["images"].shape[0] if max_doors is None else min(max_doors, split["images"].shape[0])
     texts = read_split(split, "params/json", slice(n))
@@ -549,7 +549,7 @@ def load_doors(split: Any, images_per_door: int, max_doors: int | None = None) -
 
 
 def adapt_run(
-    model: RewardModel,
+    model: RewardPredictor,
     doors: Doors,
     strategies: Sequence[str],
     simulate: Simulator,
@@ -736,7 +736,7 @@ def adapt_run_dir(
     m = images_per_door or configured_images_per_door(model, stored)
     if not 1 <= m <= stored:
         raise EvaluationError(f"images per door must lie in [1, {stored}], got {m}")
-    doors = load_doors(split, m, max_doors)
+    doors = load_test_doors(split, m, max_doors)
     space = planning.ActionSpace(preset or doors_preset(doors.params))
     result = adapt_run(
         model, doors, strategies, planning.rewards, space.sample, config, progress=progress

@@ -16,12 +16,10 @@ from typing import Any
 
 from learning.errors import ConfigError
 from learning.modules import ENCODERS
-from learning.registry import MODELS, REGISTRY, info
+from learning.registry import info, models
 
 DEVICES = ("auto", "cpu", "cuda")
 
-DEFAULT_EPOCHS = {m.name: m.epochs for m in REGISTRY}
-"""Each model's training length (learning.registry), in epochs over the doors it trains on."""
 DEFAULT_FINETUNE_EPOCHS = 300
 
 
@@ -116,7 +114,7 @@ class ModelConfig:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """One training run. ``epochs=None`` means the model's entry of DEFAULT_EPOCHS."""
+    """One training run. ``epochs=None`` means the model's default (learning.registry)."""
 
     model: str = "ssnp"
     """The model to train."""
@@ -129,8 +127,8 @@ class TrainConfig:
     out: str | None = None
     """Run directory; None means ``runs/{model}_k{labeled}_s{seed}``."""
     epochs: int | None = None
-    """Epochs (for ``ns`` and ``probe``: of the first phase); None: the model's entry of
-    DEFAULT_EPOCHS."""
+    """Epochs (for ``ns`` and ``probe``: of the first phase); None: the model's default
+    (``ModelInfo.epochs`` in learning.registry)."""
     finetune_epochs: int = DEFAULT_FINETUNE_EPOCHS
     """Epochs of the ``ns`` and ``probe`` finetuning phase (ignored by the other models)."""
     labeled_steps: int | None = None
@@ -169,10 +167,18 @@ class TrainConfig:
     threads: int = 0
     """torch CPU threads (0: torch's default, one per core). On a machine shared with other
     busy jobs, 1 is far faster: threads that wait for a descheduled peer stall every op."""
+    frontend: str | None = None
+    """The geometry front-end directory (python -m learning.frontend) that the models built
+    on it (ssnp-geo, ns-geo, probe-geo) read; None: ``runs/frontend_s{seed}``. Ignored by the
+    other models."""
     model_config: ModelConfig = field(default_factory=ModelConfig)
 
     def __post_init__(self) -> None:
-        _check(self.model in MODELS, "model", f"must be one of {', '.join(MODELS)}")
+        _check(
+            self.model in models(),
+            "model",
+            f"must be one of {', '.join(models())}, got {self.model!r}",
+        )
         _check(0.0 < self.labeled <= 1.0, "labeled", "must lie in (0, 1]")
         _check(self.seed >= 0, "seed", "must be a non-negative integer")
         _check(self.device in DEVICES, "device", f"must be one of {', '.join(DEVICES)}")
@@ -202,7 +208,7 @@ class TrainConfig:
     @property
     def run_epochs(self) -> int:
         """Epochs of the main phase, with the model's default filled in."""
-        return DEFAULT_EPOCHS[self.model] if self.epochs is None else self.epochs
+        return info(self.model).epochs if self.epochs is None else self.epochs
 
     @property
     def run_labeled_steps(self) -> int | None:
@@ -222,6 +228,11 @@ class TrainConfig:
     def run_dir(self) -> str:
         return self.out or f"runs/{self.model}_k{self.labeled:g}_s{self.seed}"
 
+    @property
+    def run_frontend(self) -> str:
+        """The front-end directory, with the default filled in."""
+        return self.frontend or f"runs/frontend_s{self.seed}"
+
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON types (lists, not tuples), as written to config.json."""
         return json.loads(json.dumps(dataclasses.asdict(self)))
@@ -239,15 +250,22 @@ class TrainConfig:
         return cls(**values, model_config=ModelConfig(**model))
 
 
-CHOICES = {"model": MODELS, "device": DEVICES, "encoder": ENCODERS}
-"""The fields whose values are one of a fixed set."""
-SPECIAL_DEFAULTS = {
-    "epochs": "per model: " + ", ".join(f"{m} {n}" for m, n in DEFAULT_EPOCHS.items()),
-    "labeled_steps": "per model: "
-    + ", ".join(f"{m.name} {m.labeled_steps}" for m in REGISTRY if m.labeled_steps)
-    + ", none for the others",
-}
-"""Defaults the flags' help states in words, where the field's default is None."""
+def choices() -> dict[str, tuple[str, ...]]:
+    """The fields whose values are one of a fixed set, and that set (models: every model
+    registered now)."""
+    return {"model": models(), "device": DEVICES, "encoder": ENCODERS}
+
+
+def special_defaults() -> dict[str, str]:
+    """Defaults the flags' help states in words, where the field's default is None."""
+    every = [info(name) for name in models()]
+    return {
+        "epochs": "per model: " + ", ".join(f"{m.name} {m.epochs}" for m in every),
+        "labeled_steps": "per model: "
+        + ", ".join(f"{m.name} {m.labeled_steps}" for m in every if m.labeled_steps)
+        + ", none for the others",
+        "frontend": "runs/frontend_s{seed}",
+    }
 
 
 def override(cfg: TrainConfig, values: dict[str, Any]) -> TrainConfig:

@@ -31,7 +31,9 @@ class Batch:
     ``features`` (B, n, F) action features, ``rewards`` (B, n) [m] (NaN where not labeled),
     ``labeled`` (B,) bool, ``images`` uint8 (B, m, H, W, 3) or None, ``context`` (B, c_dim) or
     None (a frozen encoder's output, precomputed for a finetuning phase), ``params`` (B, P)
-    the doors' true scalar parameters or None (read only for the reference models).
+    the doors' true scalar parameters or None (read only for the reference models),
+    ``geometry`` (B, G) the geometry front-end's standardised reading of the doors or None
+    (precomputed, read only by the models built on the front-end).
     """
 
     features: Tensor
@@ -40,6 +42,7 @@ class Batch:
     images: Tensor | None = None
     context: Tensor | None = None
     params: Tensor | None = None
+    geometry: Tensor | None = None
 
     def __len__(self) -> int:
         return len(self.labeled)
@@ -61,6 +64,7 @@ class Batch:
             pick(self.images),
             pick(self.context),
             pick(self.params),
+            pick(self.geometry),
         )
 
     def shuffled(self, batch_size: int, generator: torch.Generator) -> Iterator[Batch]:
@@ -117,8 +121,11 @@ class Featurizer:
         return torch.from_numpy(self.space.features(actions)).to(device)
 
 
-def to_batch(item: dict, featurize: Featurizer, device: torch.device) -> Batch:
-    """A collated DataLoader item of :class:`~doors.data.dataset.DoorDataset` -> :class:`Batch`."""
+def to_batch(
+    item: dict, featurize: Featurizer, device: torch.device, readings: Tensor | None = None
+) -> Batch:
+    """A collated DataLoader item of :class:`~doors.data.dataset.DoorDataset` -> :class:`Batch`;
+    ``readings`` (one row per door of the dataset) gives each door's ``geometry``."""
     images = item["images"]
     return Batch(
         features=featurize(item["actions"], device),
@@ -126,6 +133,7 @@ def to_batch(item: dict, featurize: Featurizer, device: torch.device) -> Batch:
         labeled=item["labeled"].to(device),
         images=images.to(device) if images.shape[1] else None,
         params=item["params"].to(device) if "params" in item else None,
+        geometry=None if readings is None else readings[item["index"]].to(device),
     )
 
 
@@ -153,15 +161,16 @@ def load_doors(
     indices: Sequence[int],
     featurize: Featurizer,
     device: torch.device,
-    encode: Callable[[Tensor], Tensor] | None = None,
+    encode: Callable[[Batch], Tensor] | None = None,
+    readings: Tensor | None = None,
 ) -> Batch:
     """All the given doors as one in-memory :class:`Batch`, with their images (if the dataset
-    reads any) or, given ``encode`` (images -> context), with their contexts instead: then only
-    one loader batch of images is held at a time."""
+    reads any) or, given ``encode`` (a batch -> its context), with their contexts instead: then
+    only one loader batch of images is held at a time. ``readings``: as for :func:`to_batch`."""
     parts = []
     for item in door_loader(dataset, indices, 256, shuffle=False, seed=0, workers=0):
-        part = to_batch(item, featurize, device)
-        parts.append(part if encode is None else with_context(part, encode(part.images)))
+        part = to_batch(item, featurize, device, readings)
+        parts.append(part if encode is None else with_context(part, encode(part)))
     if not parts:
         raise ValueError("no doors to load")
 
@@ -169,7 +178,7 @@ def load_doors(
         values = [getattr(p, name) for p in parts]
         return None if values[0] is None else torch.cat(values)
 
-    names = ("features", "rewards", "labeled", "images", "context", "params")
+    names = ("features", "rewards", "labeled", "images", "context", "params", "geometry")
     return Batch(*(cat(name) for name in names))
 
 

@@ -40,6 +40,7 @@ from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.errors import DatasetError
 from learning.errors import EvaluationError, LearningError
 from learning.metrics import ci95, regret, rmse
+from learning.registry import info, models
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.evaluate says so
     import zarr
@@ -54,7 +55,7 @@ DEFAULT_BATCH_DOORS = 50
 """Test doors per ``predict`` call: bounds memory (images are the bulk) without many calls."""
 
 
-class RewardModel(Protocol):
+class RewardPredictor(Protocol):
     """What evaluation needs of a trained model (``learning.load(run_dir)`` returns one)."""
 
     model_name: str
@@ -86,7 +87,7 @@ class RewardModel(Protocol):
 # --------------------------------------------------------------------------- data access
 
 
-def configured_images_per_door(model: RewardModel, stored: int) -> int:
+def configured_images_per_door(model: RewardPredictor, stored: int) -> int:
     """The number of images per door the run was trained with (its config), else ``stored``."""
     config = model.config
     if dataclasses.is_dataclass(config):
@@ -142,7 +143,7 @@ class DoorScores:
     rmse: np.ndarray
 
 
-def score_batch(model: RewardModel, batch: DoorBatch, max_context: int) -> DoorScores:
+def score_batch(model: RewardPredictor, batch: DoorBatch, max_context: int) -> DoorScores:
     """Metrics of one batch of doors for ``x = 0 .. max_context`` context actions.
 
     One ``predict`` call per ``x`` scores the stored actions and the candidates together; the
@@ -181,7 +182,7 @@ def summarise(scores: DoorScores) -> dict[str, Any]:
 
 
 def score_doors(
-    model: RewardModel,
+    model: RewardPredictor,
     split: zarr.Group,
     n_doors: int,
     images_per_door: int,
@@ -208,7 +209,7 @@ def score_doors(
 
 
 def evaluate(
-    model: RewardModel,
+    model: RewardPredictor,
     split: zarr.Group,
     *,
     images_per_door: int | None = None,
@@ -251,12 +252,18 @@ def evaluate(
         "random_regret": float(regret(np.zeros_like(candidates), candidates).mean()),
         **(
             param_errors(model, split, n_doors, m, batch_doors)
-            if model.model_name == "probe"
+            if estimates_params(model.model_name)
             else {}
         ),
         "eval_seconds": seconds,
         "tie_rule": "mean reward of the candidates tied at the highest predicted mean",
     }
+
+
+def estimates_params(name: str) -> bool:
+    """Whether the model called ``name`` estimates door parameters (``ModelInfo``); a predictor
+    of no registered model (a user's own, a test double) estimates none."""
+    return name in models() and info(name).estimates_params
 
 
 def param_errors(

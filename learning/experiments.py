@@ -49,14 +49,14 @@ from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
 from doors.config_flags import given_values
 from doors.errors import DatasetError, EngineError, TaskFailed
 from learning.errors import ExperimentError, LearningError, RunFailed
-from learning.registry import ADAPTING_MODELS, MODELS, info
+from learning.registry import adapting_models, grid_models, info, models
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.experiments says so
     from tqdm import tqdm
 
     from doors.data.store import open_test_split
     from learning import adapt, evaluate, report
-    from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, TrainConfig, override
+    from learning.config import DEFAULT_FINETUNE_EPOCHS, TrainConfig, override
 
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
@@ -380,7 +380,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--runs-dir", help="where the runs live (default: OUT/runs)")
     parser.add_argument(
-        "--models", nargs="+", choices=MODELS, default=list(MODELS), help="default: all"
+        "--models",
+        nargs="+",
+        choices=models(),
+        default=list(grid_models()),
+        help="default: %(default)s (the -geo models need a 64 px store and a front-end per seed, "
+        "python -m learning.frontend)",
     )
     parser.add_argument(
         "--fractions",
@@ -442,8 +447,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument(
         "--adapt-models",
         nargs="*",
-        choices=MODELS,
-        default=list(ADAPTING_MODELS),
+        choices=models(),
+        default=[m for m in adapting_models() if m in grid_models()],
         help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip; "
         "default: %(default)s)",
     )
@@ -503,10 +508,10 @@ def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
         extra.fail(f"cannot set {flags}: the grid sets them for each run")
     shared.update(values)
     options = {}
-    for model in MODELS:
+    for model in dict.fromkeys([*grid_models(), *args.models]):
         scaled = {}
         if args.epoch_scale is not None:
-            scaled["epochs"] = max(1, round(args.epoch_scale * DEFAULT_EPOCHS[model]))
+            scaled["epochs"] = max(1, round(args.epoch_scale * info(model).epochs))
             if info(model).pretrains:  # a finetuning phase too
                 scaled["finetune_epochs"] = max(
                     1, round(args.epoch_scale * DEFAULT_FINETUNE_EPOCHS)

@@ -38,6 +38,7 @@ from torch import Tensor, nn
 from torch.distributions import Normal, kl_divergence
 
 from learning.config import ModelConfig
+from learning.interface import DoorModel
 from learning.modules import (
     GaussianMLP,
     RewardHead,
@@ -192,7 +193,7 @@ class ActionModel(nn.Module):
         return self.reward_scale.denormalise(loc, scale)
 
 
-class RewardModel(nn.Module):
+class RewardModel(DoorModel):
     """A model whose rewards come from an :class:`ActionModel` ``self.actions``: the reward
     scale, the batch-mean ``L_a`` and prediction are the action model's."""
 

@@ -22,6 +22,7 @@ from learning.config import TrainConfig
 from learning.data import Featurizer
 from learning.errors import InputError, RunDirError
 from learning.models import build_model
+from learning.registry import info
 
 DoorParamsInput = Sequence[Any] | Mapping[str, np.ndarray] | None
 """Doors' true parameters: ``doors.DoorParams`` objects or the store's ``params/`` columns."""
@@ -145,8 +146,8 @@ class Predictor:
     def estimate_params(self, images: np.ndarray) -> dict[str, np.ndarray]:
         """``probe`` only: the parameters its reader estimates from each door's images, as
         columns in the store's units (name -> (B,) array)."""
-        if self.model_name != "probe":
-            raise InputError(f"only the probe estimates door parameters, not {self.model_name}")
+        if not info(self.model_name).estimates_params:
+            raise InputError(f"the {self.model_name} model does not estimate door parameters")
         standard = self.model.context(self._images(images, len(images)))
         scale = self.model.param_scale
         values = (standard * scale.std + scale.mean).cpu().numpy()

@@ -1,10 +1,12 @@
 """The models by name and what the rest of the package needs to know about each: the one list.
 
-The paper's ``ssnp``, ``np`` and ``ns``, and the references ``oracle`` and ``probe`` that see the
-doors' true parameters in training (learning/reference.py). Training reads how each trains
-(its default epochs, whether it pretrains), ``learning.experiments`` which ones adapt, the report
-their labels, colours and which are references. Pure data: reading it needs no torch. The
-classes that implement the models are in :mod:`learning.models`.
+The paper's ``ssnp``, ``np`` and ``ns``, the references ``oracle`` and ``probe`` that see the
+doors' true parameters in training (learning/reference.py), and the models built on the geometry
+front-end, ``ssnp-geo``, ``ns-geo`` and ``probe-geo`` (learning/geometric.py). Training reads
+how each trains (its schedule, its default epochs), ``learning.experiments`` which ones adapt
+and which make its default grid, the report their labels, colours and which are references.
+Pure data: reading it needs no torch. The classes that implement the models are in
+:mod:`learning.models`, the interface they share in :mod:`learning.interface`.
 """
 
 from __future__ import annotations
@@ -39,14 +41,36 @@ class ModelInfo:
     """Default of ``TrainConfig.labeled_steps``: the most optimiser steps of its phase on the
     labeled doors (None: no cap). The references' cost would otherwise grow with the labeled
     fraction (epochs over a growing set); capped, it stays near the 10 % cost."""
+    joint: bool = False
+    """It trains in one phase over every training door, the image loss on all of them and
+    the reward loss on the labeled ones, with ``TrainConfig.action_steps`` steps of the action
+    model alone after each step (the SSNP's schedule). A model neither ``joint`` nor
+    ``pretrains`` trains in one phase on the labeled doors only."""
+    frontend: bool = False
+    """It reads the geometry front-end (learning/frontend/, trained on the renderer's labels:
+    simulator knowledge), loaded from ``TrainConfig.frontend`` when training starts."""
+    params: bool = False
+    """It reads the doors' true parameters in training (the store's ``params/<field>``): as
+    its context (``oracle``) or as its reader's targets (``probe``)."""
+    estimates_params: bool = False
+    """Its context is an estimate of the door's standardised parameters
+    (``Predictor.estimate_params``), so ``learning.evaluate`` reports their errors."""
+    grid: bool = True
+    """It is one of ``learning.experiments``' default models (``make reproduce``, the demo)."""
 
 
 REGISTRY: tuple[ModelInfo, ...] = (
-    ModelInfo("ssnp", "SSNP", "C0", epochs=12),
+    ModelInfo("ssnp", "SSNP", "C0", epochs=12, joint=True),
     ModelInfo("np", "NP", "C1", epochs=200),
     ModelInfo("ns", "NS (finetuned)", "C2", epochs=12, pretrains=True, adapts=False),
     ModelInfo(
-        "oracle", "oracle (true params)", "C3", epochs=200, reference=True, labeled_steps=7000
+        "oracle",
+        "oracle (true params)",
+        "C3",
+        epochs=200,
+        reference=True,
+        labeled_steps=7000,
+        params=True,
     ),
     ModelInfo(
         "probe",
@@ -56,15 +80,69 @@ REGISTRY: tuple[ModelInfo, ...] = (
         pretrains=True,
         reference=True,
         labeled_steps=7000,
+        params=True,
+        estimates_params=True,
+    ),
+    # Built on the geometry front-end (simulator supervision; 64 px stores): not in the
+    # default grid, whose record (docs/results/) is of the paper's models and references.
+    ModelInfo("ssnp-geo", "SSNP-geo", "C4", epochs=12, joint=True, frontend=True, grid=False),
+    ModelInfo(
+        "ns-geo",
+        "NS-geo (finetuned)",
+        "C5",
+        epochs=12,
+        pretrains=True,
+        adapts=False,
+        frontend=True,
+        grid=False,
+    ),
+    ModelInfo(
+        "probe-geo",
+        "probe-geo (front-end geometry)",
+        "C8",
+        epochs=200,
+        reference=True,
+        labeled_steps=7000,
+        frontend=True,
+        grid=False,
     ),
 )
-"""Every model, in the order of figures and tables."""
+"""The package's own models, in the order of figures and tables."""
 
-MODELS = tuple(m.name for m in REGISTRY)
-ADAPTING_MODELS = tuple(m.name for m in REGISTRY if m.adapts)
-_BY_NAME = {m.name: m for m in REGISTRY}
+_MODELS: dict[str, ModelInfo] = {m.name: m for m in REGISTRY}
+"""Every model known now: the package's, then those added by :func:`register`, in order."""
+
+
+def register(model: ModelInfo) -> None:
+    """Add a model to the registry (a plugin's or a test's); its class goes to
+    :func:`learning.models.register_model`, which calls this. A taken name is a ValueError."""
+    if model.name in _MODELS:
+        raise ValueError(f"a model called {model.name!r} is registered already")
+    _MODELS[model.name] = model
+
+
+def unregister(name: str) -> None:
+    """Remove a model added by :func:`register` (the package's own cannot be removed)."""
+    if any(m.name == name for m in REGISTRY):
+        raise ValueError(f"{name!r} is one of the package's own models")
+    _MODELS.pop(name, None)
+
+
+def models() -> tuple[str, ...]:
+    """Every model's name, in the order of figures and tables."""
+    return tuple(_MODELS)
+
+
+def adapting_models() -> tuple[str, ...]:
+    """The models whose prediction follows a door's interactions (:attr:`ModelInfo.adapts`)."""
+    return tuple(name for name, m in _MODELS.items() if m.adapts)
+
+
+def grid_models() -> tuple[str, ...]:
+    """The models of ``learning.experiments``' default grid (:attr:`ModelInfo.grid`)."""
+    return tuple(name for name, m in _MODELS.items() if m.grid)
 
 
 def info(name: str) -> ModelInfo:
-    """The model called ``name`` (one of :data:`MODELS`; anything else is a KeyError)."""
-    return _BY_NAME[name]
+    """The model called ``name`` (one of :func:`models`; anything else is a KeyError)."""
+    return _MODELS[name]

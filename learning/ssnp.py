@@ -31,10 +31,10 @@ class SSNP(RewardModel):
     uses_images = True
     uses_params = False
 
-    def __init__(self, cfg: ModelConfig, feature_dim: int):
+    def __init__(self, cfg: ModelConfig, feature_dim: int, extra_context: int = 0):
         super().__init__()
         self.statistician = NeuralStatistician(cfg)
-        self.actions = ActionModel(cfg, feature_dim, context_dim=cfg.c_dim)
+        self.actions = ActionModel(cfg, feature_dim, context_dim=cfg.c_dim + extra_context)
         self.reward_weight = cfg.reward_weight
         self.context_subsets = cfg.context_subsets
         self.context_dropout = cfg.context_dropout
@@ -50,6 +50,7 @@ class SSNP(RewardModel):
         if self.context_dropout:
             keep = torch.rand(context.shape, generator=generator, device=context.device)
             context = context * (keep >= self.context_dropout) / (1.0 - self.context_dropout)
+        context = self.reward_context(batch, context)
         total = loss_x.sum()
         terms = {k: v.mean() for k, v in terms.items()}
         labeled = batch.labeled
@@ -60,6 +61,11 @@ class SSNP(RewardModel):
             total = total + self.reward_weight * loss_a.sum()
             terms.update({k: v.mean() for k, v in terms_a.items()})
         return total / len(labeled), terms
+
+    def reward_context(self, batch: Any, c: Tensor) -> Tensor:
+        """What the action model reads of a door whose image code is ``c``: ``c`` itself (a
+        model built on the SSNP may add to it)."""
+        return c
 
     def action_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """``L_a`` of labeled doors whose image codes are given (``batch.context``, detached):

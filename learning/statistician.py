@@ -21,6 +21,7 @@ from torch import Tensor, nn
 from torch.distributions import Normal
 
 from learning.config import ModelConfig
+from learning.interface import DoorModel
 from learning.modules import (
     GaussianMLP,
     ImageDecoder,
@@ -114,7 +115,7 @@ class NeuralStatistician(nn.Module):
         return loss, terms, self.statistic(masked_mean(h, rank < size)).loc
 
 
-class NSBaseline(nn.Module):
+class NSBaseline(DoorModel):
     """``ns``: a Neural Statistician pretrained on all images, then a reward MLP on labeled doors.
 
     The MLP maps (E[q(c | X)], action features) to a Normal over the reward; it is trained with
@@ -126,10 +127,12 @@ class NSBaseline(nn.Module):
     uses_images = True
     uses_params = False
 
-    def __init__(self, cfg: ModelConfig, feature_dim: int):
+    def __init__(self, cfg: ModelConfig, feature_dim: int, extra_context: int = 0):
         super().__init__()
         self.statistician = NeuralStatistician(cfg)
-        self.head = RewardHead(cfg.c_dim + feature_dim, cfg.hidden, cfg.reward_std_floor)
+        self.head = RewardHead(
+            cfg.c_dim + extra_context + feature_dim, cfg.hidden, cfg.reward_std_floor
+        )
         self.reward_scale = RewardScale()
 
     def context(self, images: Tensor) -> Tensor:

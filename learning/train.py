@@ -43,7 +43,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
 
     from doors.data.dataset import DoorDataset
     from doors.errors import DatasetError
-    from learning.config import CHOICES, SPECIAL_DEFAULTS, ModelConfig, TrainConfig, override
+    from learning.config import ModelConfig, TrainConfig, choices, override, special_defaults
     from learning.data import (
         Batch,
         DoorSplits,
@@ -55,7 +55,8 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
         to_batch,
         with_context,
     )
-    from learning.models import MODEL_CLASSES, build_model
+    from learning.frontend import load_frontend
+    from learning.models import build_model, model_class
     from learning.predictor import predictive_moments
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
@@ -91,7 +92,7 @@ class Phase:
 def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
     """The training phases of ``model`` under ``cfg``."""
     epochs = cfg.run_epochs
-    if model.name == "ssnp":
+    if info(model.name).joint:
         return [
             Phase(
                 "train",
@@ -161,6 +162,8 @@ class Plan:
     dataset: DoorDataset
     splits: DoorSplits
     checkpoint: dict[str, Any] | None
+    readings: Tensor | None = None
+    """The geometry front-end's reading of every training door (the models built on it)."""
 
 
 def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> Plan:
@@ -195,8 +198,8 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         "train",
         cfg.labeled,
         cfg.seed,
-        images_per_door=cfg.images_per_door if MODEL_CLASSES[cfg.model].uses_images else 0,
-        with_params=info(cfg.model).reference,
+        images_per_door=cfg.images_per_door if model_class(cfg.model).uses_images else 0,
+        with_params=info(cfg.model).params,
     )
     splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
     if len(splits.labeled) == 0:
@@ -205,7 +208,27 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
             f"{len(splits.all) + len(splits.val)} doors; label more doors"
         )
     cfg = cap_labeled_epochs(cfg, len(splits.labeled))
-    return Plan(cfg, out, device, dataset, splits, checkpoint)
+    readings = frontend_readings(cfg, len(dataset)) if info(cfg.model).frontend else None
+    return Plan(cfg, out, device, dataset, splits, checkpoint, readings)
+
+
+def frontend_readings(cfg: TrainConfig, n_doors: int) -> Tensor:
+    """The standardised geometry (n_doors, G) that the front-end of ``cfg`` read off every
+    training door of the store, checked to be of this store; raises ConfigError."""
+    directory = Path(cfg.run_frontend)
+    if not ((directory / "frontend.pt").is_file() and (directory / "train_geometry.npy").is_file()):
+        raise ConfigError(
+            f"{cfg.model} reads the geometry front-end, but {directory} holds no trained one; "
+            f"train it: python -m learning.frontend --data {cfg.data} --seed {cfg.seed} "
+            f"--out {directory}"
+        )
+    readings = np.load(directory / "train_geometry.npy")
+    if readings.shape[0] != n_doors:
+        raise ConfigError(
+            f"the front-end in {directory} read {readings.shape[0]} training doors, the store "
+            f"{cfg.data} has {n_doors}: train a front-end on this store"
+        )
+    return torch.from_numpy(readings)
 
 
 def filled_in(cfg: TrainConfig) -> TrainConfig:
@@ -224,7 +247,7 @@ def cap_labeled_epochs(cfg: TrainConfig, n_labeled: int) -> TrainConfig:
     the oracle, ``finetune_epochs`` for the NS and the probe; the SSNP has none) cut so the
     phase takes at most ``cfg.run_labeled_steps`` optimiser steps over ``n_labeled`` doors."""
     cap = cfg.run_labeled_steps
-    if cap is None or cfg.model == "ssnp":
+    if cap is None or info(cfg.model).joint:
         return cfg
     field = "finetune_epochs" if info(cfg.model).pretrains else "epochs"
     steps_per_epoch = math.ceil(n_labeled / cfg.batch_size)
@@ -282,6 +305,8 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
     model = build_model(cfg.model, cfg.model_config, featurize.dim, len(param_names)).to(device)
     if ckpt is None:
         _start_run_dir(out, cfg)
+        if plan.readings is not None:  # the trained front-end, frozen inside the model
+            model.frontend.load_state_dict(load_frontend(cfg.run_frontend).state_dict())
         model.reward_scale.fit(torch.from_numpy(dataset.rewards(plan.splits.labeled)).to(device))
         if param_names:  # the reference models: the training doors' parameter spread
             model.param_scale.fit(torch.from_numpy(dataset.params(plan.splits.all)).to(device))
@@ -302,8 +327,13 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
         "n_labeled_doors": len(plan.splits.labeled),
         "n_val_doors": len(plan.splits.val),
         "param_names": list(param_names),
+        **({"frontend": cfg.run_frontend} if plan.readings is not None else {}),
     }
-    val = load_doors(dataset, plan.splits.val, featurize, device) if len(plan.splits.val) else None
+    val = (
+        load_doors(dataset, plan.splits.val, featurize, device, readings=plan.readings)
+        if len(plan.splits.val)
+        else None
+    )
     return Run(plan, model, featurize, val, data_info, state)
 
 
@@ -373,10 +403,16 @@ class PhaseTraining:
         self._batches, self.steps_per_epoch = self._phase_batches()
         self.val = run.val
         if self.val is not None and phase.frozen is not None:
-            self.val = with_context(self.val, _contexts(run.model, self.val.images))
+            self.val = with_context(self.val, _contexts(run.model, self.val))
         # The labeled doors' images, held in memory for the action model's own steps.
         self.action_doors = (
-            load_doors(plan.dataset, plan.splits.labeled, run.featurize, plan.device)
+            load_doors(
+                plan.dataset,
+                plan.splits.labeled,
+                run.featurize,
+                plan.device,
+                readings=plan.readings,
+            )
             if phase.action_steps
             else None
         )
@@ -397,13 +433,17 @@ class PhaseTraining:
 
             def streamed(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
                 loader.sampler.set_epoch(epoch)
-                return (to_batch(item, run.featurize, plan.device) for item in loader)
+                return (
+                    to_batch(item, run.featurize, plan.device, plan.readings) for item in loader
+                )
 
             return streamed, len(loader)
         # A frozen statistician's view of each door is computed once, as it is loaded.
         frozen = phase.frozen is not None
-        encode = (lambda images: _contexts(run.model, images)) if frozen else None
-        doors = load_doors(plan.dataset, plan.splits.labeled, run.featurize, plan.device, encode)
+        encode = (lambda part: _contexts(run.model, part)) if frozen else None
+        doors = load_doors(
+            plan.dataset, plan.splits.labeled, run.featurize, plan.device, encode, plan.readings
+        )
 
         def in_memory(epoch: int, generator: torch.Generator) -> Iterable[Batch]:
             return doors.shuffled(cfg.batch_size, generator)
@@ -512,20 +552,22 @@ def _action_batches(
 ) -> Iterator[Batch]:
     """Endless minibatches of ``doors`` with their contexts encoded now (no gradient): what
     the action model trains on between the SSNP's steps in this epoch."""
-    pool = with_context(doors, _contexts(model, doors.images))
+    pool = with_context(doors, _contexts(model, doors))
     while True:
         yield from pool.shuffled(batch_size, generator)
 
 
 @torch.no_grad()
-def _contexts(model: nn.Module, images: Tensor) -> Tensor:
+def _contexts(model: nn.Module, doors: Batch) -> Tensor:
+    """``model.batch_context`` of many doors, a chunk at a time, without gradients."""
     model.eval()
-    return torch.cat(
-        [
-            model.context(images[i : i + _CONTEXT_CHUNK])
-            for i in range(0, len(images), _CONTEXT_CHUNK)
-        ]
-    )
+    chunks = [
+        doors.select(
+            torch.arange(i, min(i + _CONTEXT_CHUNK, len(doors)), device=doors.labeled.device)
+        )
+        for i in range(0, len(doors), _CONTEXT_CHUNK)
+    ]
+    return torch.cat([model.batch_context(chunk) for chunk in chunks])
 
 
 @torch.no_grad()
@@ -539,10 +581,8 @@ def validate(model: nn.Module, val: Batch, n_samples: int, seed: int) -> dict[st
     model.eval()
     if val.context is not None:
         context = val.context
-    elif model.uses_images:
-        context = _contexts(model, val.images)
-    elif model.uses_params:
-        context = model.context(val.params)
+    elif model.uses_images or model.uses_params:
+        context = _contexts(model, val)
     else:
         context = None
     generator = torch.Generator(val.features.device).manual_seed(seed)
@@ -606,8 +646,8 @@ def config_flags(
 ) -> None:
     """``--field-name`` for every field of the config dataclass ``defaults`` (or the fields
     in ``only``), by :func:`doors.config_flags.add_flags`, with the fields' fixed choices
-    and the defaults stated in words (learning.config's ``CHOICES``, ``SPECIAL_DEFAULTS``)."""
-    add_flags(parser, defaults, only=only, choices=CHOICES, described=SPECIAL_DEFAULTS)
+    and the defaults stated in words (learning.config's ``choices``, ``special_defaults``)."""
+    add_flags(parser, defaults, only=only, choices=choices(), described=special_defaults())
 
 
 def explicit_values(args: argparse.Namespace) -> dict[str, Any]:

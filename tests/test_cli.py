@@ -48,6 +48,7 @@ CLIS = {
     "learning.adapt": (["--run", "run"], "sim", "tqdm", "learning"),
     "learning.experiments": ([], "sim", "tqdm", "learning"),
     "learning.report": ([], "sim", "tqdm", "learning"),
+    "learning.frontend": ([], "data", "torch", "learning"),
     "bench": ([], "sim", "tqdm", "data"),
     "bench.physics": ([], "learning", "scipy", "data,physics,dev"),
     "bench.bench_engine": ([], "sim", "zarr", "data"),
@@ -56,6 +57,7 @@ CLIS = {
     "bench.bench_training": ([], "data", "torch", "learning"),
     "bench.probe_encoders": ([], "data", "torch", "learning"),
     "bench.grid_schedule": ([], "data", "torch", "learning"),
+    "bench.readout": ([], "data", "torch", "learning"),
 }
 
 RUNNER = """

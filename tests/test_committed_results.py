@@ -29,7 +29,7 @@ def committed_runs() -> list[Path]:
 def test_the_grid_ran_at_the_defaults_on_the_default_store():
     grid = json.loads((RUNS / "grid.json").read_text())
     assert grid["data"] == TrainConfig().data  # as given, relative: no machine's path
-    assert grid["train_options"] == {model: {} for model in ex.MODELS}  # no overrides
+    assert grid["train_options"] == {model: {} for model in ex.grid_models()}  # no overrides
 
 
 @pytest.mark.parametrize("run", committed_runs(), ids=lambda p: p.name)
@@ -58,7 +58,7 @@ def test_each_committed_run_config_is_the_default_but_for_the_grids_fields(run):
 def test_the_committed_grid_is_the_whole_default_grid():
     names = {run.name for run in committed_runs()}
     planned = ex.plan_grid(
-        ex.MODELS,
+        ex.grid_models(),
         ex.DEFAULT_FRACTIONS,
         ex.DEFAULT_SEEDS,
         ex.DEFAULT_IMAGES_PER_DOOR,
@@ -67,7 +67,9 @@ def test_the_committed_grid_is_the_whole_default_grid():
     )
     assert names == {spec.name for spec in planned}
     adapted = {path.parent.name for path in (RESULTS / "adapt").glob("*/adapt.json")}
-    assert adapted == {f"{model}_k0.1_s0_m10" for model in ex.ADAPTING_MODELS}
+    assert adapted == {
+        f"{model}_k0.1_s0_m10" for model in ex.adapting_models() if model in ex.grid_models()
+    }
 
 
 def tables(markdown: str) -> list[str]:

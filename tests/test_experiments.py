@@ -17,10 +17,12 @@ from doors.atomic import write_json
 from doors.config_flags import field_docs
 from learning import adapt, report
 from learning import experiments as ex
-from learning.config import DEFAULT_EPOCHS, DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
+from learning.config import DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
 from learning.errors import TrainingError
-from learning.registry import MODELS
+from learning.registry import grid_models, info
 from learning.report.__main__ import main as report_main
+
+MODELS = grid_models()
 
 
 class FakeTraining:
@@ -160,7 +162,7 @@ def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp
     assert fake.main([*argv, "--models", "np", "ns", "--images-per-door", "3"]) == 0
     configs = {cfg.model: cfg for cfg, _ in fake.trained}
     epochs = {m: cfg.epochs for m, cfg in configs.items()}
-    assert epochs == {m: round(0.25 * DEFAULT_EPOCHS[m]) for m in ("np", "ns")}
+    assert epochs == {m: round(0.25 * info(m).epochs) for m in ("np", "ns")}
     assert configs["ns"].finetune_epochs == round(0.25 * DEFAULT_FINETUNE_EPOCHS)
     assert all(cfg.max_doors == 40 for cfg, _ in fake.trained)
 
@@ -174,7 +176,7 @@ def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch
     assert len(fake.trained) == (len(MODELS) + 1) * fractions
     assert {cfg.seed for cfg, _ in fake.trained} == {0}
     ssnp = fake.trained[0][0]
-    assert ssnp.epochs == round(ex.DEMO["epoch_scale"] * DEFAULT_EPOCHS["ssnp"])
+    assert ssnp.epochs == round(ex.DEMO["epoch_scale"] * info("ssnp").epochs)
     monkeypatch.chdir(tmp_path)  # where there is no data/demo
     with pytest.raises(SystemExit):
         ex.main(["--demo"])

@@ -13,13 +13,24 @@ from learning.errors import ConfigError
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
 
 
+ADDED_SINCE = {"frontend": None}
+"""Fields added after some committed runs, with the value those runs were trained with (their
+default): ``frontend`` is read only by the -geo models. The committed files are left as their
+runs wrote them."""
+
+
 def test_every_committed_run_config_loads_and_names_every_field():
     paths = sorted(RESULTS.glob("**/runs/*/config.json"))
     assert paths, f"no run configurations under {RESULTS}"
     for path in paths:
         saved = json.loads(path.read_text())
-        # Every field is written down: none of these runs depends on a default that may change.
-        assert TrainConfig.from_dict(saved).to_dict() == saved, path
+        loaded = TrainConfig.from_dict(saved).to_dict()
+        for name, value in ADDED_SINCE.items():
+            if name not in saved:
+                assert loaded.pop(name) == value, (path, name)
+        # Every other field is written down: none of these runs depends on a default that may
+        # change.
+        assert loaded == saved, path
 
 
 def test_unknown_keys_are_refused_and_missing_ones_take_the_defaults():

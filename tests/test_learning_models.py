@@ -12,10 +12,10 @@ from torch.distributions import Normal
 
 from learning.config import TrainConfig
 from learning.data import Batch
-from learning.models import MODEL_CLASSES, build_model
+from learning.models import build_model, model_class
 from learning.modules import floored_std, kl, masked_mean, prepare_images
 from learning.predictor import predictive_moments
-from learning.registry import MODELS, REGISTRY
+from learning.registry import REGISTRY, models
 from learning.train import phases
 
 F = 4  # planning.ActionSpace.feature_dim
@@ -36,8 +36,9 @@ def random_batch(n_doors=6, m=3, n=5, resolution=32, seed=0) -> Batch:
 
 
 def test_every_registered_model_has_its_class_and_trains_as_the_registry_says():
-    assert tuple(MODEL_CLASSES) == MODELS
+    assert models()[: len(REGISTRY)] == tuple(m.name for m in REGISTRY)
     for about in REGISTRY:
+        assert model_class(about.name).name == about.name
         model = build_model(about.name, TINY, F, param_dim=3)
         assert model.name == about.name
         stages = phases(model, TrainConfig(model=about.name, finetune_epochs=7))

@@ -111,7 +111,7 @@ def test_probe_finetuning_leaves_the_reader_unchanged(store, tmp_path):
 
 def test_only_the_probe_estimates_params(store, tmp_path):
     model = learning.load(run(store, tmp_path / "np", "np", epochs=1))
-    with pytest.raises(InputError, match="only the probe"):
+    with pytest.raises(InputError, match="does not estimate door parameters"):
         model.estimate_params(np.zeros((1, 1, 16, 16, 3), np.uint8))
 
 

@@ -233,7 +233,7 @@ def grid(tmp_path, monkeypatch):
 def test_grid_on_ray_skips_complete_runs_and_resumes_interrupted_ones(faults, grid, tmp_path):
     runs = tmp_path / "report" / "runs"
     assert grid("--adapt-models", "ssnp", "np") == 0
-    n_runs = len(ex.MODELS) * 2 * 2 + 2  # the ablation: the first seed
+    n_runs = len(ex.grid_models()) * 2 * 2 + 2  # the ablation: the first seed
     trained, evaluated = lines(runs / "trained.log"), lines(runs / "evaluated.log")
     assert len(trained) == n_runs and len(evaluated) == n_runs
     assert all(f"pid={os.getpid()} " not in line for line in trained + evaluated)

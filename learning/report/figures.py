@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from doors.atomic import save_figure
-from learning.registry import MODELS, info
+from learning.registry import info, models
 from learning.report.results import Curve, Grid, percent
 
 FIGURES = (
@@ -93,13 +93,15 @@ def plot_train_time(rows: list[dict[str, Any]], fractions: list[float], path: Pa
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    width = 0.8 / len(MODELS)
-    for j, model in enumerate(MODELS):
+    present = {r["model"] for r in rows}
+    shown = [m for m in models() if m in present]
+    width = 0.8 / max(1, len(shown))
+    for j, model in enumerate(shown):
         for i, f in enumerate(fractions):
             row = next((r for r in rows if r["model"] == model and r["labeled"] == f), None)
             if row is None:
                 continue
-            pos = i + (j - (len(MODELS) - 1) / 2) * width
+            pos = i + (j - (len(shown) - 1) / 2) * width
             color, name = info(model).color, info(model).label
             label = name if i == 0 else None
             if "pretrain_seconds" in row and "finetune_seconds" in row:

@@ -18,7 +18,7 @@ import numpy as np
 
 from learning.errors import ReportError
 from learning.metrics import ci95
-from learning.registry import MODELS, info
+from learning.registry import info, models
 
 RUN_FILES = ("metrics.json", "summary.json")
 """What makes a run count: its evaluation's metrics and its training's summary."""
@@ -81,7 +81,7 @@ class Grid:
             self.groups.setdefault(r.key, []).append(r)
         self.main_images = max(k[2] for k in self.groups)
         self.fractions = sorted({k[1] for k in self.groups})
-        self.models = [m for m in MODELS if any(k[0] == m for k in self.groups)]
+        self.models = [m for m in models() if any(k[0] == m for k in self.groups)]
         self.ablation_images = sorted({k[2] for k in self.groups if k[0] == "ssnp"})
         self.reward_std = float(self.results[0].metrics["reward_std"])
         # Regret of a uniformly random candidate; runs evaluated before it was recorded lack it.

@@ -1,0 +1,175 @@
+"""The geometry front-end's networks: keypoints in each view, then the door's geometry.
+
+Two blocks, trained one after the other (learning/frontend/train.py) on the renderer's labels:
+
+- :class:`KeypointNet`: one view (3, 64, 64) -> a heatmap per keypoint of
+  :data:`doors.data.keypoints.KEYPOINTS` on a 32 x 32 grid, read out with a soft-argmax
+  (integral regression, Sun et al., ECCV 2018): the expected pixel under the map's softmax, which
+  is differentiable and places a point to a fraction of a grid cell. It also gives each
+  keypoint's spread under that softmax and a visibility logit. Dilated convolutions (1, 2, 4, 8)
+  give it a receptive field of the whole leaf: the hinge has no mark of its own, so telling the
+  hinge edge from the free edge takes seeing where the handle is.
+- :class:`GeometryHead`: the views' keypoint readings (a set of any size) -> a diagonal Gaussian
+  over the door's standardised geometry (:data:`GEOMETRY`): a per-view MLP, then the mean and the
+  maximum over the views, then an MLP (Deep Sets; Zaheer et al., 2017).
+
+The architecture is fixed here (:data:`CHANNELS`, :data:`HIDDEN`): a trained front-end's
+weights load into it without a configuration of their own.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor, nn
+
+from doors.data.keypoints import KEYPOINTS
+from learning.modules import Standardiser, coordinate_channels, floored_std, mlp
+
+IMAGE_SIZE = 64
+"""The side of the images the front-end reads [pixels] (the store's default resolution)."""
+GRID = 32
+"""The side of the heatmaps (one cell is 2 x 2 image pixels)."""
+CHANNELS = 16
+HIDDEN = 128
+DILATIONS = (1, 2, 4, 8)
+GEOMETRY = (
+    "width",
+    "height",
+    "hinge_side",
+    "handle_offset",
+    "handle_height",
+    "door_x",
+    "door_z",
+    "board_width",
+    "board_height",
+    "opening_limit",
+)
+"""The door parameters the head reads (the store's ``params/<field>``; ``hinge_side`` 0 left, 1
+right): what a view shows. Damping, friction, densities, thicknesses and the handle's length,
+standoff and radius leave no trace a 64 px view can resolve, so the head is not asked for them."""
+VIEW_FEATURES = 5 * len(KEYPOINTS) + CHANNELS
+"""Per view: each keypoint's (column, row) in [-1, 1] and its heatmap's spread (in grid cells /
+GRID), its visibility probability, and the channel means of the last feature map."""
+
+
+def as_float_images(images: Tensor) -> Tensor:
+    """uint8 (N, 64, 64, 3) -> float (N, 3, 64, 64) in [0, 1]."""
+    return images.permute(0, 3, 1, 2).float().mul_(1.0 / 255.0)
+
+
+@dataclass(frozen=True)
+class ViewReadings:
+    """What :class:`KeypointNet` reads off views (N of them)."""
+
+    pixels: Tensor
+    """(N, K, 2) expected (column, row) of each keypoint, in image pixels (0 .. 64)."""
+    spread: Tensor
+    """(N, K, 2) standard deviation of each keypoint's heatmap softmax, in image pixels."""
+    visible_logit: Tensor
+    """(N, K) logit of each keypoint being visible (doors.data.keypoints' rule)."""
+    features: Tensor
+    """(N, CHANNELS) the mean of the last feature map."""
+
+    def descriptor(self) -> Tensor:
+        """(N, VIEW_FEATURES): the head's input for each view, every entry of order 1."""
+        coords = self.pixels / (0.5 * IMAGE_SIZE) - 1.0
+        spread = self.spread / GRID
+        visible = torch.sigmoid(self.visible_logit)
+        return torch.cat([coords.flatten(1), spread.flatten(1), visible, self.features], -1)
+
+
+class KeypointNet(nn.Module):
+    """Views uint8 (N, 64, 64, 3) -> :class:`ViewReadings` (see the module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        layers: list[nn.Module] = [
+            nn.Conv2d(5, CHANNELS, 5, stride=2, padding=2),
+            nn.BatchNorm2d(CHANNELS),
+            nn.SiLU(),
+        ]
+        for d in DILATIONS:
+            layers += [
+                nn.Conv2d(CHANNELS, CHANNELS, 3, padding=d, dilation=d),
+                nn.BatchNorm2d(CHANNELS),
+                nn.SiLU(),
+            ]
+        self.body = nn.Sequential(*layers)
+        self.heatmaps = nn.Conv2d(CHANNELS, len(KEYPOINTS), 1)
+        self.visibility = nn.Linear(CHANNELS, len(KEYPOINTS))
+
+    def forward(self, images: Tensor) -> ViewReadings:
+        features = self.body(coordinate_channels(as_float_images(images)))
+        mean, spread = soft_argmax(self.heatmaps(features), IMAGE_SIZE)
+        pooled = features.mean((2, 3))
+        return ViewReadings(mean, spread, self.visibility(pooled), pooled)
+
+
+def soft_argmax(logits: Tensor, image_size: int) -> tuple[Tensor, Tensor]:
+    """Heatmap logits (N, K, G, G) -> the expected (column, row) of each map's softmax and its
+    standard deviation, (N, K, 2) each, in pixels of an ``image_size`` image (grid cell j
+    covers pixels [j s, (j + 1) s) with s = image_size / G; its centre is (j + 1/2) s)."""
+    grid = logits.shape[-1]
+    centres = (torch.arange(grid, device=logits.device, dtype=logits.dtype) + 0.5) * (
+        image_size / grid
+    )
+    weights = torch.softmax(logits.flatten(2), -1).view_as(logits)
+    col_weights, row_weights = weights.sum(2), weights.sum(3)  # (N, K, G) each
+    mean = torch.stack([col_weights @ centres, row_weights @ centres], -1)
+    second = torch.stack([col_weights @ centres.square(), row_weights @ centres.square()], -1)
+    return mean, (second - mean.square()).clamp_min(1e-6).sqrt()
+
+
+class GeometryHead(nn.Module):
+    """A set of view descriptors (B, m, VIEW_FEATURES) -> Normal over standardised geometry
+    (B, len(GEOMETRY)): its loc and scale."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.per_view = nn.Sequential(mlp([VIEW_FEATURES, HIDDEN, HIDDEN]), nn.SiLU())
+        self.out = mlp([2 * HIDDEN, HIDDEN, HIDDEN, 2 * len(GEOMETRY)])
+
+    def forward(self, views: Tensor, mask: Tensor | None = None) -> tuple[Tensor, Tensor]:
+        h = self.per_view(views)
+        if mask is None:
+            pooled = torch.cat([h.mean(1), h.amax(1)], -1)
+        else:  # views of different doors padded to one m: ignore the padding
+            weights = mask.to(h.dtype).unsqueeze(-1)
+            mean = (h * weights).sum(1) / weights.sum(1).clamp_min(1.0)
+            top = h.masked_fill(~mask.unsqueeze(-1), float("-inf")).amax(1)
+            pooled = torch.cat([mean, top], -1)
+        loc, raw = self.out(pooled).chunk(2, -1)
+        return loc, floored_std(raw, 0.01)
+
+
+class FrontEnd(nn.Module):
+    """The whole front-end: :class:`KeypointNet`, :class:`GeometryHead`, and the training doors'
+    geometry spread (``scale``) that turns the head's standardised output into the store's units.
+
+    Use it through :class:`learning.frontend.GeometryReader` (numpy in, numpy out, checked
+    inputs); the models built on it call :meth:`standard_geometry` on tensors.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.keypoints = KeypointNet()
+        self.head = GeometryHead()
+        self.scale = Standardiser(len(GEOMETRY))
+
+    def view_descriptors(self, images: Tensor, chunk: int = 512) -> tuple[ViewReadings, Tensor]:
+        """Views uint8 (B, m, 64, 64, 3) -> their readings (flattened over B x m) and
+        descriptors (B, m, VIEW_FEATURES); the views go through the net ``chunk`` at a time."""
+        batch, m = images.shape[:2]
+        flat = images.reshape(batch * m, *images.shape[2:])
+        parts = [self.keypoints(flat[i : i + chunk]) for i in range(0, len(flat), chunk)]
+        readings = ViewReadings(
+            *(torch.cat([getattr(p, f) for p in parts]) for f in ViewReadings.__dataclass_fields__)
+        )
+        return readings, readings.descriptor().view(batch, m, -1)
+
+    def standard_geometry(self, images: Tensor) -> Tensor:
+        """Views uint8 (B, m, 64, 64, 3) -> estimated standardised geometry (B, len(GEOMETRY))."""
+        _, descriptors = self.view_descriptors(images)
+        return self.head(descriptors)[0]

@@ -1,0 +1,449 @@
+"""Train and measure the geometry front-end: ``python -m learning.frontend``.
+
+Two stages, both on the renderer's labels of training doors, none on interactions:
+
+1. ``keypoints``: :class:`~learning.frontend.model.KeypointNet` on the views of the first
+   ``keypoint_doors`` training doors: an L1 loss [pixels] on the soft-argmax of every keypoint in
+   frame, plus ``visibility_weight`` times the cross-entropy of the visibility flags.
+2. ``head``: with the keypoint net frozen, :class:`~learning.frontend.model.GeometryHead` on
+   every training door's views: the Gaussian negative log-likelihood of the door's standardised
+   geometry. Each parameter's learned variance weighs its own error, so a parameter the views
+   barely tell (the opening limit) cannot drown the ones they tell well.
+
+A front-end directory holds ``config.json``, ``metrics.jsonl`` (one line per epoch),
+``partial.pt`` (the checkpoint of an unfinished keypoint stage, removed at the end),
+``frontend.pt`` (the trained front-end), ``train_geometry.npy`` (every training door's reading,
+standardised, float32 (n, len(GEOMETRY)); what the ``-geo`` models train on) and, written last,
+``report.json`` and ``report.md``: the keypoint error [pixels] per keypoint and per band of door
+angle on the test views, and each parameter's error on the training and the test doors in units
+of its spread. A killed run continues with ``--resume`` from its last keypoint epoch.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import Tensor
+from torch.nn.functional import binary_cross_entropy_with_logits
+from tqdm import tqdm
+
+from doors.atomic import save_torch, write_json, write_text
+from doors.data.keypoints import KEYPOINTS
+from doors.data.store import open_store
+from doors.errors import DatasetError
+from learning.errors import ConfigError, RunDirError
+from learning.frontend.model import GEOMETRY, IMAGE_SIZE, FrontEnd
+
+FILES = ("config.json", "metrics.jsonl", "partial.pt", "frontend.pt", "train_geometry.npy")
+REPORT_FILES = ("report.json", "report.md")
+ANGLE_BANDS = (0, 30, 60, 90, 120, 180)
+"""Edges of the door-angle bands of the keypoint report [degrees]."""
+_CHUNK_DOORS = 100  # doors read from the store (and encoded) at a time
+
+
+@dataclass(frozen=True)
+class FrontEndConfig:
+    """Training of the geometry front-end (learning/frontend/train.py)."""
+
+    data: str = "data/doors"
+    """The door store (64 px images, schema with keypoints)."""
+    seed: int = 0
+    """Initial weights and the order of the views; the front-end of seed s serves the -geo
+    models of seed s."""
+    out: str | None = None
+    """The front-end directory; None: ``runs/frontend_s{seed}``."""
+    keypoint_doors: int = 2000
+    """Training doors whose views train the keypoint net (the first ones of the store)."""
+    keypoint_epochs: int = 8
+    """Epochs of the keypoint stage over those views."""
+    head_epochs: int = 60
+    """Epochs of the geometry head over every training door."""
+    batch_views: int = 64
+    """Views per step of the keypoint stage."""
+    batch_doors: int = 64
+    """Doors per step of the head stage."""
+    lr: float = 2e-3
+    """Adam's learning rate, decayed by a cosine to 5 % of it over each stage."""
+    visibility_weight: float = 0.1
+    """Weight of the visibility cross-entropy against the keypoints' L1 [pixels]."""
+    threads: int = 0
+    """torch CPU threads (0: torch's default)."""
+
+    def __post_init__(self) -> None:
+        for name in (
+            "keypoint_doors",
+            "keypoint_epochs",
+            "head_epochs",
+            "batch_views",
+            "batch_doors",
+        ):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ConfigError(f"{name} must be an integer >= 1, got {value!r}")
+        if not self.lr > 0:
+            raise ConfigError(f"lr must be positive, got {self.lr}")
+        if self.visibility_weight < 0 or self.threads < 0:
+            raise ConfigError("visibility_weight and threads must be >= 0")
+
+    @property
+    def run_dir(self) -> Path:
+        return Path(self.out if self.out is not None else f"runs/frontend_s{self.seed}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def default_dir(seed: int) -> Path:
+    """Where the front-end of ``seed`` lives by default."""
+    return FrontEndConfig(seed=seed).run_dir
+
+
+# Reading the store --------------------------------------------------------------------------------
+def _open(path: str):
+    root = open_store(path)
+    resolution = root["train/images"].shape[2]
+    if resolution != IMAGE_SIZE:
+        raise DatasetError(
+            f"{path} holds {resolution} px images; the geometry front-end reads {IMAGE_SIZE} px "
+            f"(generate the store with --resolution {IMAGE_SIZE})"
+        )
+    return root
+
+
+def _geometry_columns(group, start: int, stop: int) -> np.ndarray:
+    """The doors' geometry (stop - start, len(GEOMETRY)) in the store's units, float32."""
+    return np.stack([group[f"params/{name}"][start:stop] for name in GEOMETRY], -1).astype(
+        np.float32
+    )
+
+
+def _in_frame(pixels: Tensor) -> Tensor:
+    return torch.isfinite(pixels).all(-1) & ((pixels >= 0) & (pixels < IMAGE_SIZE)).all(-1)
+
+
+def _cosine(step: int, total: int, lr: float) -> float:
+    low = 0.05 * lr
+    return low + 0.5 * (lr - low) * (1.0 + math.cos(math.pi * min(1.0, step / max(1, total))))
+
+
+# Stage 1: keypoints -------------------------------------------------------------------------------
+def keypoint_loss(frontend: FrontEnd, images, pixels, visible, visibility_weight: float):
+    """The keypoint stage's loss of views uint8 (N, 64, 64, 3) and its terms: the mean L1
+    [pixels] over the (column, row) of keypoints in frame, and the visibility cross-entropy."""
+    readings = frontend.keypoints(images)
+    in_frame = _in_frame(pixels)
+    target = torch.where(in_frame.unsqueeze(-1), pixels, torch.zeros_like(pixels))
+    l1 = ((readings.pixels - target).abs().sum(-1) * in_frame).sum() / in_frame.sum().clamp_min(1)
+    bce = binary_cross_entropy_with_logits(readings.visible_logit, visible.float())
+    return l1 + visibility_weight * bce, {
+        "keypoint_l1": l1.detach(),
+        "visibility_bce": bce.detach(),
+    }
+
+
+def _train_keypoints(frontend: FrontEnd, cfg: FrontEndConfig, out: Path, progress: bool) -> None:
+    group = _open(cfg.data)["train"]
+    n = min(cfg.keypoint_doors, group["images"].shape[0])
+    images = torch.from_numpy(group["images"][:n].reshape(-1, IMAGE_SIZE, IMAGE_SIZE, 3))
+    pixels = torch.from_numpy(group["keypoints"][:n].reshape(-1, len(KEYPOINTS), 2))
+    visible = torch.from_numpy(group["keypoint_visible"][:n].reshape(-1, len(KEYPOINTS)))
+    steps = math.ceil(len(images) / cfg.batch_views)
+    optimizer = torch.optim.Adam(frontend.keypoints.parameters(), lr=cfg.lr)
+    first = 0
+    if (out / "partial.pt").is_file():
+        state = torch.load(out / "partial.pt", weights_only=False)
+        frontend.keypoints.load_state_dict(state["keypoints"])
+        optimizer.load_state_dict(state["optimizer"])
+        first = state["epoch"]
+        _truncate_metrics(out / "metrics.jsonl", first)
+    bar = tqdm(
+        total=(cfg.keypoint_epochs - first) * steps,
+        desc="frontend keypoints",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
+    for epoch in range(first, cfg.keypoint_epochs):
+        frontend.train()
+        generator = torch.Generator().manual_seed(cfg.seed * 1000 + epoch)
+        order = torch.randperm(len(images), generator=generator)
+        sums = {"keypoint_l1": 0.0, "visibility_bce": 0.0}
+        for i in range(steps):
+            index = order[i * cfg.batch_views : (i + 1) * cfg.batch_views]
+            for group_ in optimizer.param_groups:
+                group_["lr"] = _cosine(epoch * steps + i, cfg.keypoint_epochs * steps, cfg.lr)
+            loss, terms = keypoint_loss(
+                frontend, images[index], pixels[index], visible[index], cfg.visibility_weight
+            )
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            for k, v in terms.items():
+                sums[k] += float(v) / steps
+            bar.update()
+            bar.set_postfix(epoch=epoch + 1, l1_px=f"{float(terms['keypoint_l1']):.2f}")
+        _append_metrics(out, {"stage": "keypoints", "epoch": epoch + 1, **sums})
+        save_torch(
+            {
+                "keypoints": frontend.keypoints.state_dict(),
+                "optimizer": optimizer.state_dict(),
+                "epoch": epoch + 1,
+            },
+            out / "partial.pt",
+        )
+    bar.close()
+
+
+# Stage 2: the geometry head ----------------------------------------------------------------------
+@torch.no_grad()
+def split_descriptors(frontend: FrontEnd, path: str, split: str, progress: bool):
+    """Every door of ``split``: its views' descriptors (n, m, D), keypoint readings (pixels
+    (n, m, K, 2) and visibility probabilities (n, m, K)) and geometry in the store's units."""
+    frontend.eval()
+    group = _open(path)[split]
+    n = group["images"].shape[0]
+    descriptors, pixels, visible, geometry = [], [], [], []
+    for start in tqdm(
+        range(0, n, _CHUNK_DOORS),
+        desc=f"frontend reads {split}",
+        disable=not progress,
+        dynamic_ncols=True,
+    ):
+        stop = min(n, start + _CHUNK_DOORS)
+        readings, d = frontend.view_descriptors(torch.from_numpy(group["images"][start:stop]))
+        m = d.shape[1]
+        descriptors.append(d)
+        pixels.append(readings.pixels.view(stop - start, m, len(KEYPOINTS), 2))
+        visible.append(torch.sigmoid(readings.visible_logit).view(stop - start, m, -1))
+        geometry.append(torch.from_numpy(_geometry_columns(group, start, stop)))
+    return tuple(torch.cat(x) for x in (descriptors, pixels, visible, geometry))
+
+
+def _train_head(
+    frontend: FrontEnd,
+    cfg: FrontEndConfig,
+    descriptors: Tensor,
+    geometry: Tensor,
+    out: Path,
+    progress: bool,
+) -> None:
+    frontend.scale.fit(geometry)
+    target = frontend.scale.normalise(geometry)
+    optimizer = torch.optim.Adam(frontend.head.parameters(), lr=cfg.lr)
+    steps = math.ceil(len(target) / cfg.batch_doors)
+    frontend.head.train()
+    for epoch in tqdm(
+        range(cfg.head_epochs), desc="frontend head", disable=not progress, dynamic_ncols=True
+    ):
+        generator = torch.Generator().manual_seed(cfg.seed * 1000 + 500 + epoch)
+        order = torch.randperm(len(target), generator=generator)
+        total = 0.0
+        for i in range(steps):
+            index = order[i * cfg.batch_doors : (i + 1) * cfg.batch_doors]
+            for group in optimizer.param_groups:
+                group["lr"] = _cosine(epoch * steps + i, cfg.head_epochs * steps, cfg.lr)
+            loc, scale = frontend.head(descriptors[index])
+            nll = (((target[index] - loc) / scale).square() / 2 + scale.log()).mean()
+            optimizer.zero_grad(set_to_none=True)
+            nll.backward()
+            optimizer.step()
+            total += float(nll.detach()) / steps
+        _append_metrics(out, {"stage": "head", "epoch": epoch + 1, "nll": total})
+    frontend.eval()
+
+
+# The report --------------------------------------------------------------------------------------
+def geometry_errors(frontend: FrontEnd, descriptors: Tensor, geometry: Tensor) -> dict[str, float]:
+    """Each parameter's RMSE in units of its spread over the training doors."""
+    with torch.no_grad():
+        loc, _ = frontend.head(descriptors)
+    error = (loc - frontend.scale.normalise(geometry)).square().mean(0).sqrt()
+    return {name: float(error[i]) for i, name in enumerate(GEOMETRY)}
+
+
+def keypoint_errors(
+    pixels: Tensor,
+    visible: Tensor,
+    truth: np.ndarray,
+    truth_visible: np.ndarray,
+    angles: np.ndarray,
+) -> dict[str, Any]:
+    """Pixel error (Euclidean distance) of the keypoints the labels call visible: the median
+    and mean per keypoint over all test views and per band of door angle
+    (:data:`ANGLE_BANDS`), the number of views in each band, and the accuracy of the
+    visibility flags (probability > 0.5)."""
+    distance = (pixels.numpy() - truth).astype(np.float64)
+    distance = np.sqrt(np.square(distance).sum(-1))  # (n, m, K); NaN where behind the camera
+    degrees = np.degrees(angles)
+    report: dict[str, Any] = {"bands_deg": list(ANGLE_BANDS), "per_keypoint": {}, "views": []}
+    bands = list(zip(ANGLE_BANDS[:-1], ANGLE_BANDS[1:], strict=True))
+    for low, high in bands:
+        report["views"].append(int(((degrees >= low) & (degrees < high)).sum()))
+    for k, name in enumerate(KEYPOINTS):
+        seen = truth_visible[..., k]
+        row = {
+            "median_px": _stat(np.median, distance[..., k][seen]),
+            "mean_px": _stat(np.mean, distance[..., k][seen]),
+            "median_px_by_band": [],
+        }
+        for low, high in bands:
+            mask = seen & (degrees >= low) & (degrees < high)
+            row["median_px_by_band"].append(_stat(np.median, distance[..., k][mask]))
+        report["per_keypoint"][name] = row
+    report["visibility_accuracy"] = float(((visible.numpy() > 0.5) == truth_visible).mean())
+    return report
+
+
+def _stat(fn, values: np.ndarray) -> float | None:
+    return float(fn(values)) if values.size else None
+
+
+def report_markdown(report: dict[str, Any]) -> str:
+    """``report.md``: the two tables of ``report.json``."""
+    kp = report["keypoints"]
+    bands = kp["bands_deg"]
+    heads = [f"{a}–{b}°" for a, b in zip(bands[:-1], bands[1:], strict=True)]
+    lines = [
+        f"# Geometry front-end {report['run']}",
+        "",
+        f"Store `{report['data']}`; {report['n_train_doors']} training doors (keypoint net on the "
+        f"first {report['config']['keypoint_doors']}), {report['n_test_doors']} test doors.",
+        "",
+        "## Keypoint error on the test views [pixels at 64 px], visible keypoints",
+        "",
+        "| keypoint | median | mean | " + " | ".join(f"median {h}" for h in heads) + " |",
+        "|---|---|---|" + "---|" * len(heads),
+    ]
+    fmt = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
+    for name, row in kp["per_keypoint"].items():
+        cells = [fmt(v) for v in row["median_px_by_band"]]
+        lines.append(
+            f"| {name} | {fmt(row['median_px'])} | {fmt(row['mean_px'])} | "
+            + " | ".join(cells)
+            + " |"
+        )
+    lines += [
+        "| views in band | | | " + " | ".join(str(v) for v in kp["views"]) + " |",
+        "",
+        f"Visibility flags right: {kp['visibility_accuracy']:.3f} of test keypoints.",
+        "",
+        "## Geometry error [RMSE / the parameter's spread over the training doors]",
+        "",
+        "| parameter | training doors | test doors |",
+        "|---|---|---|",
+    ]
+    for name in GEOMETRY:
+        lines.append(
+            f"| {name} | {report['train_error'][name]:.3f} | {report['test_error'][name]:.3f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+# The driver --------------------------------------------------------------------------------------
+def train_frontend(
+    cfg: FrontEndConfig, resume: bool = False, overwrite: bool = False, progress: bool = True
+) -> Path:
+    """Train (or, with ``resume``, finish) the front-end of ``cfg``; return its directory."""
+    out = cfg.run_dir
+    _open(cfg.data)  # a wrong store fails before anything is written
+    existing = [name for name in FILES + REPORT_FILES if (out / name).exists()]
+    if existing and not (resume or overwrite):
+        raise RunDirError(
+            f"{out} already holds a front-end ({', '.join(existing)}); "
+            "pass --resume or --overwrite, or choose another --out"
+        )
+    if resume and (out / "config.json").is_file():
+        saved = json.loads((out / "config.json").read_text())
+        changed = [
+            k for k, v in cfg.to_dict().items() if k not in ("threads", "out") and saved.get(k) != v
+        ]
+        if changed:
+            raise ConfigError(f"cannot resume {out} with a different {', '.join(changed)}")
+    elif not resume or not existing:
+        out.mkdir(parents=True, exist_ok=True)
+        for name in FILES + REPORT_FILES:
+            (out / name).unlink(missing_ok=True)
+        write_json(out / "config.json", cfg.to_dict())
+        (out / "metrics.jsonl").touch()
+    if (out / "report.json").is_file():
+        return out
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    frontend = FrontEnd()
+    trained = (out / "frontend.pt").is_file()
+    if trained:
+        frontend.load_state_dict(torch.load(out / "frontend.pt", weights_only=False)["model"])
+    else:
+        _train_keypoints(frontend, cfg, out, progress)
+        _truncate_metrics(out / "metrics.jsonl", cfg.keypoint_epochs, stage="keypoints")
+    train = split_descriptors(frontend, cfg.data, "train", progress)
+    if not trained:
+        _train_head(frontend, cfg, train[0], train[3], out, progress)
+        save_torch(
+            {
+                "model": frontend.state_dict(),
+                "config": cfg.to_dict(),
+                "geometry": list(GEOMETRY),
+                "keypoints": list(KEYPOINTS),
+            },
+            out / "frontend.pt",
+        )
+        (out / "partial.pt").unlink(missing_ok=True)
+    write_report(frontend, cfg, out, train, progress)
+    return out
+
+
+def write_report(
+    frontend: FrontEnd, cfg: FrontEndConfig, out: Path, train: tuple, progress: bool
+) -> None:
+    """``train_geometry.npy``, ``report.json`` and ``report.md`` of a trained front-end, given
+    the training doors' :func:`split_descriptors`."""
+    test = split_descriptors(frontend, cfg.data, "test", progress)
+    with torch.no_grad():
+        readings = frontend.head(train[0])[0].numpy().astype(np.float32)
+    np.save(out / "train_geometry.npy", readings)
+    group = _open(cfg.data)["test"]
+    report = {
+        "run": str(out),
+        "data": cfg.data,
+        "config": cfg.to_dict(),
+        "n_train_doors": int(len(train[0])),
+        "n_test_doors": int(len(test[0])),
+        "keypoints": keypoint_errors(
+            test[1],
+            test[2],
+            group["keypoints"][:],
+            group["keypoint_visible"][:],
+            group["image_angles"][:],
+        ),
+        "train_error": geometry_errors(frontend, train[0], train[3]),
+        "test_error": geometry_errors(frontend, test[0], test[3]),
+    }
+    write_json(out / "report.json", report)
+    write_text(out / "report.md", report_markdown(report))
+
+
+def _append_metrics(out: Path, record: dict[str, Any]) -> None:
+    with open(out / "metrics.jsonl", "a") as f:
+        f.write(json.dumps(record) + "\n")
+
+
+def _truncate_metrics(path: Path, epoch: int, stage: str = "keypoints") -> None:
+    """Keep the metrics lines of ``stage`` up to ``epoch`` and drop every other line: what a
+    run resumed there has recorded (a killed run may have written more)."""
+    lines = path.read_text().splitlines() if path.exists() else []
+    kept = [
+        line
+        for line in lines
+        if line.strip()
+        and json.loads(line)["stage"] == stage
+        and json.loads(line)["epoch"] <= epoch
+    ]
+    write_text(path, "".join(line + "\n" for line in kept))

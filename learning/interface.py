@@ -1,0 +1,46 @@
+"""What every model is, in one place: the :class:`DoorModel` base the models derive from.
+
+A model is one module (its class) and one entry of :mod:`learning.registry` (how it trains,
+what it reads). Training, evaluation, prediction and deployment reach a model only through the
+members below and the registry, never through its name:
+
+- ``name``, ``uses_images``, ``uses_params``: what it is and which context it reads;
+- ``reward_scale``: the affine map between rewards [m] and its units;
+- ``context(images or params) -> c or None``: a door's context, as prediction computes it;
+- ``batch_context(batch)``: the same for a training :class:`~learning.data.Batch`, which may
+  carry precomputed inputs (a frozen front-end's reading);
+- ``reward_distribution(context, ctx_features, ctx_rewards, query_features, n_samples,
+  generator) -> (loc, scale)`` [m], each (S, B, q): everything prediction needs;
+- the losses of its phases (learning/train.py's ``phases``, from the registry's ``schedule``):
+  ``loss`` (``joint`` and ``labeled``), ``pretrain_loss`` and ``finetune_loss`` with
+  ``phase_parts`` (``pretrain``), ``action_loss`` (``joint`` with action steps).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from torch import Tensor, nn
+
+
+class DoorModel(nn.Module):
+    """The base of every model (see the module docstring)."""
+
+    name: str
+    uses_images: bool
+    uses_params: bool
+
+    def context(self, inputs: Tensor | None) -> Tensor | None:
+        raise NotImplementedError
+
+    def batch_context(self, batch: Any) -> Tensor | None:
+        """The context of a batch's doors: :meth:`context` of their images, their parameters,
+        or nothing."""
+        if self.uses_images:
+            return self.context(batch.images)
+        if self.uses_params:
+            return self.context(batch.params)
+        return None
+
+    def reward_distribution(self, *inputs: Any) -> tuple[Tensor, Tensor]:
+        raise NotImplementedError

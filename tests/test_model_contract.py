@@ -1,0 +1,67 @@
+"""The model contract: a model is one module and one registry entry. A toy model
+(tests/toy_model.py), registered for the test only, trains, evaluates, is deployed and appears in
+a report, with no line of the package changed for it."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from learning_fakes import TINY
+from toy_model import TOY, ActionRegressor
+
+from learning import train as train_module
+from learning.adapt import AdaptConfig, adapt_run_dir
+from learning.config import TrainConfig
+from learning.evaluate import evaluate_run
+from learning.models import register_model, registered_model, unregister_model
+from learning.registry import REGISTRY, models, register
+from learning.report import load_results, write_report
+
+
+def test_a_registered_toy_model_goes_through_the_whole_pipeline(rendered_store, tmp_path):
+    runs = tmp_path / "runs"
+    with registered_model(TOY, ActionRegressor):
+        assert "toy" in models()
+        parser = train_module.build_parser()
+        args = parser.parse_args(["--model", "toy", "--data", str(rendered_store)])
+        assert args.model == "toy"
+        cfg = TrainConfig(
+            model="toy",
+            data=str(rendered_store),
+            out=str(runs / "toy_k0.5_s0_m2"),
+            labeled=0.5,
+            batch_size=2,
+            model_config=TINY,
+        )
+        run = train_module.train(cfg, progress=False)
+        lines = [json.loads(x) for x in (run / "metrics.jsonl").read_text().splitlines()]
+        assert [line["phase"] for line in lines] == ["train"] * TOY.epochs
+        metrics = evaluate_run(run, rendered_store)
+        assert metrics["model"] == "toy" and len(metrics["regret"]) == len(metrics["x"])
+        (run / "metrics.json").write_text(json.dumps(metrics))
+        adapted = adapt_run_dir(
+            run,
+            rendered_store,
+            run / "adapt",
+            strategies=("greedy",),
+            config=AdaptConfig(steps=2, cap=3, candidates=4),
+        )
+        assert adapted["model"] == "toy" and (run / "adapt" / "adapt.md").is_file()
+        write_report(load_results(runs), tmp_path / "report")
+        report = (tmp_path / "report" / "report.md").read_text()
+        assert TOY.label in report
+    assert "toy" not in models()
+    with pytest.raises(ValueError, match="must be one of .*, got .toy."):
+        TrainConfig(model="toy")
+
+
+def test_a_name_is_registered_once_and_the_packages_own_models_stay():
+    with pytest.raises(ValueError, match="registered already"):
+        register(REGISTRY[0])
+    with pytest.raises(ValueError, match="package's own"):
+        unregister_model("ssnp")
+    wrong = TOY.__class__(**{**TOY.__dict__, "name": "other"})
+    with pytest.raises(ValueError, match="called 'toy'"):
+        register_model(wrong, ActionRegressor)
+    assert "other" not in models()
