@@ -11,7 +11,8 @@ members below and the registry, never through its name:
   carry precomputed inputs (a frozen front-end's reading);
 - ``reward_distribution(context, ctx_features, ctx_rewards, query_features, n_samples,
   generator) -> (loc, scale)`` [m], each (S, B, q): everything prediction needs;
-- the losses of its phases (learning/train.py's ``phases``, from the registry's ``schedule``):
+- the losses of its phases (learning/train.py's ``phases``, from the registry's ``joint`` and
+  ``pretrains``):
   ``loss`` (``joint`` and ``labeled``), ``pretrain_loss`` and ``finetune_loss`` with
   ``phase_parts`` (``pretrain``), ``action_loss`` (``joint`` with action steps).
 """

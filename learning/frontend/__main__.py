@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.config_flags import add_flags, given_values
 from learning.errors import LearningError
@@ -14,6 +16,7 @@ with needs_extra(__name__, "learning"):
 def build_parser() -> ArgumentParser:
     p = ArgumentParser(
         prog="python -m learning.frontend",
+        formatter_class=argparse.HelpFormatter,  # the help strings name the config's defaults
         description="Train the geometry front-end (keypoint heatmaps, then a set head that reads "
         "the door's geometry) on the renderer's labels of a door store's training doors, and "
         "report its keypoint and geometry errors on the test doors; see docs/learning.md.",
@@ -24,8 +27,10 @@ def build_parser() -> ArgumentParser:
         described={"out": "runs/frontend_s{seed}"},
     )
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--resume", action="store_true", help="finish an interrupted front-end")
-    group.add_argument("--overwrite", action="store_true", help="replace an existing one")
+    group.add_argument(
+        "--resume", action="store_true", help="finish an interrupted front-end (from partial.pt)"
+    )
+    group.add_argument("--overwrite", action="store_true", help="replace an existing front-end")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     return p
 
