@@ -149,8 +149,26 @@ def train_config(spec: RunSpec, data: Path, run_dir: Path, values: dict[str, Any
         seed=spec.seed,
         out=str(run_dir),
         images_per_door=spec.images_per_door,
+        frontend=str(frontend_dir(run_dir.parent, spec.seed))
+        if info(spec.model).frontend
+        else None,
     )
     return override(grid, values)
+
+
+def frontend_dir(runs_dir: Path, seed: int) -> Path:
+    """Where the grid keeps the geometry front-end of ``seed``: one per seed, shared by every
+    model that reads it (``ModelInfo.frontend``) at every fraction."""
+    return runs_dir / f"frontend_s{seed}"
+
+
+def train_frontend(data: Path, seed: int, out: Path, progress: bool) -> None:
+    """Train (or finish, or find complete) the geometry front-end of ``seed`` on ``data`` in
+    ``out`` (``learning.frontend`` at its defaults)."""
+    from learning.frontend.train import FrontEndConfig
+    from learning.frontend.train import train_frontend as train
+
+    train(FrontEndConfig(data=str(data), seed=seed, out=str(out)), resume=True, progress=progress)
 
 
 def train_run(cfg: TrainConfig, resume: bool, progress: bool) -> None:
@@ -169,6 +187,8 @@ class RunSteps:
 
     train_run: Callable[[TrainConfig, bool, bool], None] = train_run
     """``train_run(cfg, resume, progress)``: train one run in this process."""
+    train_frontend: Callable[[Path, int, Path, bool], None] = train_frontend
+    """``train_frontend(data, seed, out, progress)``: make sure the seed's front-end exists."""
     evaluate_run: Callable[..., dict[str, Any]] = evaluate.evaluate_run
     """``evaluate_run(run_dir, data, images_per_door=m, **eval_options) -> metrics``."""
     plot_curves: Callable[[dict[str, Any], Path], None] = evaluate.plot_curves
@@ -229,6 +249,9 @@ def run_one(
         status = run_status(run_dir)
         if status in ("new", "interrupted"):
             cfg = train_config(spec, data, run_dir, options.get(spec.model, {}))
+            if info(spec.model).frontend:  # trained once per seed, whichever run needs it first
+                with run_lock(runs_dir, f"frontend_s{spec.seed}", wait=True):
+                    steps.train_frontend(data, spec.seed, Path(cfg.run_frontend), not quiet)
             try:
                 steps.train_run(cfg, status == "interrupted", not quiet)
             except LearningError as exc:  # a DatasetError (a damaged store) goes up as it is
@@ -384,8 +407,8 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         choices=models(),
         default=list(grid_models()),
-        help="default: %(default)s (the -geo models need a 64 px store and a front-end per seed, "
-        "python -m learning.frontend)",
+        help="default: %(default)s (the -geo models need a 64 px store; the grid trains their "
+        "geometry front-end once per seed, into RUNS/frontend_s{seed})",
     )
     parser.add_argument(
         "--fractions",

@@ -168,6 +168,9 @@ def fake_metrics(model: str, labeled: float, seed: int, images_per_door: int, n_
         "ns": np.full(n_x, 0.38),
         "oracle": np.full(n_x, 0.06),
         "probe": np.full(n_x, 0.2),
+        "ssnp-geo": 0.05 * np.exp(-x / 1.5) + 0.05,
+        "ns-geo": np.full(n_x, 0.07),
+        "probe-geo": np.full(n_x, 0.07),
     }
     regret = curves[model] + offset
     rmse = 0.5 * regret + 0.02 * (10 - images_per_door)
@@ -200,4 +203,5 @@ def fake_summary(model: str, labeled: float, seed: int) -> dict:
     summary = {"model": model, "labeled": labeled, "seed": seed}
     if info(model).pretrains:
         return summary | {"train_seconds": 14.0, "pretrain_seconds": 6.0, "finetune_seconds": 8.0}
-    return summary | {"train_seconds": {"ssnp": 10.0, "np": 3.0, "oracle": 3.0}[model]}
+    seconds = {"ssnp": 10.0, "np": 3.0, "oracle": 3.0, "ssnp-geo": 10.0, "probe-geo": 3.0}
+    return summary | {"train_seconds": seconds[model]}

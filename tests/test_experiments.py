@@ -34,9 +34,17 @@ class FakeTraining:
         self.evaluated: list[str] = []
         self.reported: list[int] = []  # the number of runs of each report
         self.fail = fail
+        self.frontends: list[tuple[int, Path]] = []  # (seed, directory) of each front-end step
         self.steps = ex.RunSteps(
-            train_run=self.train, evaluate_run=self.evaluate, plot_curves=lambda metrics, path: None
+            train_run=self.train,
+            train_frontend=self.train_frontend,
+            evaluate_run=self.evaluate,
+            plot_curves=lambda metrics, path: None,
         )
+
+    def train_frontend(self, data, seed, out, progress):
+        self.frontends.append((seed, Path(out)))
+        Path(out).mkdir(parents=True, exist_ok=True)
 
     def train(self, cfg, resume, progress):
         self.trained.append((cfg, resume))
@@ -154,6 +162,20 @@ def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path):
     assert len(fake.trained) == n_runs + 1 and resumed and last.out.endswith("np_k0.5_s1_m3")
     assert fake.evaluated[n_runs:] == ["np_k0.5_s1_m3", "ssnp_k0.1_s0_m1"]
     assert fake.reported == [n_runs] * 3
+
+
+def test_the_geo_models_read_one_front_end_per_seed_made_before_their_runs(store, tmp_path):
+    fake = FakeTraining()
+    argv = grid_argv(store, tmp_path / "report", "--models", "ssnp", "ssnp-geo", "probe-geo")
+    assert fake.main(argv) == 0
+    runs = tmp_path / "report" / "runs"
+    geo = [cfg for cfg, _ in fake.trained if cfg.model.endswith("-geo")]
+    assert len(geo) == 2 * 2 * 2  # two models, two fractions, two seeds, the main grid only
+    assert all(cfg.frontend == str(runs / f"frontend_s{cfg.seed}") for cfg in geo)
+    assert all(cfg.frontend is None for cfg, _ in fake.trained if cfg.model == "ssnp")
+    # Asked before each geo run (the step finds a finished front-end and returns at once).
+    assert [seed for seed, _ in fake.frontends] == [cfg.seed for cfg in geo]
+    assert {out for _, out in fake.frontends} == {runs / "frontend_s0", runs / "frontend_s1"}
 
 
 def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp_path):
