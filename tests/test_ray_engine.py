@@ -9,7 +9,6 @@ its worker once).
 
 from __future__ import annotations
 
-import _thread
 import json
 import os
 import signal
@@ -301,14 +300,10 @@ def test_ctrl_c_stops_the_grid_in_one_line_and_the_run_resumes(faults, grid, tmp
         deadline = time.monotonic() + 300
         while not lines(runs / "trained.log") and time.monotonic() < deadline:
             time.sleep(0.05)
-        os.kill(os.getpid(), signal.SIGINT)
-        if returned.wait(20):
-            return
-        # In the whole suite a real SIGINT was seen to go unnoticed (twice, 20 s apart; not
-        # when this file runs alone): some library loaded earlier in the process may change
-        # the signal's disposition below Python. interrupt_main delivers the same
-        # KeyboardInterrupt through Python's own handler, which is what the grid reacts to.
-        _thread.interrupt_main()
+        for _ in range(2):
+            os.kill(os.getpid(), signal.SIGINT)
+            if returned.wait(20):
+                return
 
     one_run = ["--models", "np", "--fractions", "0.1", "--seeds", "0", "--images-per-door", "3"]
     threading.Thread(target=press_ctrl_c, daemon=True).start()
