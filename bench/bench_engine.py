@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--n-test", type=int, default=50, help="test doors")
     parser.add_argument("--workers", type=int, default=2, help="processes / Ray CPUs")
     parser.add_argument("--repeats", type=int, default=3, help="runs of each engine")
-    parser.add_argument("--out", default="/tmp/bench_engine", help="where the stores go")
+    parser.add_argument("--out", default="runs/bench_engine", help="where the stores go")
     args = parser.parse_args(argv)
     config = GenerateConfig(n=args.n, n_test=args.n_test)
     out = Path(args.out)
