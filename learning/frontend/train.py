@@ -100,11 +100,6 @@ class FrontEndConfig:
         return dataclasses.asdict(self)
 
 
-def default_dir(seed: int) -> Path:
-    """Where the front-end of ``seed`` lives by default."""
-    return FrontEndConfig(seed=seed).run_dir
-
-
 # Reading the store --------------------------------------------------------------------------------
 def _open(path: str):
     root = open_store(path)
