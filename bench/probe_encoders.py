@@ -15,12 +15,11 @@ is trained. Numbers it gave are in docs/learning.md ("Perception").
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
 import numpy as np
 
-from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -121,9 +120,12 @@ def opening_limit_bound(
     return float(np.sqrt(np.mean((estimate - limit) ** 2)) / limit.std())
 
 
+PROG = "python -m bench.probe_encoders"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
-        prog="python -m bench.probe_encoders",
+        prog=PROG,
         description="Train the probe's parameter reader with one encoder and print its "
         "per-parameter test error (in spreads) after each epoch.",
     )
@@ -144,6 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@reports_errors(PROG, LearningError, DoorError)
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -153,15 +156,11 @@ def main(argv: list[str] | None = None) -> int:
             bound = opening_limit_bound(limits, views)
             print(f"{views} views: opening limit readable to at best {bound:.3f} of its spread")
         return 0
-    try:
-        cfg = ModelConfig(
-            encoder=args.encoder, encoder_size=args.encoder_size, channels=tuple(args.channels)
-        )
-        train_images, train_params, names = load_split(args.data, "train", args.doors)
-        test_images, test_params, _ = load_split(args.data, "test", None)
-    except (LearningError, DoorError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    cfg = ModelConfig(
+        encoder=args.encoder, encoder_size=args.encoder_size, channels=tuple(args.channels)
+    )
+    train_images, train_params, names = load_split(args.data, "train", args.doors)
+    test_images, test_params, _ = load_split(args.data, "test", None)
     label = f"{args.encoder} {args.encoder_size} px, channels {' '.join(map(str, args.channels))}"
     for epoch, loss, seconds, error in train_probe(
         cfg, (train_images, train_params), (test_images, test_params), names, args.epochs

@@ -18,16 +18,21 @@ imports what its extra brings inside :func:`needs_extra`, and runs as a script t
 so that ``python -m doors.generate`` without the ``data`` extra prints ``python -m
 doors.generate: error: zarr is not installed; install it with: pip install 'ssnp-doors[data]'``
 and exits with status 2, and a closed stdout (``... | head``) ends it quietly.
+
+The errors a command expects from the library (a damaged store, a run that is not complete)
+reach the user through :func:`reports_errors`, which wraps ``main``: the same one line, and
+the exit status the error names (``exit_status``, 2 unless it says otherwise).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from doors.errors import MissingExtra
 
@@ -61,6 +66,28 @@ def fail(prog: str, message: str) -> NoReturn:
     message = " ".join(str(message).split())
     sys.stderr.write(f"{prog}: error: {message}\n")
     sys.exit(2)
+
+
+def reports_errors(
+    prog: str, *errors: type[BaseException]
+) -> Callable[[Callable[..., int]], Callable[..., int]]:
+    """Decorate a CLI's ``main(argv, ...) -> int``: an error of the types ``errors`` becomes one
+    line on stderr, ``prog: error: message``, and ``main`` returns the error's
+    ``exit_status`` attribute (2 if it has none)."""
+
+    def wrap(main: Callable[..., int]) -> Callable[..., int]:
+        @functools.wraps(main)
+        def reported(*args: Any, **kwargs: Any) -> int:
+            try:
+                return main(*args, **kwargs)
+            except errors as error:
+                message = " ".join(str(error).split())
+                sys.stderr.write(f"{prog}: error: {message}\n")
+                return getattr(error, "exit_status", 2)
+
+        return reported
+
+    return wrap
 
 
 def random_seed(text: str) -> int:

@@ -133,3 +133,6 @@ class EngineUnavailable(EngineError):
 
 class TaskFailed(EngineError):
     """A unit of work kept failing on the Ray engine, after its retries; the message names it."""
+
+    exit_status = 1
+    """The exit status for it (doors.cli.reports_errors): the work, not the flags, failed."""

@@ -7,61 +7,36 @@ repairing and cluster use in docs/dataset.md.
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
 from doors import engine as engines
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, given_values
 from doors.errors import DoorError, InvalidConfig, UnknownPreset
 from doors.params import PRESETS
 
 with needs_extra(__name__, "data"):  # without it, python -m doors.generate says so in one line
     from doors.data.generation import generate
-    from doors.data.store import GenerateConfig, open_store, read_config
+    from doors.data.store import SHADINGS, GenerateConfig, open_store, read_config
 
 
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m doors.generate",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
         description="Generate the door dataset (images, actions, rewards) as a zarr v3 store. "
         "Schema: docs/conventions.md; distribution, resuming, clusters: docs/dataset.md.",
     )
-    defaults = GenerateConfig()
-    parser.add_argument("--n", type=int, default=defaults.n, help="training doors")
-    parser.add_argument("--n-test", type=int, default=defaults.n_test, help="test doors")
-    parser.add_argument("--out", default="data/doors", help="the store's directory")
-    parser.add_argument("--images", type=int, default=defaults.images, help="images per door")
     parser.add_argument(
-        "--actions", type=int, default=defaults.actions, help="actions (with rewards) per door"
+        "--out", default="data/doors", help="the store's directory (default: %(default)s)"
     )
+    add_flags(parser, GenerateConfig(), choices={"shading": SHADINGS, "preset": tuple(PRESETS)})
     parser.add_argument(
-        "--candidates",
-        type=int,
-        default=defaults.candidates,
-        help="regret candidates per test door",
-    )
-    parser.add_argument(
-        "--resolution",
-        type=int,
-        default=defaults.resolution,
-        help="image height and width [pixels]",
-    )
-    parser.add_argument("--preset", default=defaults.preset, help=f"one of {', '.join(PRESETS)}")
-    parser.add_argument("--seed", type=int, default=defaults.seed, help="dataset seed (>= 0)")
-    parser.add_argument(
-        "--block-size",
-        type=int,
-        default=defaults.block_size,
-        help="doors per block (unit of work, chunk length)",
-    )
-    parser.add_argument(
-        "--shading",
-        choices=("flat", "lit"),
-        default=defaults.shading,
-        help="flat shading with baked light, or pyrender's lit shader (slower)",
-    )
-    parser.add_argument(
-        "--workers", default="auto", help="worker processes, or 'auto' for one per available CPU"
+        "--workers",
+        default="auto",
+        help="worker processes, or 'auto' for one per available CPU (default: %(default)s)",
     )
     parser.add_argument(
         "--max-blocks",
@@ -101,18 +76,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.fail(f"--max-blocks must be at least 1, got {args.max_blocks}")
     engines.check_arguments(parser, args)
     try:
-        config = GenerateConfig(
-            n=args.n,
-            n_test=args.n_test,
-            images=args.images,
-            actions=args.actions,
-            candidates=args.candidates,
-            resolution=args.resolution,
-            preset=args.preset,
-            seed=args.seed,
-            block_size=args.block_size,
-            shading=args.shading,
-        )
+        config = GenerateConfig(**given_values(args, GenerateConfig))
     except (InvalidConfig, UnknownPreset) as error:
         parser.fail(f"--{error.field.replace('_', '-')}: {error.reason}")
     path = Path(args.out)

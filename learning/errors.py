@@ -24,6 +24,9 @@ class InputError(LearningError, ValueError):
 class TrainingError(LearningError):
     """Training itself failed (e.g. the loss became NaN)."""
 
+    exit_status = 1
+    """The exit status for it (doors.cli.reports_errors): the work, not the flags, failed."""
+
 
 class EvaluationError(LearningError):
     """A run or a dataset cannot be evaluated; the message says which and why."""
@@ -35,6 +38,9 @@ class ExperimentError(LearningError):
 
 class RunFailed(ExperimentError):
     """A training run of the grid failed (``learning.train`` printed why)."""
+
+    exit_status = 1
+    """The grid's exit status for it (doors.cli.reports_errors): the work, not the flags, failed."""
 
 
 class ReportError(LearningError):

@@ -27,18 +27,17 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-import sys
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
 from doors.atomic import save_figure, write_json
-from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
+from doors.config_flags import add_flags, given_values
 from doors.errors import DatasetError
-from learning.errors import EvaluationError, LearningError
+from learning.errors import ConfigError, EvaluationError, LearningError
 from learning.metrics import ci95, regret, rmse
 from learning.registry import info, models
 
@@ -47,12 +46,43 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.evalua
     from tqdm import tqdm
 
     from doors.data.integrity import read_split
-    from doors.data.store import open_test_split
+    from learning.driver import images_per_door, open_run
+    from learning.test_doors import DoorBatch, iter_batches, n_test_doors
 
+PROG = "python -m learning.evaluate"
 DEFAULT_MAX_CONTEXT = 10
 """The paper caps the number of context actions at 10."""
 DEFAULT_BATCH_DOORS = 50
 """Test doors per ``predict`` call: bounds memory (images are the bulk) without many calls."""
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluateConfig:
+    """How a run is scored: the flags of ``python -m learning.evaluate`` (``--field-name``)
+    and what ``learning.experiments`` passes on."""
+
+    images_per_door: int | None = None
+    """Images shown per door; None: the run's."""
+    max_context: int = DEFAULT_MAX_CONTEXT
+    """Largest number of context actions x (capped at the actions the store holds per door)."""
+    max_doors: int | None = None
+    """Evaluate only the first N test doors; None: all."""
+    batch_size: int = DEFAULT_BATCH_DOORS
+    """Test doors per predict call."""
+
+    def __post_init__(self) -> None:
+        for name, low in (
+            ("images_per_door", 1),
+            ("max_context", 0),
+            ("max_doors", 1),
+            ("batch_size", 1),
+        ):
+            value = getattr(self, name)
+            if value is not None and value < low:
+                raise ConfigError(f"{name} must be at least {low}, got {value}")
+
+
+DEFAULTS = EvaluateConfig()
 
 
 class RewardPredictor(Protocol):
@@ -82,53 +112,6 @@ class RewardPredictor(Protocol):
         seed: int = 0,
         params: Any = None,
     ) -> np.ndarray: ...
-
-
-# --------------------------------------------------------------------------- data access
-
-
-def configured_images_per_door(model: RewardPredictor, stored: int) -> int:
-    """The number of images per door the run was trained with (its config), else ``stored``."""
-    config = model.config
-    if dataclasses.is_dataclass(config):
-        config = dataclasses.asdict(config)
-    value = config.get("images_per_door") if isinstance(config, dict) else None
-    return stored if value is None else int(value)
-
-
-@dataclasses.dataclass(frozen=True)
-class DoorBatch:
-    """Consecutive test doors as the store holds them (shapes in the conventions' schema)."""
-
-    images: np.ndarray  # (B, m, H, W, 3) uint8, the first m stored images
-    actions: np.ndarray  # (B, n, 3) raw actions
-    rewards: np.ndarray  # (B, n) [m]
-    candidates: np.ndarray  # (B, C, 3)
-    candidate_rewards: np.ndarray  # (B, C) [m]
-    optimal_reward: np.ndarray  # (B,) [m]
-    params: dict[str, np.ndarray]  # params/<name> columns (B,) the model reads, or none
-
-
-def iter_batches(
-    split: zarr.Group,
-    n_doors: int,
-    images_per_door: int,
-    batch_doors: int,
-    param_names: tuple[str, ...] = (),
-) -> Iterator[DoorBatch]:
-    """Yield the first ``n_doors`` test doors in batches of at most ``batch_doors``, with the
-    ``params/<name>`` columns of ``param_names`` (what a reference model reads)."""
-    for start in range(0, n_doors, batch_doors):
-        sl = slice(start, min(start + batch_doors, n_doors))
-        yield DoorBatch(
-            params={name: read_split(split, f"params/{name}", sl) for name in param_names},
-            images=read_split(split, "images", sl)[:, :images_per_door],
-            actions=read_split(split, "actions", sl).astype(np.float32),
-            rewards=read_split(split, "rewards", sl).astype(np.float32),
-            candidates=read_split(split, "candidates", sl).astype(np.float32),
-            candidate_rewards=read_split(split, "candidate_rewards", sl).astype(np.float32),
-            optimal_reward=read_split(split, "optimal_reward", sl).astype(np.float32),
-        )
 
 
 # --------------------------------------------------------------------------- scoring
@@ -211,28 +194,21 @@ def score_doors(
 def evaluate(
     model: RewardPredictor,
     split: zarr.Group,
+    config: EvaluateConfig = DEFAULTS,
     *,
-    images_per_door: int | None = None,
-    max_context: int = DEFAULT_MAX_CONTEXT,
-    max_doors: int | None = None,
-    batch_doors: int = DEFAULT_BATCH_DOORS,
     progress: bool = False,
 ) -> dict[str, Any]:
     """Score ``model`` on the test split; returns the ``metrics.json`` dictionary.
 
-    ``images_per_door`` defaults to the run's training value; ``max_context`` is capped at the
-    number of stored actions per door.
+    ``config.images_per_door`` defaults to the run's training value; ``config.max_context``
+    is capped at the number of stored actions per door.
     """
-    n_total, stored_images = split["images"].shape[:2]
-    n_doors = n_total if max_doors is None else min(max_doors, n_total)
+    n_doors = n_test_doors(split, config.max_doors)
     if n_doors < 1:
         raise EvaluationError("the test split has no doors")
-    m = images_per_door
-    if m is None:
-        m = configured_images_per_door(model, stored_images)
-    if not 1 <= m <= stored_images:
-        raise EvaluationError(f"images per door must lie in [1, {stored_images}], got {m}")
-    max_context = min(max_context, split["actions"].shape[1])
+    m = images_per_door(model, split, config.images_per_door)
+    max_context = min(config.max_context, split["actions"].shape[1])
+    batch_doors = config.batch_size
     start = time.perf_counter()
     scores = score_doors(model, split, n_doors, m, max_context, batch_doors, progress)
     seconds = time.perf_counter() - start
@@ -287,20 +263,22 @@ def param_errors(
 
 
 def evaluate_run(
-    run_dir: str | os.PathLike, data_dir: str | os.PathLike, **options: Any
+    run_dir: str | os.PathLike,
+    data_dir: str | os.PathLike,
+    config: EvaluateConfig = DEFAULTS,
+    *,
+    progress: bool = False,
 ) -> dict[str, Any]:
-    """Load the run in ``run_dir`` (``learning.load``) and :func:`evaluate` it on ``data_dir``.
-
-    ``options`` are :func:`evaluate`'s keywords. The result also names the run and the dataset.
-    """
-    import learning
-
-    run = Path(run_dir)
-    if not (run / "summary.json").exists():
-        raise EvaluationError(f"{run} is not a complete run (no summary.json); train it first")
-    split = open_test_split(data_dir)
-    metrics = evaluate(learning.load(run), split, **options)
-    return {"run": str(run), "data": str(data_dir), **metrics}
+    r"""The run in ``run_dir`` (``learning.driver.open_run``) :func:`evaluate`\ d on the test
+    split of ``data_dir``; the result also names the run and the dataset."""
+    opened = open_run(run_dir, data_dir, config.images_per_door)
+    metrics = evaluate(
+        opened.model,
+        opened.split,
+        dataclasses.replace(config, images_per_door=opened.images_per_door),
+        progress=progress,
+    )
+    return {"run": str(opened.run), "data": opened.data, **metrics}
 
 
 def plot_curves(metrics: dict[str, Any], path: str | os.PathLike) -> None:
@@ -334,55 +312,37 @@ def plot_curves(metrics: dict[str, Any], path: str | os.PathLike) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
-        prog="python -m learning.evaluate",
+        prog=PROG,
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
         description="Regret and reward RMSE of a trained run on the test doors, against the "
-        "number of context actions x = 0..10 (means, 95 %% confidence half-widths).",
+        "number of context actions x = 0..10 (means, 95 % confidence half-widths).",
     )
     parser.add_argument("--run", required=True, help="run directory written by learning.train")
     parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
     parser.add_argument("--out", help="metrics file (default: RUN/metrics.json)")
     parser.add_argument("--plot", help="curves figure (default: RUN/curves.png)")
     parser.add_argument("--no-plot", action="store_true", help="do not draw the figure")
-    parser.add_argument(
-        "--images-per-door", type=int, help="images shown per door (default: the run's)"
-    )
-    parser.add_argument(
-        "--max-context",
-        type=int,
-        default=DEFAULT_MAX_CONTEXT,
-        help="largest number of context actions x (default: %(default)s)",
-    )
-    parser.add_argument("--max-doors", type=int, help="evaluate only the first N test doors")
-    parser.add_argument(
-        "--batch-size",
-        type=int,
-        default=DEFAULT_BATCH_DOORS,
-        help="test doors per predict call (default: %(default)s)",
-    )
+    add_flags(parser, DEFAULTS, described={"images_per_door": "the run's", "max_doors": "all"})
     return parser
 
 
+def config_from_args(parser: ArgumentParser, args: argparse.Namespace) -> EvaluateConfig:
+    """The :class:`EvaluateConfig` of the flags given; a bad value is the parser's one-line
+    error."""
+    try:
+        return EvaluateConfig(**given_values(args, EvaluateConfig))
+    except ConfigError as exc:  # "field must ...": the flag's name first
+        field, _, reason = str(exc).partition(" ")
+        parser.error(f"--{field.replace('_', '-')} {reason}")
+
+
+@reports_errors(PROG, LearningError, DatasetError)  # also learning.load's, a damaged store
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    for flag in ("max_context", "max_doors", "batch_size", "images_per_door"):
-        value = getattr(args, flag)
-        if value is not None and value < (0 if flag == "max_context" else 1):
-            parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
+    config = config_from_args(parser, args)
     run = Path(args.run)
-    try:
-        metrics = evaluate_run(
-            run,
-            args.data,
-            images_per_door=args.images_per_door,
-            max_context=args.max_context,
-            max_doors=args.max_doors,
-            batch_doors=args.batch_size,
-            progress=True,
-        )
-    except (LearningError, DatasetError) as exc:  # also learning.load's, a damaged store
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    metrics = evaluate_run(run, args.data, config, progress=True)
     out = Path(args.out) if args.out else run / "metrics.json"
     write_json(out, metrics)
     if not args.no_plot:

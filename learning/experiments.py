@@ -38,16 +38,16 @@ import shlex
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
 
 from doors import engine as engines
 from doors.atomic import write_json
-from doors.cli import ArgumentParser, needs_extra, random_seed, run_cli
-from doors.config_flags import given_values
-from doors.errors import DatasetError, EngineError, TaskFailed
+from doors.cli import ArgumentParser, needs_extra, random_seed, reports_errors, run_cli
+from doors.config_flags import add_flags, given_values
+from doors.errors import DatasetError, EngineError
 from learning.errors import ExperimentError, LearningError, RunFailed
 from learning.registry import adapting_models, grid_models, info, models
 
@@ -57,7 +57,9 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.experi
     from doors.data.store import open_test_split
     from learning import adapt, evaluate, report
     from learning.config import DEFAULT_FINETUNE_EPOCHS, TrainConfig, override
+    from learning.report.adapt import load_adapt_section
 
+PROG = "python -m learning.experiments"
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
@@ -65,6 +67,9 @@ GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door")
 """The TrainConfig fields each run's place in the grid sets."""
 SHARED_FIELDS = ("epochs", "max_doors", "batch_size", "device")
 """The TrainConfig fields that have flags of their own here (learning.train's), for every run."""
+ADAPT_FIELDS = ("steps", "cap")
+"""The AdaptConfig fields that have flags here (``--adapt-steps``, ``--adapt-cap``); the others
+are learning.adapt's defaults."""
 DEMO_GENERATE = "python -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo"
 """The demo's dataset (``make demo`` runs it first); 32 pixels is what the models see anyway."""
 DEMO = {
@@ -179,6 +184,16 @@ def train_run(cfg: TrainConfig, resume: bool, progress: bool) -> None:
 
 
 @dataclass(frozen=True)
+class Deployment:
+    """How the grid deploys its adapting runs (``--adapt-models``) after training them."""
+
+    config: adapt.AdaptConfig = adapt.DEFAULTS
+    """``learning.adapt``'s configuration (``--adapt-steps``, ``--adapt-cap``)."""
+    max_doors: int | None = None
+    """Deploy on the first N test doors; None: all (``--adapt-doors``)."""
+
+
+@dataclass(frozen=True)
 class RunSteps:
     """What the grid does with each run, where the run is worked on: the real steps by default.
 
@@ -190,7 +205,7 @@ class RunSteps:
     train_frontend: Callable[[Path, int, Path, bool], None] = train_frontend
     """``train_frontend(data, seed, out, progress)``: make sure the seed's front-end exists."""
     evaluate_run: Callable[..., dict[str, Any]] = evaluate.evaluate_run
-    """``evaluate_run(run_dir, data, images_per_door=m, **eval_options) -> metrics``."""
+    """``evaluate_run(run_dir, data, config: EvaluateConfig) -> metrics``."""
     plot_curves: Callable[[dict[str, Any], Path], None] = evaluate.plot_curves
     """``plot_curves(metrics, path)``: one run's figure."""
 
@@ -231,7 +246,7 @@ def run_one(
     data: Path,
     runs_dir: Path,
     options: dict[str, dict[str, Any]],
-    eval_options: dict[str, Any],
+    eval_config: evaluate.EvaluateConfig,
     wait: bool = True,
     quiet: bool = False,
     steps: RunSteps | None = None,
@@ -260,7 +275,7 @@ def run_one(
                 raise RunFailed(f"training {spec.name} wrote no summary.json into {run_dir}")
         if status != "complete":
             metrics = steps.evaluate_run(
-                run_dir, data, images_per_door=spec.images_per_door, **eval_options
+                run_dir, data, replace(eval_config, images_per_door=spec.images_per_door)
             )
             write_json(run_dir / "metrics.json", metrics)
             steps.plot_curves(metrics, run_dir / "curves.png")
@@ -295,7 +310,7 @@ def run_grid(
     data: Path,
     runs_dir: Path,
     options: dict[str, dict[str, Any]] | None = None,
-    eval_options: dict[str, Any] | None = None,
+    eval_config: evaluate.EvaluateConfig = evaluate.DEFAULTS,
     progress: bool = True,
     jobs: int = 1,
     engine: engines.Engine | None = None,
@@ -325,7 +340,7 @@ def run_grid(
                 data=data,
                 runs_dir=runs_dir,
                 options=options or {},
-                eval_options=eval_options or {},
+                eval_config=eval_config,
                 wait=wait,
                 quiet=not engine.in_process,
                 steps=steps,
@@ -349,7 +364,7 @@ def adapt_runs(
     data: Path,
     runs_dir: Path,
     out: Path,
-    options: dict[str, Any],
+    deployment: Deployment,
     engine: engines.Engine | None = None,
 ) -> None:
     """Run the adaptive deployment loop on each run of ``specs`` unless its outputs exist: one
@@ -361,7 +376,7 @@ def adapt_runs(
         data=data,
         runs_dir=runs_dir,
         out=out,
-        options=options,
+        deployment=deployment,
         progress=engine.in_process,
     )
     with engine:
@@ -370,11 +385,17 @@ def adapt_runs(
 
 
 def adapt_one(
-    spec: RunSpec, data: Path, runs_dir: Path, out: Path, options: dict[str, Any], progress: bool
+    spec: RunSpec, data: Path, runs_dir: Path, out: Path, deployment: Deployment, progress: bool
 ) -> None:
     """The adaptive deployment loop on one run, into ``OUT/adapt/{run}``."""
-    target = out / "adapt" / spec.name
-    adapt.adapt_run_dir(runs_dir / spec.name, data, target, progress=progress, **options)
+    adapt.adapt_run_dir(
+        runs_dir / spec.name,
+        data,
+        out / "adapt" / spec.name,
+        config=deployment.config,
+        max_doors=deployment.max_doors,
+        progress=progress,
+    )
 
 
 def _words(value: Any) -> str:
@@ -385,7 +406,7 @@ def build_parser() -> argparse.ArgumentParser:
     from learning import train
 
     parser = ArgumentParser(
-        prog="python -m learning.experiments",
+        prog=PROG,
         formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
         description="Train and evaluate the paper's grid (skipping complete runs), run the "
         "adaptive deployment loop, and write report.md, summary.json and the figures.",
@@ -475,18 +496,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip; "
         "default: %(default)s)",
     )
-    ev.add_argument(
-        "--adapt-steps",
-        type=int,
-        default=adapt.DEFAULTS.steps,
-        help="reported interactions per door (default: %(default)s)",
-    )
-    ev.add_argument(
-        "--adapt-cap",
-        type=int,
-        default=adapt.DEFAULTS.cap,
-        help="attempts before giving up (default: %(default)s)",
-    )
+    add_flags(ev, adapt.DEFAULTS, only=ADAPT_FIELDS, prefix="adapt")
     ev.add_argument("--adapt-doors", type=int, help="adapt on the first N test doors")
     return parser
 
@@ -503,8 +513,6 @@ def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None
         "max_doors",
         "batch_size",
         "max_test_doors",
-        "adapt_steps",
-        "adapt_cap",
         "adapt_doors",
     ):
         value = getattr(args, flag)
@@ -514,6 +522,16 @@ def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None
         parser.error(f"--epoch-scale must be positive, got {args.epoch_scale:g}")
     if any(m < 1 for m in args.images_per_door):
         parser.error("--images-per-door values must be positive")
+
+
+def adapt_config(parser: ArgumentParser, args: argparse.Namespace) -> adapt.AdaptConfig:
+    """The :class:`~learning.adapt.AdaptConfig` of the ``--adapt-*`` flags given; a bad value
+    is the parser's one-line error."""
+    try:
+        return adapt.AdaptConfig(**given_values(args, adapt.AdaptConfig, prefix="adapt"))
+    except LearningError as exc:  # "field must ...": the flag's name first
+        field, _, reason = str(exc).partition(" ")
+        parser.error(f"--adapt-{field} {reason}")
 
 
 def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
@@ -554,9 +572,9 @@ class Experiment:
     specs: list[RunSpec]
     options: dict[str, dict[str, Any]]
     """Each model's configuration fields beyond the grid's (:func:`train_options`)."""
-    eval_options: dict[str, Any]
+    eval_config: evaluate.EvaluateConfig
     adapt_specs: list[RunSpec]
-    adapt_options: dict[str, Any]
+    deployment: Deployment
     command: str
     """The command line, as the report names it."""
 
@@ -609,16 +627,13 @@ def plan_experiment(parser: ArgumentParser, args: argparse.Namespace, command: s
             args.ablation_seeds or args.seeds[:1],
         ),
         options=train_options(args),
-        eval_options={"max_doors": args.max_test_doors},
+        eval_config=evaluate.EvaluateConfig(max_doors=args.max_test_doors),
         adapt_specs=[
             RunSpec(model, min(args.fractions), args.seeds[0], stored)
             for model in args.adapt_models
             if model in args.models
         ],
-        adapt_options={
-            "config": adapt.AdaptConfig(steps=args.adapt_steps, cap=args.adapt_cap),
-            "max_doors": args.adapt_doors,
-        },
+        deployment=Deployment(adapt_config(parser, args), max_doors=args.adapt_doors),
         command=command,
     )
 
@@ -644,7 +659,7 @@ def run_experiment(
             plan.data,
             plan.runs_dir,
             plan.options,
-            plan.eval_options,
+            plan.eval_config,
             engine=engine,
             steps=steps,
         )
@@ -653,16 +668,18 @@ def run_experiment(
             plan.data,
             plan.runs_dir,
             plan.out,
-            plan.adapt_options,
+            plan.deployment,
             engine=engine if adapt_on_engine else None,
         )
-    section, numbers = adapt.load_adapt_section(plan.out / "adapt", plan.out)
+    section, numbers = load_adapt_section(plan.out / "adapt", plan.out)
     write_report(
         results, plan.out, adapt_section=section, adapt_summary=numbers, command=plan.command
     )
     return results
 
 
+# DatasetError: a damaged store; RunFailed and TaskFailed exit with 1, the others with 2
+@reports_errors(PROG, LearningError, DatasetError, EngineError)
 def main(
     argv: list[str] | None = None,
     steps: RunSteps | None = None,
@@ -678,9 +695,6 @@ def main(
     engine = grid_engine(args.jobs, args.engine, args.ray_address, args.device)
     try:
         results = run_experiment(plan, engine, steps, write_report, args.engine == "ray")
-    except (LearningError, DatasetError, EngineError) as exc:  # DatasetError: a damaged store
-        print(f"error: {exc}", file=sys.stderr)
-        return 1 if isinstance(exc, (RunFailed, TaskFailed)) else 2
     except KeyboardInterrupt:  # finished runs are kept; an interrupted one resumes
         print(f"interrupted; run the same command again to resume {plan.runs_dir}", file=sys.stderr)
         return 130

@@ -2,10 +2,13 @@
 
 Pure numpy, one home for each formula: :mod:`learning.evaluate` scores runs with them, the report
 bands its curves with :func:`ci95`, and the adaptive deployment (:mod:`learning.adapt`) scores
-executed actions with :func:`regret_against`.
+executed actions with :func:`regret_against`, summarises each strategy with
+:func:`summarise_episodes` and breaks its successes down by door with :func:`breakdown`.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
@@ -67,3 +70,68 @@ def ci95(values: np.ndarray, axis: int = 0) -> np.ndarray:
     if n < 2:
         return np.zeros_like(values.mean(axis=axis))
     return CI_Z * values.std(axis=axis, ddof=1) / np.sqrt(n)
+
+
+def summarise_episodes(episodes: Any, cap: int) -> dict[str, Any]:
+    """Per-step means with 95 % half-widths over doors, and the interactions' quartiles, of
+    one strategy's episodes (``learning.adapt.Episodes``: ``regret`` and ``rewards`` (N, steps),
+    ``interactions`` and ``solved`` (N,))."""
+    best = np.minimum.accumulate(episodes.regret, axis=1)
+    cumulative = np.cumsum(episodes.rewards, axis=1)
+    q25, median, q75 = np.percentile(episodes.interactions, [25, 50, 75])
+    out: dict[str, Any] = {"step": list(range(1, episodes.regret.shape[1] + 1))}
+    for name, values in (
+        ("regret", episodes.regret),
+        ("best_regret", best),
+        ("cumulative_reward", cumulative),
+    ):
+        out[name] = values.mean(axis=0).tolist()
+        out[f"{name}_ci"] = np.atleast_1d(ci95(values, axis=0)).tolist()
+    out.update(
+        interactions_median=float(median),
+        interactions_q25=float(q25),
+        interactions_q75=float(q75),
+        solved_fraction=float(episodes.solved.mean()),
+        cap=cap,
+    )
+    return out
+
+
+def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
+    """Solved share per strategy by handle-offset quintile and by hinge side, and the doors no
+    strategy solved (with every column of the door table), from an ``adapt.json`` dictionary
+    (None without ``doors``)."""
+    table = result.get("doors")
+    if not table:
+        return None
+    offsets = np.asarray(table["handle_offset"])
+    edges = np.quantile(offsets, [0.2, 0.4, 0.6, 0.8])
+    quintile = np.searchsorted(edges, offsets, side="right")
+    bounds = np.concatenate([[offsets.min()], edges, [offsets.max()]])
+    sides = np.asarray(table["hinge_side"])
+    solved = {name: np.asarray(s["solved"]) for name, s in result["strategies"].items()}
+    counts = {name: np.asarray(s["interactions"]) for name, s in result["strategies"].items()}
+    never = ~np.any(list(solved.values()), axis=0)
+
+    def over(x: np.ndarray, mask: np.ndarray, reduce=np.mean) -> float:
+        """``reduce`` of the doors in ``mask`` (NaN for an empty group)."""
+        return float(reduce(x[mask])) if mask.any() else float("nan")
+
+    return {
+        "quintile_bounds": bounds.tolist(),
+        "by_quintile": {
+            name: [over(x, quintile == q) for q in range(5)] for name, x in solved.items()
+        },
+        "median_by_quintile": {
+            name: [over(x, quintile == q, np.median) for q in range(5)]
+            for name, x in counts.items()
+        },
+        "by_side": {
+            name: {side: over(x, sides == side) for side in ("left", "right")}
+            for name, x in solved.items()
+        },
+        "unsolved": [
+            {"door": int(i)} | {name: column[i] for name, column in table.items()}
+            for i in np.flatnonzero(never)
+        ],
+    }

@@ -21,7 +21,6 @@ import argparse
 import dataclasses
 import json
 import math
-import sys
 import time
 from collections.abc import Callable, Collection, Iterable, Iterator
 from dataclasses import dataclass
@@ -31,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from doors.atomic import save_torch, write_json, write_text
-from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.config_flags import add_flags, given_values
 from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
 from learning.registry import info
@@ -622,11 +621,14 @@ def _truncate_metrics(path: Path, epoch: int) -> None:
     write_text(path, "".join(line + "\n" for line in kept))
 
 
+PROG = "python -m learning.train"
+
+
 def build_parser() -> ArgumentParser:
     """The CLI: one flag per field of TrainConfig and of its ModelConfig (:func:`config_flags`),
     then ``--resume``, ``--overwrite`` and ``--quiet``."""
     p = ArgumentParser(
-        prog="python -m learning.train",
+        prog=PROG,
         formatter_class=argparse.HelpFormatter,  # the help strings name the configs' defaults
         description="Train the SSNP, a baseline (np, ns) or a reference (oracle, probe) on a "
         "door store; see docs/learning.md. Every option is a field of learning.config's "
@@ -666,23 +668,15 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
     return cfg
 
 
+# DatasetError: a damaged store (the run resumes from its last epoch once it is mended)
+@reports_errors(PROG, LearningError, DatasetError)
 def main(argv: list[str] | None = None) -> int:
-    """The command line; returns the exit status (2: bad configuration, nothing done)."""
+    """The command line; returns the exit status (2: bad configuration or data, nothing more
+    done; 1: training failed, ``TrainingError``)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        plan = prepare(config_from_args(args), resume=args.resume, overwrite=args.overwrite)
-    except (LearningError, DatasetError) as err:
-        print(f"{parser.prog}: error: {err}", file=sys.stderr)
-        return 2
-    try:
-        out = execute(plan, progress=not args.quiet)
-    except TrainingError as err:
-        print(f"{parser.prog}: error: {err}", file=sys.stderr)
-        return 1
-    except DatasetError as err:  # a damaged store: the run resumes from its last epoch
-        print(f"{parser.prog}: error: {err}", file=sys.stderr)
-        return 2
+    plan = prepare(config_from_args(args), resume=args.resume, overwrite=args.overwrite)
+    out = execute(plan, progress=not args.quiet)
     print(f"trained {plan.cfg.model} into {out}")
     return 0
 

@@ -10,6 +10,10 @@ from learning_fakes import StubModel, door_params, reward, sample_actions, write
 
 import learning
 from learning import adapt
+from learning.adapt import __main__ as adapt_cli
+from learning.errors import EvaluationError
+from learning.metrics import breakdown, summarise_episodes
+from learning.report.adapt import breakdown_markdown
 from learning.residual_gp import Kernel
 
 
@@ -31,7 +35,12 @@ def test_greedy_with_a_perfect_model_executes_each_steps_best_candidate():
     doors = fake_doors()
     model = StubModel(doors.params, "perfect")
     ep = adapt.run_episodes(
-        model, doors, "greedy", reward, sample_actions, steps=3, cap=3, n_candidates=20
+        model,
+        doors,
+        "greedy",
+        reward,
+        sample_actions,
+        adapt.AdaptConfig(steps=3, cap=3, candidates=20),
     )
     for t in range(3):
         cands = candidates_at(t, 6, 20)
@@ -52,9 +61,7 @@ def test_greedy_beats_random_and_thompson_uses_samples():
             s,
             reward,
             sample_actions,
-            steps=4,
-            cap=4,
-            n_candidates=30,
+            adapt.AdaptConfig(steps=4, cap=4, candidates=30),
         )
         for s in adapt.STRATEGIES
     }
@@ -96,7 +103,7 @@ def test_ucb_follows_the_upper_bound_and_greedy_the_mean():
         rng,
     )
     assert np.array_equal(greedy, np.zeros(3))  # all means tie: the first candidate
-    with pytest.raises(adapt.EvaluationError, match="unknown strategy"):
+    with pytest.raises(EvaluationError, match="unknown strategy"):
         adapt.choose(
             "bogus",
             SpreadModel(doors.params),
@@ -117,7 +124,12 @@ def test_interactions_count_past_the_reported_steps_up_to_the_cap():
 
     model = StubModel(doors.params, "constant")
     ep = adapt.run_episodes(
-        model, doors, "greedy", simulate, sample_actions, steps=2, cap=15, n_candidates=1
+        model,
+        doors,
+        "greedy",
+        simulate,
+        sample_actions,
+        adapt.AdaptConfig(steps=2, cap=15, candidates=1),
     )
     psi = np.stack([candidates_at(t, 10, 1)[:, 0, 0] for t in range(15)], axis=1)
     hit = psi < 0.6
@@ -127,7 +139,7 @@ def test_interactions_count_past_the_reported_steps_up_to_the_cap():
     assert ep.rewards.shape == (10, 2) and (expected > 2).any() and (expected == 15).any()
     # After the reported steps only the doors still trying are asked about.
     assert len(model.calls) == 15 and model.calls[:3] == [0, 1, 2]
-    summary = adapt.summarise(ep, cap=15)
+    summary = summarise_episodes(ep, cap=15)
     assert summary["interactions_median"] == pytest.approx(np.median(expected))
     assert summary["interactions_q25"] == pytest.approx(np.percentile(expected, 25))
     assert summary["solved_fraction"] == pytest.approx(hit.any(axis=1).mean())
@@ -144,7 +156,7 @@ def test_summary_of_the_cumulative_reward():
         np.array([2, 100]),
         np.array([True, False]),
     )
-    s = adapt.summarise(ep)
+    s = summarise_episodes(ep, cap=100)
     assert s["cumulative_reward"] == pytest.approx([0.2, 0.3])
     assert s["best_regret"] == pytest.approx([0.35, 0.1])
     assert s["regret"] == pytest.approx([0.35, 0.5])
@@ -173,7 +185,7 @@ def test_cli_runs_every_strategy_in_the_simulator(tmp_path, monkeypatch, capsys)
         "--out",
         str(out),
     ]
-    assert adapt.main(argv) == 0
+    assert adapt_cli.main(argv) == 0
     result = json.loads((out / "adapt.json").read_text())
     assert list(result["strategies"]) == list(adapt.STRATEGIES)
     assert result["n_doors"] == 3 and result["images_per_door"] == 2
@@ -189,10 +201,10 @@ def test_cli_runs_every_strategy_in_the_simulator(tmp_path, monkeypatch, capsys)
 
 
 def test_cli_errors(tmp_path, capsys):
-    assert adapt.main(["--run", str(tmp_path), "--data", str(tmp_path)]) == 2
+    assert adapt_cli.main(["--run", str(tmp_path), "--data", str(tmp_path)]) == 2
     assert "summary.json" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:
-        adapt.main(["--run", str(tmp_path), "--threshold", "2"])
+        adapt_cli.main(["--run", str(tmp_path), "--threshold", "2"])
     assert exc.value.code == 2
 
 
@@ -211,7 +223,7 @@ def test_breakdown_by_handle_offset_quintile_and_side_and_the_doors_never_solved
             "random": {"solved": [False, True] * 5, "interactions": [9, 3] * 5},
         },
     }
-    info = adapt.breakdown(result)
+    info = breakdown(result)
     assert info["by_quintile"]["greedy"] == [1.0, 1.0, 1.0, 1.0, 0.0]
     assert info["by_quintile"]["random"] == [0.5] * 5
     assert info["by_side"]["random"] == {"left": 0.0, "right": 1.0}
@@ -219,10 +231,10 @@ def test_breakdown_by_handle_offset_quintile_and_side_and_the_doors_never_solved
     assert info["median_by_quintile"]["random"] == [6] * 5
     assert [d["door"] for d in info["unsolved"]] == [8]  # door 9 was solved at random
     assert info["unsolved"][0]["handle_offset"] == pytest.approx(0.09)
-    markdown = adapt.breakdown_markdown(result)
+    markdown = breakdown_markdown(result)
     assert "| greedy | 100 % | 100 % | 100 % | 100 % | 0 % | 80 % | 80 % |" in markdown
     assert "| 8 | 90.0 | left |" in markdown and "| random | 6 | 6 | 6 | 6 | 6 |" in markdown
-    assert adapt.breakdown({"strategies": {}}) is None
+    assert breakdown({"strategies": {}}) is None
 
 
 def test_adapt_run_deploys_behind_the_residual_gp_or_as_it_is():
@@ -235,7 +247,7 @@ def test_adapt_run_deploys_behind_the_residual_gp_or_as_it_is():
         assert (result["kernel"] is None) == (residual == "none")
     deployed = adapt.deploy(model, "cpp")
     assert not deployed.conditioned and adapt.deploy(model, "gp").conditioned
-    with pytest.raises(adapt.EvaluationError, match="unknown residual"):
+    with pytest.raises(EvaluationError, match="unknown residual"):
         bogus = adapt.AdaptConfig(residual="bogus")
         adapt.adapt_run(model, doors, ["greedy"], reward, sample_actions, bogus)
 
@@ -249,13 +261,15 @@ def test_next_action_is_the_loops_choice_for_one_door():
     # With a try at the best candidate observed to fail, the GP moves the choice elsewhere.
     failed = adapt.next_action(model, doors.images[1], chosen[None], [0.0], cands[1])
     assert not np.allclose(failed, chosen)
-    with pytest.raises(adapt.EvaluationError, match="unknown residual"):
+    with pytest.raises(EvaluationError, match="unknown residual"):
         adapt.next_action(model, doors.images[1], np.zeros((0, 3)), [], cands[1], residual="x")
 
 
 def test_every_setting_is_a_flag_with_its_default_that_sets_the_config(cli_error):
-    parser = adapt.build_parser()
-    assert adapt.config_from_args(parser, parser.parse_args(["--run", "r"])) == adapt.AdaptConfig()
+    parser = adapt_cli.build_parser()
+    assert (
+        adapt_cli.config_from_args(parser, parser.parse_args(["--run", "r"])) == adapt.AdaptConfig()
+    )
     defaults = {
         "--steps": 10,
         "--cap": 100,
@@ -273,7 +287,7 @@ def test_every_setting_is_a_flag_with_its_default_that_sets_the_config(cli_error
         assert parser._option_string_actions[flag].help.endswith(f"(default: {value})"), flag
     argv = "--steps 3 --cap 7 --threshold 0.1 --candidates 9 --beta 2 --residual cpp --seed 4"
     argv += " --gp-psi 0.2 --gp-radius 0.01 --gp-goal 0.5 --gp-noise 0.3"
-    config = adapt.config_from_args(parser, parser.parse_args(["--run", "r", *argv.split()]))
+    config = adapt_cli.config_from_args(parser, parser.parse_args(["--run", "r", *argv.split()]))
     kernel = Kernel(psi=0.2, radius=0.01, goal=0.5, noise=0.3)
     assert config == adapt.AdaptConfig(3, 7, 0.1, 9, 2.0, "cpp", kernel, 4)
     for bad, message in (
@@ -282,4 +296,4 @@ def test_every_setting_is_a_flag_with_its_default_that_sets_the_config(cli_error
         (["--seed", "-1"], "seed must be a non-negative integer, got -1"),
         (["--gp-radius", "0"], "Kernel.radius must be positive, got 0.0"),
     ):
-        assert message in cli_error(adapt.main, ["--run", "r", *bad])
+        assert message in cli_error(adapt_cli.main, ["--run", "r", *bad])

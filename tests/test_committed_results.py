@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from learning import experiments as ex
-from learning.adapt import load_adapt_section
+from learning.report.adapt import load_adapt_section
 from learning.config import TrainConfig
 from learning.report import load_results, write_report
 from learning.train import cap_labeled_epochs, filled_in

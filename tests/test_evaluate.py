@@ -9,6 +9,7 @@ import pytest
 from learning_fakes import StubModel, write_store
 
 import learning
+from doors.data.store import open_test_split
 from doors.errors import DatasetError
 from learning import evaluate as ev
 
@@ -22,14 +23,16 @@ def store(tmp_path):
 
 def test_perfect_predictor_scores_zero_regret_and_rmse(store):
     path, params = store
-    metrics = ev.evaluate(StubModel(params, "perfect"), ev.open_test_split(path), batch_doors=3)
+    metrics = ev.evaluate(
+        StubModel(params, "perfect"), open_test_split(path), ev.EvaluateConfig(batch_size=3)
+    )
     assert metrics["x"] == [0, 1, 2, 3, 4, 5]  # capped at the 5 stored actions
     assert np.allclose(metrics["regret"], 0.0)
     assert np.allclose(metrics["rmse"], 0.0, atol=1e-6)
     assert metrics["n_test_doors"] == 7 and metrics["n_candidates"] == 12
     assert (metrics["model"], metrics["labeled"], metrics["seed"]) == ("stub", 0.5, 3)
     # Regret against the true optimum is what the best candidate misses of the optimum.
-    split = ev.open_test_split(path)
+    split = open_test_split(path)
     best = np.asarray(split["candidate_rewards"]).max(1)
     opt = np.asarray(split["optimal_reward"])
     assert metrics["regret_optimum"][0] == pytest.approx(np.mean((opt - best) / opt), rel=1e-5)
@@ -37,7 +40,7 @@ def test_perfect_predictor_scores_zero_regret_and_rmse(store):
 
 def test_constant_predictor_scores_the_mean_regret_of_a_random_candidate(store):
     path, params = store
-    split = ev.open_test_split(path)
+    split = open_test_split(path)
     metrics = ev.evaluate(StubModel(params, "constant"), split)
     cand = np.asarray(split["candidate_rewards"], np.float64)
     best = cand.max(1, keepdims=True)
@@ -56,30 +59,32 @@ def test_constant_predictor_scores_the_mean_regret_of_a_random_candidate(store):
 def test_adapting_predictor_improves_after_one_action(store):
     path, params = store
     model = StubModel(params, "context")
-    metrics = ev.evaluate(model, ev.open_test_split(path), max_context=3, batch_doors=4)
+    metrics = ev.evaluate(
+        model, open_test_split(path), ev.EvaluateConfig(max_context=3, batch_size=4)
+    )
     assert metrics["regret"][0] > 0.05 and np.allclose(metrics["regret"][1:], 0.0)
     assert model.calls == [0, 1, 2, 3] * 2  # one predict call per x, per batch of doors
 
 
 def test_images_per_door_comes_from_the_run_config(store):
     path, params = store
-    split = ev.open_test_split(path)
+    split = open_test_split(path)
     assert ev.evaluate(StubModel(params, images_per_door=2), split)["images_per_door"] == 2
     assert ev.evaluate(StubModel(params), split)["images_per_door"] == 3
     with pytest.raises(ev.EvaluationError, match="images per door"):
-        ev.evaluate(StubModel(params), split, images_per_door=4)
+        ev.evaluate(StubModel(params), split, ev.EvaluateConfig(images_per_door=4))
 
 
 def test_open_test_split_names_the_problem(tmp_path):
     with pytest.raises(DatasetError, match="does not exist"):
-        ev.open_test_split(tmp_path / "nothing")
+        open_test_split(tmp_path / "nothing")
     path = tmp_path / "partial.zarr"
     write_store(path)
     import zarr
 
     del zarr.open_group(str(path), mode="a")["test/candidates"]
     with pytest.raises(DatasetError, match="candidates"):
-        ev.open_test_split(path)
+        open_test_split(path)
 
 
 def test_cli_writes_metrics_and_plot(store, tmp_path, monkeypatch, capsys):

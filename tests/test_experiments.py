@@ -15,12 +15,13 @@ from learning_fakes import fake_metrics, fake_summary, write_store
 
 from doors.atomic import write_json
 from doors.config_flags import field_docs
-from learning import adapt, report
 from learning import experiments as ex
+from learning import report
 from learning.config import DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
 from learning.errors import TrainingError
 from learning.registry import grid_models, info
 from learning.report.__main__ import main as report_main
+from learning.report.adapt import load_adapt_section, plot_strategies
 
 MODELS = grid_models()
 
@@ -56,10 +57,10 @@ class FakeTraining:
         summary = fake_summary(cfg.model, cfg.labeled, cfg.seed)
         (run / "summary.json").write_text(json.dumps(summary))
 
-    def evaluate(self, run_dir, data, images_per_door, **options):
+    def evaluate(self, run_dir, data, config):
         self.evaluated.append(Path(run_dir).name)
         s = json.loads((Path(run_dir) / "summary.json").read_text())
-        return fake_metrics(s["model"], s["labeled"], s["seed"], images_per_door)
+        return fake_metrics(s["model"], s["labeled"], s["seed"], config.images_per_door)
 
     def report(self, results, out, **options):
         self.reported.append(len(results))
@@ -336,12 +337,12 @@ def fake_adapt(out):
         "strategies": {"greedy": strategy, "ucb": strategy},
     }
     write_json(out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.json", result)
-    adapt.plot_strategies(result, out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.png")
+    plot_strategies(result, out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.png")
 
 
 def test_report_writes_every_figure_and_the_claims(tmp_path):
     fake_adapt(tmp_path)
-    section, numbers = adapt.load_adapt_section(tmp_path / "adapt", tmp_path)
+    section, numbers = load_adapt_section(tmp_path / "adapt", tmp_path)
     summary = report.write_report(
         fake_grid(), tmp_path, adapt_section=section, adapt_summary=numbers, command="make test"
     )

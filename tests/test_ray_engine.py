@@ -82,11 +82,11 @@ def fake_train(cfg, resume: bool, progress: bool) -> None:
     (run / "summary.json").write_text(json.dumps(summary))
 
 
-def fake_evaluate(run_dir, data, images_per_door, **options):
+def fake_evaluate(run_dir, data, config):
     run_dir = Path(run_dir)
     log(run_dir.parent / "evaluated.log", task_line(run_dir.name))
     s = json.loads((run_dir / "summary.json").read_text())
-    return fake_metrics(s["model"], s["labeled"], s["seed"], images_per_door)
+    return fake_metrics(s["model"], s["labeled"], s["seed"], config.images_per_door)
 
 
 def fake_adapt(run_dir, data, target, progress, **options):
@@ -219,7 +219,7 @@ def grid(tmp_path, monkeypatch):
     store = tmp_path / "data.zarr"
     write_store(store, m=3)
     reports: list[int] = []
-    monkeypatch.setattr(ex.adapt, "load_adapt_section", lambda adapt_dir, out: ("", []))
+    monkeypatch.setattr(ex, "load_adapt_section", lambda adapt_dir, out: ("", []))
     argv = ["--data", str(store), "--out", str(tmp_path / "report"), "--fractions", "0.1", "0.5"]
     argv += ["--seeds", "0", "1", "--images-per-door", "1", "3", "--engine", "ray"]
 
@@ -362,4 +362,5 @@ def test_grid_tasks_ask_for_a_gpu_under_device_cuda_and_none_is_refused(faults, 
     assert ex.grid_engine(2, "ray", device="auto").resources == {"num_cpus": 1, "num_gpus": 0}
     assert grid("--device", "cuda", "--adapt-models") == 2  # this instance has no GPU
     last = capsys.readouterr().err.strip().splitlines()[-1]  # after the progress bar
-    assert last == "error: each task needs 1 GPU, the Ray cluster has 0"
+    prog = "python -m learning.experiments"
+    assert last == f"{prog}: error: each task needs 1 GPU, the Ray cluster has 0"

@@ -63,6 +63,10 @@ DIGEST_ARRAY = "block_digest"
 # Configuration ---------------------------------------------------------------------------------
 
 
+SHADINGS = ("flat", "lit")
+"""The renderer's shading modes (doors.data.render)."""
+
+
 @dataclass(frozen=True)
 class GenerateConfig:
     """Everything that determines the store's content (stored as the root attribute ``config``).
@@ -83,9 +87,9 @@ class GenerateConfig:
     resolution: int = 64
     """Image height and width [pixels]."""
     preset: str = "busybox"
-    """Door distribution, one of ``doors.PRESETS``."""
+    """Door distribution, a name in ``doors.PRESETS``."""
     seed: int = 0
-    """Root of every door's random stream."""
+    """Root of every door's random stream (>= 0)."""
     block_size: int = 100
     """Doors per block: the unit of work, of writing, of resuming, and the chunk length."""
     views: ViewDistribution = field(default_factory=ViewDistribution)
@@ -109,7 +113,7 @@ class GenerateConfig:
                 raise InvalidConfig(name, f"must be an integer >= {low}, got {value!r}")
         if self.preset not in PRESETS:
             raise UnknownPreset(self.preset, tuple(PRESETS))
-        if self.shading not in ("flat", "lit"):
+        if self.shading not in SHADINGS:
             raise InvalidConfig("shading", f"must be 'flat' or 'lit', got {self.shading!r}")
         if isinstance(self.views, dict):  # from a stored config
             object.__setattr__(self, "views", ViewDistribution(**_tuples(self.views)))

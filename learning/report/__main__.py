@@ -4,20 +4,21 @@ from evaluated runs (``learning.experiments`` writes it itself after the grid)."
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from learning.errors import ReportError
 from learning.report import load_results, write_report
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.report says so
-    from learning.adapt import load_adapt_section
+    from learning.report.adapt import load_adapt_section
+
+PROG = "python -m learning.report"
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
-        prog="python -m learning.report",
+        prog=PROG,
         description="Figures, claims table, report.md and summary.json from evaluated runs "
         "(learning.experiments writes them itself; this regenerates them).",
     )
@@ -29,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@reports_errors(PROG, ReportError)
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     adapt_dir = Path(args.adapt_dir) if args.adapt_dir else Path(args.out) / "adapt"
@@ -38,8 +40,7 @@ def main(argv: list[str] | None = None) -> int:
             load_results(args.runs_dir), args.out, adapt_section=section, adapt_summary=numbers
         )
     except ReportError as exc:
-        print(f"error: {exc} under {args.runs_dir}", file=sys.stderr)
-        return 2
+        raise ReportError(f"{exc} under {args.runs_dir}") from exc
     print(f"report -> {Path(args.out) / 'report.md'}")
     return 0
 

@@ -1,0 +1,65 @@
+"""How the robot deploys a model on new doors, and how its tries are counted: :class:`AdaptConfig`.
+
+The strategies and residual modes :mod:`learning.adapt.loop` knows, the configuration its CLI's
+flags come from, and the reference numbers ``adapt.json`` records beside the strategies.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from learning.errors import ConfigError
+from learning.residual_gp import Kernel
+
+STRATEGIES = ("greedy", "ucb", "thompson", "random")
+DEFAULT_STRATEGY = "ucb"
+"""The strategy a robot should use (:func:`learning.adapt.next_action`): the best of the
+model-based ones behind the residual GP on the development doors and on the test doors
+(docs/learning.md)."""
+RESIDUALS = ("gp", "cpp", "none")
+
+
+@dataclass(frozen=True)
+class AdaptConfig:
+    """How the robot deploys a model on new doors and how its tries are counted: the flags of
+    ``python -m learning.adapt`` (``--field-name``, the kernel's ``--gp-field``), the
+    settings ``adapt.json`` records, the defaults ``learning.experiments`` passes on."""
+
+    steps: int = 10
+    """Interactions per door reported step by step (the paper's x = 0..10)."""
+    cap: int = 100
+    """Attempts after which a door counts as unsolved, at this value (Moses et al. 2020)."""
+    threshold: float = 0.05
+    """Regret below which an interaction counts as a success (Moses et al. 2020)."""
+    candidates: int = 100
+    """Fresh random candidate actions each strategy chooses from at each interaction."""
+    beta: float = 1.0
+    """UCB's weight on the predicted standard deviation."""
+    residual: str = "gp"
+    """How the model is deployed: gp, behind a Gaussian process on its residuals at the door's
+    tries (learning.residual_gp); cpp, on the residuals of its images-only prediction (the
+    model not conditioned on the tries); none, the model as it is."""
+    kernel: Kernel = dataclasses.field(default_factory=Kernel)
+    """The residual GP's length scales and noise (learning.residual_gp.Kernel)."""
+    seed: int = 0
+    """Seed of the candidate and choice streams."""
+
+    def __post_init__(self) -> None:
+        for name in ("steps", "cap", "candidates"):
+            if getattr(self, name) < 1:
+                raise ConfigError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if not 0 < self.threshold < 1:
+            raise ConfigError(f"threshold must lie in (0, 1), got {self.threshold}")
+        if self.seed < 0:
+            raise ConfigError(f"seed must be a non-negative integer, got {self.seed}")
+
+
+DEFAULTS = AdaptConfig()
+MOSES_REFERENCE = (
+    ("GP-UCB without a learned prior", "≈ 67"),
+    ("random search", "100 (the cap)"),
+    ("learned prior, 10 labeled mechanisms", "≈ 8"),
+    ("learned prior, 40–50 labeled mechanisms", "≈ 2–3"),
+)
+"""Median interactions to regret < 0.05 on doors reported by Moses et al. (ICRA 2020)."""

@@ -1,0 +1,79 @@
+"""The test split, read one way: consecutive test doors as :class:`DoorBatch`es.
+
+Evaluation (:mod:`learning.evaluate`) scores them batch by batch; the deployment
+(:mod:`learning.adapt`) meets them with their ``doors.DoorParams`` for the simulator. The
+arrays are the store's (docs/conventions.md); every read is checked by
+``doors.data.integrity.read_split``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Iterator
+
+import numpy as np
+import zarr
+
+from doors import DoorParams
+from doors.data.integrity import read_split
+
+
+@dataclasses.dataclass(frozen=True)
+class DoorBatch:
+    """Consecutive test doors as the store holds them (shapes in the conventions' schema)."""
+
+    images: np.ndarray  # (B, m, H, W, 3) uint8, the first m stored images
+    actions: np.ndarray  # (B, n, 3) raw actions
+    rewards: np.ndarray  # (B, n) [m]
+    candidates: np.ndarray  # (B, C, 3)
+    candidate_rewards: np.ndarray  # (B, C) [m]
+    optimal_reward: np.ndarray  # (B,) [m], as stored (float32)
+    params: dict[str, np.ndarray]  # params/<name> columns (B,) the model reads, or none
+    door_params: tuple[DoorParams, ...] | None  # each door's, for the simulator, if asked for
+
+
+def n_test_doors(split: zarr.Group, max_doors: int | None = None) -> int:
+    """The number of test doors, or ``max_doors`` if that is fewer."""
+    n = split["images"].shape[0]
+    return n if max_doors is None else min(max_doors, n)
+
+
+def read_doors(
+    split: zarr.Group,
+    doors: slice,
+    images_per_door: int,
+    param_names: tuple[str, ...] = (),
+    door_params: bool = False,
+) -> DoorBatch:
+    """The test doors ``doors`` with their first ``images_per_door`` images, the
+    ``params/<name>`` columns of ``param_names`` (what a reference model reads) and, with
+    ``door_params``, each door's ``doors.DoorParams`` (``params/json``)."""
+    return DoorBatch(
+        images=read_split(split, "images", doors)[:, :images_per_door],
+        actions=read_split(split, "actions", doors).astype(np.float32),
+        rewards=read_split(split, "rewards", doors).astype(np.float32),
+        candidates=read_split(split, "candidates", doors).astype(np.float32),
+        candidate_rewards=read_split(split, "candidate_rewards", doors).astype(np.float32),
+        optimal_reward=read_split(split, "optimal_reward", doors),
+        params={name: read_split(split, f"params/{name}", doors) for name in param_names},
+        door_params=_door_params(read_split(split, "params/json", doors)) if door_params else None,
+    )
+
+
+def iter_batches(
+    split: zarr.Group,
+    n_doors: int,
+    images_per_door: int,
+    batch_doors: int,
+    param_names: tuple[str, ...] = (),
+) -> Iterator[DoorBatch]:
+    """:func:`read_doors` of the first ``n_doors`` test doors, ``batch_doors`` at a time."""
+    for start in range(0, n_doors, batch_doors):
+        yield read_doors(
+            split, slice(start, min(start + batch_doors, n_doors)), images_per_door, param_names
+        )
+
+
+def _door_params(texts: np.ndarray) -> tuple[DoorParams, ...]:
+    return tuple(DoorParams.from_dict(json.loads(str(text))) for text in texts)
