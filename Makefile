@@ -23,6 +23,7 @@ setup: $(STAMP)
 
 lint: setup
 	$(PY) -m ruff check .
+	$(PY) -m mypy  # the packages and settings: pyproject.toml's [tool.mypy]
 
 test: setup lint
 	$(PY) -m pytest -q

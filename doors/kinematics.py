@@ -8,6 +8,7 @@ All queries are vectorised over arrays of joint angles ``q`` [rad].
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from doors.errors import KinematicsError, require
 from doors.params import DoorParams
@@ -55,13 +56,13 @@ class DoorKinematics:
             self.model, self.data, q, self.handle_frame_id, pin.LOCAL_WORLD_ALIGNED
         ).reshape(6, -1)[:, 0]
 
-    def _as_angles(self, q) -> np.ndarray:
+    def _as_angles(self, q: ArrayLike) -> np.ndarray:
         q = np.asarray(q, dtype=float)
         if not np.all(np.isfinite(q)):
             raise KinematicsError("joint angles must be finite")
         return q
 
-    def handle_position(self, q) -> np.ndarray:
+    def handle_position(self, q: ArrayLike) -> np.ndarray:
         """World position of the grasp point at joint angles ``q``; shape ``q.shape + (3,)`` [m]."""
         q = self._as_angles(q)
         out = np.empty(q.shape + (3,))
@@ -70,7 +71,7 @@ class DoorKinematics:
             out[index] = self.data.oMf[self.handle_frame_id].translation
         return out
 
-    def handle_jacobian(self, q) -> np.ndarray:
+    def handle_jacobian(self, q: ArrayLike) -> np.ndarray:
         """d handle_position / dq at ``q``; shape ``q.shape + (3,)`` [m/rad]."""
         q = self._as_angles(q)
         out = np.empty(q.shape + (3,))
@@ -78,7 +79,7 @@ class DoorKinematics:
             out[index] = self._jacobian6(float(angle))[:3]
         return out
 
-    def handle_rotation(self, q) -> np.ndarray:
+    def handle_rotation(self, q: ArrayLike) -> np.ndarray:
         """World orientation of the handle frame at ``q``; shape ``q.shape + (3, 3)``."""
         q = self._as_angles(q)
         out = np.empty(q.shape + (3, 3))

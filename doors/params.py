@@ -144,7 +144,7 @@ class DoorParams:
         for name in required:
             if name not in data:
                 raise InvalidDoorParams(name, "missing")
-        values = {
+        values: dict[str, Any] = {
             key: tuple(value) if isinstance(value, list) else value for key, value in data.items()
         }
         return cls(**values)

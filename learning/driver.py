@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import zarr
 
-from doors.data.store import open_test_split
+from doors.data.store import array_shape, open_test_split
 from learning.errors import EvaluationError
 
 if TYPE_CHECKING:
@@ -36,7 +36,7 @@ class OpenRun:
 def configured_images_per_door(model: RewardPredictor, stored: int) -> int:
     """The number of images per door the run was trained with (its config), else ``stored``."""
     config = model.config
-    if dataclasses.is_dataclass(config):
+    if dataclasses.is_dataclass(config) and not isinstance(config, type):
         config = dataclasses.asdict(config)
     value = config.get("images_per_door") if isinstance(config, dict) else None
     return stored if value is None else int(value)
@@ -45,7 +45,7 @@ def configured_images_per_door(model: RewardPredictor, stored: int) -> int:
 def images_per_door(model: RewardPredictor, split: zarr.Group, requested: int | None) -> int:
     """``requested``, or the run's own number (:func:`configured_images_per_door`); an
     :class:`~learning.errors.EvaluationError` unless the store holds that many."""
-    stored = split["images"].shape[1]
+    stored = array_shape(split, "images")[1]
     m = configured_images_per_door(model, stored) if requested is None else requested
     if not 1 <= m <= stored:
         raise EvaluationError(f"images per door must lie in [1, {stored}], got {m}")

@@ -28,6 +28,7 @@ import argparse
 import dataclasses
 import os
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -46,6 +47,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.evalua
     from tqdm import tqdm
 
     from doors.data.integrity import read_split
+    from doors.data.store import array_shape
     from learning.driver import images_per_door, open_run
     from learning.test_doors import DoorBatch, iter_batches, n_test_doors
 
@@ -109,7 +111,7 @@ class RewardPredictor(Protocol):
         ctx_rewards: np.ndarray,
         query_actions: np.ndarray,
         n_samples: int,
-        seed: int = 0,
+        seed: int | Sequence[int] = 0,
         params: Any = None,
     ) -> np.ndarray: ...
 
@@ -207,7 +209,7 @@ def evaluate(
     if n_doors < 1:
         raise EvaluationError("the test split has no doors")
     m = images_per_door(model, split, config.images_per_door)
-    max_context = min(config.max_context, split["actions"].shape[1])
+    max_context = min(config.max_context, array_shape(split, "actions")[1])
     batch_doors = config.batch_size
     start = time.perf_counter()
     scores = score_doors(model, split, n_doors, m, max_context, batch_doors, progress)
@@ -221,7 +223,7 @@ def evaluate(
         "seed": int(model.seed),
         "images_per_door": int(m),
         "n_test_doors": int(n_doors),
-        "n_candidates": int(split["candidates"].shape[1]),
+        "n_candidates": int(array_shape(split, "candidates")[1]),
         "x": list(range(max_context + 1)),
         **summarise(scores),
         "reward_std": float(pooled.std()),
@@ -310,7 +312,7 @@ def plot_curves(metrics: dict[str, Any], path: str | os.PathLike) -> None:
     save_figure(fig, path)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog=PROG,
         formatter_class=argparse.HelpFormatter,  # the help strings name their defaults

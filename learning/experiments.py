@@ -54,7 +54,7 @@ from learning.registry import adapting_models, grid_models, info, models
 with needs_extra(__name__, "learning"):  # without it, python -m learning.experiments says so
     from tqdm import tqdm
 
-    from doors.data.store import open_test_split
+    from doors.data.store import array_shape, open_test_split
     from learning import adapt, evaluate, report
     from learning.config import DEFAULT_FINETUNE_EPOCHS, TrainConfig, override
     from learning.report.adapt import load_adapt_section
@@ -402,7 +402,7 @@ def _words(value: Any) -> str:
     return " ".join(map(str, value)) if isinstance(value, list) else str(value)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> ArgumentParser:
     from learning import train
 
     parser = ArgumentParser(
@@ -597,7 +597,7 @@ def stored_images(parser: ArgumentParser, args: argparse.Namespace, data: Path) 
     """The images per door the dataset stores; a one-line error if it cannot be read or if
     ``--images-per-door`` asks for more."""
     try:
-        stored = open_test_split(data)["images"].shape[1]
+        stored = array_shape(open_test_split(data), "images")[1]
     except DatasetError as exc:
         parser.error(f"{exc}; for the demo run `{DEMO_GENERATE}`" if args.demo else str(exc))
     too_many = [m for m in args.images_per_door if m > stored]

@@ -17,6 +17,7 @@ import zarr
 
 from doors import DoorParams
 from doors.data.integrity import read_split
+from doors.data.store import array_shape
 
 
 @dataclasses.dataclass(frozen=True)
@@ -35,7 +36,7 @@ class DoorBatch:
 
 def n_test_doors(split: zarr.Group, max_doors: int | None = None) -> int:
     """The number of test doors, or ``max_doors`` if that is fewer."""
-    n = split["images"].shape[0]
+    n = array_shape(split, "images")[0]
     return n if max_doors is None else min(max_doors, n)
 
 

@@ -8,12 +8,15 @@ the rotation centre is at ``handle_base + radius * (cos psi, 0, sin psi)``, the 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
 from planning.errors import ActionError
 from planning.presets import handle_offset_range, opening_limit_range
+
+if TYPE_CHECKING:
+    from doors import DoorParams
 
 TWO_PI = 2.0 * np.pi
 
@@ -65,7 +68,7 @@ class ActionSpace:
         float32, as the dataset stores them.
         """
         a = np.asarray(actions, dtype=np.float64)
-        expected = {1: "(3,)", 2: "(N, 3)"}.get(ndim, "(..., 3)")
+        expected = {1: "(3,)", 2: "(N, 3)"}.get(ndim or 0, "(..., 3)")
         if a.ndim == 0 or a.shape[-1] != 3 or (ndim is not None and a.ndim != ndim):
             raise ActionError(
                 f"actions must have shape {expected} = (psi, radius, goal), got {a.shape}"
@@ -109,7 +112,7 @@ class ActionSpace:
         ).astype(np.float32)
 
 
-def optimal_action(params) -> np.ndarray:
+def optimal_action(params: DoorParams) -> np.ndarray:
     """The action that reproduces the door's true grasp-point circle, shape (3,), float64.
 
     ``(pi if hinge_side == "left" else 0, handle_offset, opening_limit)``: the hinge axis lies

@@ -118,7 +118,7 @@ class HandleCircle:
         """(3, 3) rows ``e1, e2, axis``: world vectors to circle coordinates."""
         return np.stack([self.e1, self.e2, self.axis])
 
-    def position(self, q: np.ndarray) -> np.ndarray:
+    def position(self, q: np.ndarray | float) -> np.ndarray:
         """Grasp point at ``q``, shape ``q.shape + (3,)`` [m]."""
         q = np.asarray(q, dtype=np.float64)[..., None]
         return self.centre + self.radius * (np.cos(q) * self.e1 + np.sin(q) * self.e2)

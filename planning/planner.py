@@ -14,6 +14,7 @@ per call from Python, so the profiles are evaluated here in numpy from Ruckig's 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -59,9 +60,10 @@ class GripperLimits:
 class _Batch:
     """A dataclass whose fields are arrays over the same N actions."""
 
-    def select(self, index: np.ndarray):
+    def select(self, index: np.ndarray) -> Any:
         """The same batch restricted to the actions ``index``."""
-        return type(self)(*(getattr(self, f.name)[index] for f in fields(self)))
+        batch: Any = self  # each subclass is a dataclass
+        return type(self)(*(getattr(self, f.name)[index] for f in fields(batch)))
 
 
 @dataclass(frozen=True)

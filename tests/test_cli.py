@@ -13,7 +13,7 @@ from types import ModuleType
 
 import pytest
 
-from doors.cli import CLOSED_STDOUT, fail, needs_extra, random_seed, run_cli
+from doors.cli import CLOSED_STDOUT, fail, needs_extra, random_seed, reports_errors, run_cli
 from doors.errors import MissingExtra, require
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -218,3 +218,23 @@ def test_run_cli_exits_with_the_status_of_main_or_names_a_module_imported_on_fir
         "python -m doors.some_cli: error: no_such_module_19 is not installed; "
         "install it with: pip install 'ssnp-doors[learning]'\n"
     )
+
+
+class _WorkFailed(RuntimeError):
+    exit_status = 1
+
+
+def test_reports_errors_gives_one_line_and_the_errors_exit_status(capsys):
+    @reports_errors("python -m tool", ValueError, _WorkFailed)
+    def main(argv, error=None):
+        if error is not None:
+            raise error
+        return 0
+
+    assert main([]) == 0
+    assert main([], error=ValueError("bad\nstore")) == 2
+    assert capsys.readouterr().err == "python -m tool: error: bad store\n"
+    assert main([], error=_WorkFailed("run 3 failed")) == 1
+    assert capsys.readouterr().err == "python -m tool: error: run 3 failed\n"
+    with pytest.raises(KeyError):  # an error it was not told about is a bug: it goes up
+        main([], error=KeyError("x"))

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from learning import experiments as ex
-from learning.report.adapt import load_adapt_section
 from learning.config import TrainConfig
 from learning.report import load_results, write_report
+from learning.report.adapt import load_adapt_section
 from learning.train import cap_labeled_epochs, filled_in
 
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"

@@ -12,6 +12,9 @@ import learning
 from doors.data.store import open_test_split
 from doors.errors import DatasetError
 from learning import evaluate as ev
+from learning.driver import open_run
+from learning.errors import EvaluationError
+from learning.test_doors import iter_batches, read_doors
 
 
 @pytest.fixture()
@@ -107,3 +110,60 @@ def test_cli_rejects_bad_flags(capsys):
         ev.main(["--run", "x", "--batch-size", "0"])
     assert exc.value.code == 2
     assert "--batch-size" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("images_per_door", 0), ("max_context", -1), ("max_doors", 0), ("batch_size", 0)],
+)
+def test_evaluate_config_refuses_a_bad_value_naming_the_field(field, value):
+    with pytest.raises(learning.ConfigError, match=f"^{field} must be at least"):
+        ev.EvaluateConfig(**{field: value})
+
+
+def test_every_evaluate_config_field_is_a_flag_that_sets_it():
+    parser = ev.build_parser()
+    args = parser.parse_args(
+        [
+            "--run",
+            "r",
+            "--images-per-door",
+            "2",
+            "--max-context",
+            "3",
+            "--max-doors",
+            "4",
+            "--batch-size",
+            "5",
+        ]
+    )
+    config = ev.config_from_args(parser, args)
+    assert config == ev.EvaluateConfig(images_per_door=2, max_context=3, max_doors=4, batch_size=5)
+    assert ev.config_from_args(parser, parser.parse_args(["--run", "r"])) == ev.DEFAULTS
+
+
+def test_open_run_checks_the_run_and_the_images_the_store_holds(store, tmp_path, monkeypatch):
+    path, params = store
+    run = tmp_path / "run"
+    run.mkdir()
+    with pytest.raises(EvaluationError, match="not a complete run"):
+        open_run(run, path)
+    (run / "summary.json").write_text("{}")
+    monkeypatch.setattr(learning, "load", lambda d: StubModel(params), raising=False)
+    opened = open_run(run, path)
+    assert opened.images_per_door == 3 and opened.data == str(path)  # the store's, as given
+    assert open_run(run, path, 2).images_per_door == 2
+    with pytest.raises(EvaluationError, match=r"must lie in \[1, 3\], got 4"):
+        open_run(run, path, 4)
+
+
+def test_read_doors_reads_the_same_arrays_as_the_batches(store):
+    path, _ = store
+    split = open_test_split(path)
+    whole = read_doors(split, slice(0, 6), 2)
+    parts = list(iter_batches(split, 6, 2, 4))
+    assert [len(p.actions) for p in parts] == [4, 2] and whole.door_params is None
+    for name in ("images", "actions", "rewards", "candidates", "candidate_rewards"):
+        assert np.array_equal(
+            np.concatenate([getattr(p, name) for p in parts]), getattr(whole, name)
+        )

@@ -309,3 +309,56 @@ def test_cli_prints_a_one_line_summary(tmp_path, capsys):
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == 1 and "3 doors" in lines[0] and "doors/s" in lines[0]
     assert "complete" in lines[0]
+
+
+def test_every_generate_config_field_but_the_views_is_a_flag_that_sets_it(tmp_path, monkeypatch):
+    seen = {}
+
+    class Summary:
+        def line(self, path):
+            return f"wrote {path}"
+
+    def fake_generate(path, config, **options):
+        seen["config"] = config
+        return Summary()
+
+    monkeypatch.setattr("doors.generate.generate", fake_generate)
+    argv = [
+        "--n",
+        "3",
+        "--n-test",
+        "2",
+        "--images",
+        "4",
+        "--actions",
+        "5",
+        "--candidates",
+        "6",
+        "--resolution",
+        "16",
+        "--preset",
+        "cabinet",
+        "--seed",
+        "7",
+        "--block-size",
+        "2",
+        "--shading",
+        "lit",
+        "--out",
+        str(tmp_path / "s"),
+        "--no-progress",
+    ]
+    assert main(argv) == 0
+    expected = GenerateConfig(
+        n=3,
+        n_test=2,
+        images=4,
+        actions=5,
+        candidates=6,
+        resolution=16,
+        preset="cabinet",
+        seed=7,
+        block_size=2,
+        shading="lit",
+    )
+    assert seen["config"] == expected

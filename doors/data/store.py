@@ -278,6 +278,15 @@ def open_test_split(path: str | os.PathLike) -> zarr.Group:
     return root["test"]
 
 
+def array_shape(group: zarr.Group, name: str) -> tuple[int, ...]:
+    """The shape of the array ``name`` of a store's group (a split): a
+    :class:`~doors.errors.DatasetError` if it is a group, not an array."""
+    array = group[name]
+    if not isinstance(array, zarr.Array):
+        raise DatasetError(f"{name} in the store is a group, not an array")
+    return array.shape
+
+
 def prepare_store(
     path: str | os.PathLike, config: GenerateConfig, resume: bool = False, overwrite: bool = False
 ) -> zarr.Group:

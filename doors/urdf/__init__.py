@@ -17,6 +17,7 @@ import json
 import math
 import os
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -53,22 +54,26 @@ class Inertial:
     izz: float
 
 
-def box_inertial(mass: float, size: tuple[float, float, float], center) -> Inertial:
+def box_inertial(
+    mass: float, size: tuple[float, float, float], center: Sequence[float]
+) -> Inertial:
     """Solid box of side lengths ``size`` (x, y, z) centred at ``center``."""
     sx, sy, sz = size
     return Inertial(
         mass,
-        tuple(center),
+        (center[0], center[1], center[2]),
         mass / 12 * (sy**2 + sz**2),
         mass / 12 * (sx**2 + sz**2),
         mass / 12 * (sx**2 + sy**2),
     )
 
 
-def cylinder_inertial(mass: float, radius: float, length: float, center) -> Inertial:
+def cylinder_inertial(
+    mass: float, radius: float, length: float, center: Sequence[float]
+) -> Inertial:
     """Solid cylinder with its axis along ``z``, centred at ``center``."""
     side = mass / 12 * (3 * radius**2 + length**2)
-    return Inertial(mass, tuple(center), side, side, mass * radius**2 / 2)
+    return Inertial(mass, (center[0], center[1], center[2]), side, side, mass * radius**2 / 2)
 
 
 def combine(parts: list[Inertial]) -> Inertial:
@@ -109,11 +114,11 @@ def handle_post_centers(params: DoorParams) -> list[tuple[float, float, float]]:
     return [(0.0, params.handle_standoff / 2, z), (0.0, params.handle_standoff / 2, -z)]
 
 
-def _vec(values) -> str:
+def _vec(values: Sequence[float]) -> str:
     return " ".join(f"{float(v):.12g}" for v in values)
 
 
-def _rgba(color) -> str:
+def _rgba(color: Sequence[float]) -> str:
     return _vec((*color, 1.0))
 
 
@@ -187,7 +192,7 @@ def template_folder() -> Traversable:
     installed = package.joinpath(TEMPLATE_FOLDER)
     if installed.is_dir():
         return installed
-    return Path(os.fspath(package)).parent / TEMPLATE_FOLDER
+    return Path(str(package)).parent / TEMPLATE_FOLDER  # a checkout: the package's folder
 
 
 @cache

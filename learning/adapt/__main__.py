@@ -21,7 +21,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt 
 PROG = "python -m learning.adapt"
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog=PROG,
         formatter_class=argparse.HelpFormatter,  # the help strings name their defaults

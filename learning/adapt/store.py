@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import zarr
@@ -19,7 +19,7 @@ import planning
 from doors import DoorParams
 from doors.atomic import write_json, write_text
 from learning.adapt.config import DEFAULTS, STRATEGIES, AdaptConfig
-from learning.adapt.loop import Doors, adapt_run
+from learning.adapt.loop import Doors, Simulator, adapt_run
 from learning.driver import open_run
 from learning.errors import EvaluationError
 from learning.report.adapt import adapt_markdown, plot_strategies
@@ -63,8 +63,9 @@ def adapt_run_dir(
     opened = open_run(run_dir, data_dir, images_per_door)
     doors = load_test_doors(opened.split, opened.images_per_door, max_doors)
     space = planning.ActionSpace(preset or doors_preset(doors.params))
+    simulate = cast(Simulator, planning.rewards)  # rewards only: its outcomes=False
     result = adapt_run(
-        opened.model, doors, strategies, planning.rewards, space.sample, config, progress=progress
+        opened.model, doors, strategies, simulate, space.sample, config, progress=progress
     )
     # The store as given (a path relative to where the command ran), no machine's absolute path.
     result = {"run": str(opened.run), "data": opened.data, **result}
