@@ -47,14 +47,16 @@ def add_flags(
     only: Collection[str] | None = None,
     choices: Mapping[str, Sequence[Any]] | None = None,
     described: Mapping[str, str] | None = None,
+    nargs: Mapping[str, str] | None = None,
     prefix: str = "",
 ) -> None:
     """Add ``--field-name`` for every field of the dataclass instance ``defaults`` (nested
     dataclasses aside), or for the fields named in ``only``; ``--PREFIX-field-name`` with a
     ``prefix`` (the flags of a nested dataclass, or of fields passed on to another command).
 
-    ``bool`` fields take ``true``/``false``, ``tuple[T, ...]`` fields one or more ``T``, and
-    ``T | None`` fields a ``T``. ``choices`` (field -> allowed values) restricts a flag;
+    ``bool`` fields take ``true``/``false``, ``tuple[T, ...]`` fields one or more ``T`` (or as
+    ``nargs`` (field -> argparse nargs) says, ``"*"`` for none or more), and ``T | None``
+    fields a ``T``. ``choices`` (field -> allowed values) restricts a flag;
     ``described`` (field -> text) states a default in words, for a field whose default is None.
     The help is the field's docstring, then ``(default: ...)``.
     """
@@ -70,8 +72,8 @@ def add_flags(
             options.update(type=boolean, metavar="{true,false}")
             shown = str(value).lower()
         elif typing.get_origin(base) is tuple:
-            options.update(type=typing.get_args(base)[0], nargs="+")
-            shown = " ".join(map(str, value))
+            options.update(type=typing.get_args(base)[0], nargs=(nargs or {}).get(f.name, "+"))
+            shown = (described or {}).get(f.name) or " ".join(map(str, value or ()))
         else:
             options["type"] = base
             shown = (described or {}).get(f.name, value)

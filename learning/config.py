@@ -50,9 +50,8 @@ class ModelConfig:
     NP's interactions update N(0, I)."""
     subset_decoding: bool = False
     """Action model: also decode the door's rewards from c_a ~ q(c_a | a random subset of
-    random size 0..n-1 of its pairs), as prediction does with few interactions. Off: on the
-    default dataset it made the SSNP's regret worse from x = 2 on and the adaptive deployment
-    of both the SSNP and the NP worse (docs/learning.md, "What was tried")."""
+    random size 0..n-1 of its pairs), as prediction does with few interactions. Off by default;
+    why, with the runs that decided it: docs/learning.md, "What was tried"."""
     context_subsets: bool = False
     """SSNP training: the reward decoder gets c from a random subset (random size 1..m) of
     the door's images, so it cannot rely on c being computed from all of them."""

@@ -38,17 +38,17 @@ import shlex
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
 
 from doors import engine as engines
 from doors.atomic import write_json
-from doors.cli import ArgumentParser, needs_extra, random_seed, reports_errors, run_cli
+from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.config_flags import add_flags, given_values
 from doors.errors import DatasetError, EngineError
-from learning.errors import ExperimentError, LearningError, RunFailed
+from learning.errors import ConfigError, ExperimentError, LearningError, RunFailed
 from learning.registry import adapting_models, grid_models, info, models
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.experiments says so
@@ -67,22 +67,117 @@ GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door")
 """The TrainConfig fields each run's place in the grid sets."""
 SHARED_FIELDS = ("epochs", "max_doors", "batch_size", "device")
 """The TrainConfig fields that have flags of their own here (learning.train's), for every run."""
+GRID_FLAGS = (
+    "data",
+    "out",
+    "runs_dir",
+    "models",
+    "fractions",
+    "seeds",
+    "images_per_door",
+    "ablation_seeds",
+    "jobs",
+)
+"""The GridConfig fields whose flags come first in ``--help``; the others sit with the flags
+of the command they concern."""
 ADAPT_FIELDS = ("steps", "cap")
 """The AdaptConfig fields that have flags here (``--adapt-steps``, ``--adapt-cap``); the others
 are learning.adapt's defaults."""
 DEMO_GENERATE = "python -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo"
 """The demo's dataset (``make demo`` runs it first); 32 pixels is what the models see anyway."""
-DEMO = {
-    "data": "data/demo",
-    "out": "reports/demo",
-    "fractions": [0.1, 0.5],
-    "seeds": [0],
-    "images_per_door": [1, 10],
-    "epoch_scale": 1.0,
-    "adapt_doors": 20,
-}
-"""What ``--demo`` fills in: the whole pipeline, every model at its default epochs on 1000
-doors, in under 5 minutes on a 2-core CPU (docs/benchmarks.md)."""
+
+
+@dataclass(frozen=True)
+class GridConfig:
+    """What the grid runs: the flags of ``python -m learning.experiments`` that are its own
+    (``--field-name``). The fields it passes on are the other commands' configurations':
+    ``TrainConfig`` (``--epochs``, ``--max-doors``, ``--batch-size``, ``--device``,
+    ``--train-args``), ``EvaluateConfig`` and ``AdaptConfig`` (``--adapt-steps``,
+    ``--adapt-cap``). :data:`PAPER` and :data:`DEMO` are the named configurations."""
+
+    data: str = "data/doors"
+    """Dataset store."""
+    out: str = "reports/paper"
+    """Report directory."""
+    runs_dir: str | None = None
+    """Where the runs live; None: OUT/runs."""
+    models: tuple[str, ...] | None = None
+    """Models of the main grid; None: the registry's grid (learning.registry.grid_models). The
+    -geo models need a 64 px store; the grid trains their geometry front-end once per seed,
+    into RUNS/frontend_s{seed}."""
+    fractions: tuple[float, ...] = DEFAULT_FRACTIONS
+    """Labeled fractions of the training doors."""
+    seeds: tuple[int, ...] = DEFAULT_SEEDS
+    """Seeds of the main grid."""
+    images_per_door: tuple[int, ...] = DEFAULT_IMAGES_PER_DOOR
+    """SSNP ablation values; the largest the dataset stores is the main grid's."""
+    ablation_seeds: tuple[int, ...] | None = None
+    """Seeds of the ablation's runs; None: the first of the seeds (its bands are then over
+    test doors, as the appendix's figure)."""
+    jobs: int = 1
+    """Runs trained at once, each in its own process with cores/JOBS torch threads (what two
+    jobs gain on a 2-core CPU: docs/benchmarks.md)."""
+    epoch_scale: float | None = None
+    """Scale each model's default epochs (and the NS finetuning's) by S, keeping their ratios:
+    the quick-run knob; None: the defaults."""
+    max_test_doors: int | None = None
+    """Evaluate on the first N test doors; None: all."""
+    adapt_models: tuple[str, ...] | None = None
+    """Models whose lowest-fraction, first-seed run runs learning.adapt (the flag with no
+    model: none); None: those of the registry's grid that adapt."""
+    adapt_doors: int | None = None
+    """Adapt on the first N test doors; None: all."""
+
+    def __post_init__(self) -> None:
+        for f in self.fractions:
+            if not 0.0 < f <= 1.0:
+                raise ConfigError(f"fractions must lie in (0, 1], got {f:g}")
+        if any(s < 0 for s in (*self.seeds, *(self.ablation_seeds or ()))):
+            raise ConfigError("seeds must be non-negative")
+        if any(m < 1 for m in self.images_per_door):
+            raise ConfigError("images_per_door values must be positive")
+        for name in ("jobs", "max_test_doors", "adapt_doors"):
+            value = getattr(self, name)
+            if value is not None and value < 1:
+                raise ConfigError(f"{name} must be positive, got {value}")
+        if self.epoch_scale is not None and self.epoch_scale <= 0:
+            raise ConfigError(f"epoch_scale must be positive, got {self.epoch_scale:g}")
+
+    def main_models(self) -> tuple[str, ...]:
+        """The models of the main grid (:attr:`models`, or the registry's grid)."""
+        return tuple(grid_models()) if self.models is None else self.models
+
+    def deployed_models(self) -> tuple[str, ...]:
+        """The main grid's models the grid deploys (:attr:`adapt_models`, or those of the
+        registry's grid that adapt)."""
+        chosen = self.adapt_models
+        if chosen is None:
+            chosen = tuple(m for m in adapting_models() if m in grid_models())
+        return tuple(m for m in chosen if m in self.main_models())
+
+    def changes(self) -> dict[str, Any]:
+        """The fields that differ from the defaults (:data:`PAPER`): field -> value."""
+        return {
+            f.name: getattr(self, f.name)
+            for f in fields(self)
+            if getattr(self, f.name) != getattr(PAPER, f.name)
+        }
+
+
+PAPER = GridConfig()
+"""The paper's grid: every model, fraction and seed, at the models' default epochs."""
+DEMO = GridConfig(
+    data="data/demo",
+    out="reports/demo",
+    fractions=(0.1, 0.5),
+    seeds=(0,),
+    images_per_door=(1, 10),
+    epoch_scale=1.0,
+    adapt_doors=20,
+)
+"""``--demo``: the whole pipeline, every model at its default epochs on 1000 doors
+(:data:`DEMO_GENERATE`), in minutes on a 2-core CPU (docs/benchmarks.md); flags given with it
+override its values."""
 
 
 @dataclass(frozen=True)
@@ -399,7 +494,7 @@ def adapt_one(
 
 
 def _words(value: Any) -> str:
-    return " ".join(map(str, value)) if isinstance(value, list) else str(value)
+    return " ".join(map(str, value)) if isinstance(value, tuple) else str(value)
 
 
 def build_parser() -> ArgumentParser:
@@ -414,70 +509,29 @@ def build_parser() -> ArgumentParser:
     parser.add_argument(
         "--demo",
         action="store_true",
-        help="the demo's sizes (flags override): "
-        + ", ".join(f"--{k.replace('_', '-')} {_words(v)}" for k, v in DEMO.items())
+        help="the demo's configuration (flags override): "
+        + ", ".join(f"--{k.replace('_', '-')} {_words(v)}" for k, v in DEMO.changes().items())
         + f", on the store of `{DEMO_GENERATE}`",
     )
-    parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
-    parser.add_argument(
-        "--out", default="reports/paper", help="report directory (default: %(default)s)"
-    )
-    parser.add_argument("--runs-dir", help="where the runs live (default: OUT/runs)")
-    parser.add_argument(
-        "--models",
-        nargs="+",
-        choices=models(),
-        default=list(grid_models()),
-        help="default: %(default)s (the -geo models need a 64 px store; the grid trains their "
-        "geometry front-end once per seed, into RUNS/frontend_s{seed})",
-    )
-    parser.add_argument(
-        "--fractions",
-        nargs="+",
-        type=float,
-        default=list(DEFAULT_FRACTIONS),
-        help="labeled fractions of the training doors (default: %(default)s)",
-    )
-    parser.add_argument(
-        "--seeds",
-        nargs="+",
-        type=random_seed,
-        default=list(DEFAULT_SEEDS),
-        help="default: %(default)s",
-    )
-    parser.add_argument(
-        "--images-per-door",
-        nargs="+",
-        type=int,
-        default=list(DEFAULT_IMAGES_PER_DOOR),
-        help="SSNP ablation values; the largest the dataset stores is the main grid's "
-        "(default: %(default)s)",
-    )
-    parser.add_argument(
-        "--ablation-seeds",
-        nargs="+",
-        type=random_seed,
-        help="seeds of the ablation's runs (default: the first of --seeds; its bands are "
-        "then over test doors, as the appendix's figure)",
-    )
-    parser.add_argument(
-        "--jobs",
-        type=int,
-        default=1,
-        help="runs trained at once, each in its own process with cores/JOBS torch threads "
-        "(default: %(default)s; on a 2-core CPU, 2 gives 1.14-1.4x the throughput: "
-        "docs/benchmarks.md)",
+    grid = GridConfig()
+    described = {
+        "models": str(list(grid.main_models())),
+        "adapt_models": str(list(grid.deployed_models())),
+        "runs_dir": "OUT/runs",
+        "ablation_seeds": "the first of --seeds",
+    }
+    add_flags(
+        parser,
+        grid,
+        only=GRID_FLAGS,
+        choices={"models": models(), "adapt_models": models()},
+        described=described,
     )
     engines.add_arguments(parser, "--jobs")
     group = parser.add_argument_group("passed to learning.train (quick runs)")
     length = group.add_mutually_exclusive_group()
     train.config_flags(length, TrainConfig(), only=["epochs"])
-    length.add_argument(
-        "--epoch-scale",
-        type=float,
-        help="scale each model's default epochs (and the NS finetuning's) by S, keeping "
-        "their ratios: the quick-run knob",
-    )
+    add_flags(length, grid, only=["epoch_scale"])
     train.config_flags(group, TrainConfig(), only=[f for f in SHARED_FIELDS if f != "epochs"])
     group.add_argument(
         "--train-args",
@@ -487,41 +541,41 @@ def build_parser() -> ArgumentParser:
         "grid's own), one quoted string",
     )
     ev = parser.add_argument_group("evaluation and adaptation")
-    ev.add_argument("--max-test-doors", type=int, help="evaluate on the first N test doors")
-    ev.add_argument(
-        "--adapt-models",
-        nargs="*",
-        choices=models(),
-        default=[m for m in adapting_models() if m in grid_models()],
-        help="models whose lowest-fraction, first-seed run runs learning.adapt (none: skip; "
-        "default: %(default)s)",
+    add_flags(
+        ev,
+        grid,
+        only=["max_test_doors", "adapt_models", "adapt_doors"],
+        choices={"adapt_models": models()},
+        described=described,
+        nargs={"adapt_models": "*"},
     )
     add_flags(ev, adapt.DEFAULTS, only=ADAPT_FIELDS, prefix="adapt")
-    ev.add_argument("--adapt-doors", type=int, help="adapt on the first N test doors")
     return parser
 
 
+def grid_config(parser: ArgumentParser, args: argparse.Namespace) -> GridConfig:
+    """The :class:`GridConfig` of the flags given, on :data:`DEMO` under ``--demo`` (else
+    :data:`PAPER`); a bad value is the parser's one-line error."""
+    base = DEMO if args.demo else PAPER
+    given: dict[str, Any] = {  # argparse's lists as the fields' tuples
+        name: tuple(value) if isinstance(value, list) else value
+        for name, value in given_values(args, GridConfig).items()
+    }
+    if args.demo and args.epochs is not None:  # an explicit --epochs beats the demo's scale
+        given["epoch_scale"] = None
+    try:
+        return replace(base, **given)
+    except ConfigError as exc:  # "field must ...": the flag's name first
+        field, _, reason = str(exc).partition(" ")
+        parser.error(f"--{field.replace('_', '-')} {reason}")
+
+
 def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
-    for f in args.fractions:
-        if not 0.0 < f <= 1.0:
-            parser.error(f"--fractions must lie in (0, 1], got {f:g}")
-    if any(s < 0 for s in args.seeds + (args.ablation_seeds or [])):
-        parser.error("--seeds must be non-negative")
-    for flag in (
-        "jobs",
-        "epochs",
-        "max_doors",
-        "batch_size",
-        "max_test_doors",
-        "adapt_doors",
-    ):
+    """The shared learning.train flags (TrainConfig checks them only when a run is made)."""
+    for flag in ("epochs", "max_doors", "batch_size"):
         value = getattr(args, flag)
         if value is not None and value < 1:
             parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
-    if args.epoch_scale is not None and args.epoch_scale <= 0:
-        parser.error(f"--epoch-scale must be positive, got {args.epoch_scale:g}")
-    if any(m < 1 for m in args.images_per_door):
-        parser.error("--images-per-door values must be positive")
 
 
 def adapt_config(parser: ArgumentParser, args: argparse.Namespace) -> adapt.AdaptConfig:
@@ -534,7 +588,7 @@ def adapt_config(parser: ArgumentParser, args: argparse.Namespace) -> adapt.Adap
         parser.error(f"--adapt-{field} {reason}")
 
 
-def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+def train_options(args: argparse.Namespace, grid: GridConfig) -> dict[str, dict[str, Any]]:
     """Each model's configuration fields beyond the grid's (field -> value): the scaled
     epochs, then the shared flags and ``--train-args``."""
     from learning import train
@@ -549,13 +603,13 @@ def train_options(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
         extra.fail(f"cannot set {flags}: the grid sets them for each run")
     shared.update(values)
     options = {}
-    for model in dict.fromkeys([*grid_models(), *args.models]):
+    for model in dict.fromkeys([*grid_models(), *grid.main_models()]):
         scaled = {}
-        if args.epoch_scale is not None:
-            scaled["epochs"] = max(1, round(args.epoch_scale * info(model).epochs))
+        if grid.epoch_scale is not None:
+            scaled["epochs"] = max(1, round(grid.epoch_scale * info(model).epochs))
             if info(model).pretrains:  # a finetuning phase too
                 scaled["finetune_epochs"] = max(
-                    1, round(args.epoch_scale * DEFAULT_FINETUNE_EPOCHS)
+                    1, round(grid.epoch_scale * DEFAULT_FINETUNE_EPOCHS)
                 )
         options[model] = {**scaled, **shared}
     return options
@@ -579,61 +633,61 @@ class Experiment:
     """The command line, as the report names it."""
 
 
-def parse_arguments(parser: ArgumentParser, argv: list[str]) -> argparse.Namespace:
-    """The flags, with the demo's values as defaults under ``--demo``; a one-line error (exit
+def parse_arguments(
+    parser: ArgumentParser, argv: list[str]
+) -> tuple[argparse.Namespace, GridConfig]:
+    """The flags and the grid's configuration (:func:`grid_config`); a one-line error (exit
     status 2) for a bad one."""
     args = parser.parse_args(argv)
-    if args.demo:  # the demo's values become the defaults; explicit flags still win
-        parser.set_defaults(**DEMO)
-        args = parser.parse_args(argv)
-        if args.epochs is not None:
-            args.epoch_scale = None
+    grid = grid_config(parser, args)
     _validate(parser, args)
     engines.check_arguments(parser, args)
-    return args
+    return args, grid
 
 
-def stored_images(parser: ArgumentParser, args: argparse.Namespace, data: Path) -> int:
+def stored_images(parser: ArgumentParser, grid: GridConfig, data: Path) -> int:
     """The images per door the dataset stores; a one-line error if it cannot be read or if
     ``--images-per-door`` asks for more."""
     try:
         stored = array_shape(open_test_split(data), "images")[1]
     except DatasetError as exc:
-        parser.error(f"{exc}; for the demo run `{DEMO_GENERATE}`" if args.demo else str(exc))
-    too_many = [m for m in args.images_per_door if m > stored]
+        demo = grid.data == DEMO.data
+        parser.error(f"{exc}; for the demo run `{DEMO_GENERATE}`" if demo else str(exc))
+    too_many = [m for m in grid.images_per_door if m > stored]
     if too_many:
         parser.error(f"--images-per-door {too_many} exceed the {stored} images the dataset stores")
     return stored
 
 
-def plan_experiment(parser: ArgumentParser, args: argparse.Namespace, command: str) -> Experiment:
-    """The :class:`Experiment` the parsed flags ask for (one-line errors as
-    :func:`stored_images` and :func:`train_options` give them)."""
+def plan_experiment(
+    parser: ArgumentParser, args: argparse.Namespace, grid: GridConfig, command: str
+) -> Experiment:
+    """The :class:`Experiment` the grid's configuration and the other flags ask for (one-line
+    errors as :func:`stored_images` and :func:`train_options` give them)."""
     # Ray workers may start in another directory; local ones share this one, and the runs'
     # records keep the path as given (no machine's absolute path in committed files).
-    data = Path(args.data).resolve() if args.engine == "ray" else Path(args.data)
-    stored = stored_images(parser, args, data)
-    out = Path(args.out)
+    data = Path(grid.data).resolve() if args.engine == "ray" else Path(grid.data)
+    stored = stored_images(parser, grid, data)
+    out = Path(grid.out)
     return Experiment(
         data=data,
         out=out,
-        runs_dir=Path(args.runs_dir) if args.runs_dir else out / "runs",
+        runs_dir=Path(grid.runs_dir) if grid.runs_dir else out / "runs",
         specs=plan_grid(
-            args.models,
-            args.fractions,
-            args.seeds,
-            args.images_per_door,
+            grid.main_models(),
+            grid.fractions,
+            grid.seeds,
+            grid.images_per_door,
             stored,
-            args.ablation_seeds or args.seeds[:1],
+            grid.ablation_seeds or grid.seeds[:1],
         ),
-        options=train_options(args),
-        eval_config=evaluate.EvaluateConfig(max_doors=args.max_test_doors),
+        options=train_options(args, grid),
+        eval_config=evaluate.EvaluateConfig(max_doors=grid.max_test_doors),
         adapt_specs=[
-            RunSpec(model, min(args.fractions), args.seeds[0], stored)
-            for model in args.adapt_models
-            if model in args.models
+            RunSpec(model, min(grid.fractions), grid.seeds[0], stored)
+            for model in grid.deployed_models()
         ],
-        deployment=Deployment(adapt_config(parser, args), max_doors=args.adapt_doors),
+        deployment=Deployment(adapt_config(parser, args), max_doors=grid.adapt_doors),
         command=command,
     )
 
@@ -690,9 +744,9 @@ def main(
     :func:`run_experiment`'s."""
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else argv
-    args = parse_arguments(parser, argv)
-    plan = plan_experiment(parser, args, f"python -m learning.experiments {shlex.join(argv)}")
-    engine = grid_engine(args.jobs, args.engine, args.ray_address, args.device)
+    args, grid = parse_arguments(parser, argv)
+    plan = plan_experiment(parser, args, grid, f"{PROG} {shlex.join(argv)}")
+    engine = grid_engine(grid.jobs, args.engine, args.ray_address, args.device)
     try:
         results = run_experiment(plan, engine, steps, write_report, args.engine == "ray")
     except KeyboardInterrupt:  # finished runs are kept; an interrupted one resumes

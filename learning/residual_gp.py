@@ -81,7 +81,7 @@ class ResidualGP:
         self.kernel = kernel or Kernel()
         self.conditioned = conditioned
         """True: the prior is the model's prediction given the door's tries too; False: given
-        its images only (CPP's form; on the development doors it took twice as many tries)."""
+        its images only (CPP's form, ``--residual cpp``; docs/learning.md compares the two)."""
 
     def __getattr__(self, name: str) -> Any:
         # model_name, labeled, seed, config, ...: the wrapped model's.

@@ -14,9 +14,8 @@ from learning.residual_gp import Kernel
 
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
 DEFAULT_STRATEGY = "ucb"
-"""The strategy a robot should use (:func:`learning.adapt.next_action`): the best of the
-model-based ones behind the residual GP on the development doors and on the test doors
-(docs/learning.md)."""
+"""The strategy a robot should use (:func:`learning.adapt.next_action`); the comparison that
+chose it, and its files, are in docs/learning.md."""
 RESIDUALS = ("gp", "cpp", "none")
 
 

@@ -70,7 +70,7 @@ def task_line(name: str, *words: str) -> str:
 
 
 def fake_train(cfg, resume: bool, progress: bool) -> None:
-    """As tests/test_experiments.py's FakeTraining; waits while ``RUNS/hold`` exists."""
+    """As tests/learning/test_experiments.py's FakeTraining; waits while ``RUNS/hold`` exists."""
     run = Path(cfg.out)
     run.mkdir(parents=True, exist_ok=True)
     (run / "last.pt").write_text("checkpoint")
@@ -103,7 +103,7 @@ def faults(tmp_path_factory):
     ray = pytest.importorskip("ray")
     directory = tmp_path_factory.mktemp("faults")
     env = {
-        "PYTHONPATH": os.pathsep.join([str(TESTS.parent), str(TESTS)]),
+        "PYTHONPATH": os.pathsep.join([str(TESTS.parents[1]), str(TESTS.parent), str(TESTS)]),
         "PYOPENGL_PLATFORM": "egl",
         FAULTS: str(directory),
     }

@@ -1,4 +1,4 @@
-"""The grid runner (skips complete runs, resumes interrupted ones) and the report generator."""
+"""The grid runner: it skips complete runs, resumes interrupted ones, trains in parallel."""
 
 from __future__ import annotations
 
@@ -13,15 +13,11 @@ import pytest
 from _tiny_store import write_store as write_tiny_store
 from learning_fakes import fake_metrics, fake_summary, write_store
 
-from doors.atomic import write_json
 from doors.config_flags import field_docs
 from learning import experiments as ex
-from learning import report
 from learning.config import DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
 from learning.errors import TrainingError
 from learning.registry import grid_models, info
-from learning.report.__main__ import main as report_main
-from learning.report.adapt import load_adapt_section, plot_strategies
 
 MODELS = grid_models()
 
@@ -134,10 +130,10 @@ def test_plan_grid_ablation_seeds_are_their_own():
 
 def test_the_ablation_runs_the_first_seed_unless_told(store):
     parser = ex.build_parser()
-    plan = ex.plan_experiment(parser, ex.parse_arguments(parser, grid_argv(store, "r")), "cmd")
+    plan = ex.plan_experiment(parser, *ex.parse_arguments(parser, grid_argv(store, "r")), "cmd")
     assert {s.seed for s in plan.specs if s.images_per_door == 1} == {0}
     argv = grid_argv(store, "r") + ["--ablation-seeds", "0", "1"]
-    plan = ex.plan_experiment(parser, ex.parse_arguments(parser, argv), "cmd")
+    plan = ex.plan_experiment(parser, *ex.parse_arguments(parser, argv), "cmd")
     assert {s.seed for s in plan.specs if s.images_per_door == 1} == {0, 1}
     assert plan.data == Path(store)  # as given, not resolved: the runs record it
 
@@ -195,11 +191,11 @@ def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch
     argv = ["--demo", "--data", str(store), "--out", str(tmp_path / "d"), "--adapt-models"]
     assert fake.main([*argv, "--images-per-door", "1", "3"]) == 0
     # one seed, the demo's fractions; the SSNP also at 1 image per door
-    fractions = len(ex.DEMO["fractions"])
+    fractions = len(ex.DEMO.fractions)
     assert len(fake.trained) == (len(MODELS) + 1) * fractions
     assert {cfg.seed for cfg, _ in fake.trained} == {0}
     ssnp = fake.trained[0][0]
-    assert ssnp.epochs == round(ex.DEMO["epoch_scale"] * info("ssnp").epochs)
+    assert ssnp.epochs == round(ex.DEMO.epoch_scale * info("ssnp").epochs)
     monkeypatch.chdir(tmp_path)  # where there is no data/demo
     with pytest.raises(SystemExit):
         ex.main(["--demo"])
@@ -299,114 +295,6 @@ def test_bad_arguments_are_one_line_errors(store, tmp_path, flag, value, message
         ex.main(["--data", str(tmp_path / "missing"), "--out", str(tmp_path)])
 
 
-def fake_grid(models=("ssnp", "np", "ns"), fractions=(0.1, 0.25), seeds=(0, 1), images=(1, 10)):
-    results = []
-    for spec in ex.plan_grid(models, fractions, seeds, images, max(images)):
-        metrics = fake_metrics(spec.model, spec.labeled, spec.seed, spec.images_per_door)
-        results.append(
-            report.RunResult(spec.name, metrics, fake_summary(spec.model, spec.labeled, spec.seed))
-        )
-    return results
-
-
-def fake_adapt(out):
-    strategy = {
-        "step": [1, 2],
-        "regret": [0.5, 0.2],
-        "regret_ci": [0.1, 0.1],
-        "best_regret": [0.5, 0.2],
-        "best_regret_ci": [0.1, 0.1],
-        "cumulative_reward": [0.1, 0.3],
-        "cumulative_reward_ci": [0.0, 0.0],
-        "interactions_median": 3.0,
-        "interactions_q25": 2.0,
-        "interactions_q75": 7.0,
-        "solved_fraction": 0.75,
-        "cap": 100,
-        "interactions": [2, 3, 7, 100],
-    }
-    result = {
-        "run": "r",
-        "model": "ssnp",
-        "labeled": 0.1,
-        "seed": 0,
-        "n_doors": 4,
-        "cap": 100,
-        "threshold": 0.05,
-        "n_candidates": 100,
-        "strategies": {"greedy": strategy, "ucb": strategy},
-    }
-    write_json(out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.json", result)
-    plot_strategies(result, out / "adapt" / "ssnp_k0.1_s0_m10" / "adapt.png")
-
-
-def test_report_writes_every_figure_and_the_claims(tmp_path):
-    fake_adapt(tmp_path)
-    section, numbers = load_adapt_section(tmp_path / "adapt", tmp_path)
-    summary = report.write_report(
-        fake_grid(), tmp_path, adapt_section=section, adapt_summary=numbers, command="make test"
-    )
-    for name in report.FIGURES:
-        assert (tmp_path / name).stat().st_size > 5000, name
-    verdicts = {c["number"]: c["verdict"] for c in summary["claims"]}
-    assert verdicts == {i: "holds" for i in range(1, 7)}
-    text = (tmp_path / "report.md").read_text()
-    for name in report.FIGURES:
-        assert f"({name})" in text
-    assert "(adapt/ssnp_k0.1_s0_m10/adapt.png)" in text and "Moses et al. 2020" in text
-    assert "3 [2, 7]" in text and "`make test`" in text
-    assert json.loads((tmp_path / "summary.json").read_text())["main_images_per_door"] == 10
-    assert len(summary["runs"]) == 3 * 2 * 2 + 2 * 2
-    ns = next(r for r in summary["train_time"] if r["model"] == "ns")
-    assert ns["total_seconds"] == 14.0 and ns["pretrain_seconds"] == 6.0
-    # 4 SSNP runs x 10 s + 4 NP x 3 s + 4 NS x (6 + 8) s + 4 ablation SSNP x 10 s = 148 s
-    assert "All 16 runs together: 0.04 h of training." in text
-    assert "regret of a uniformly random candidate 0.710." in text
-    assert summary["random_regret"] == 0.71
-
-
-def test_report_of_runs_evaluated_before_the_random_reference(tmp_path):
-    results = fake_grid()
-    for r in results:
-        del r.metrics["random_regret"]
-    summary = report.write_report(results, tmp_path)
-    assert summary["random_regret"] is None
-    assert "random candidate" not in (tmp_path / "report.md").read_text()
-
-
-def test_claims_fail_and_go_unmeasured_on_other_numbers():
-    results = fake_grid()
-    for r in results:
-        if r.metrics["model"] == "np":  # an NP that beats the SSNP from images alone
-            r.metrics["regret"] = [v - 0.3 for v in r.metrics["regret"]]
-    verdicts = {c.number: c.verdict for c in report.claims(report.Grid(results))}
-    assert verdicts[1] == "fails" and verdicts[3] == "holds"
-    only_ssnp = report.Grid(fake_grid(models=("ssnp",), images=(10,)))
-    verdicts = {c.number: c.verdict for c in report.claims(only_ssnp)}
-    assert set(verdicts.values()) == {"not measured"}
-
-
-def test_curves_band_over_seeds_or_over_doors():
-    grid = report.Grid(fake_grid(seeds=(0, 1, 2)))
-    curve = grid.curve("ssnp", 0.1, "regret")
-    assert curve.n_seeds == 3
-    # seeds shift the curve by 0.01 each: mean over seeds is the seed-1 curve
-    assert curve.mean[0] == pytest.approx(0.30 + 0.10 + 0.01 - 0.005)
-    assert curve.ci[0] == pytest.approx(1.96 * 0.01 / 3**0.5)
-    single = report.Grid(fake_grid(seeds=(0,))).curve("ssnp", 0.1, "regret")
-    assert single.ci[0] == pytest.approx(0.02)  # the run's own band over test doors
-
-
-def test_report_cli_regenerates_from_a_runs_dir(tmp_path, capsys):
-    for r in fake_grid(models=("ssnp",), fractions=(0.5,), seeds=(0,), images=(10,)):
-        write_json(tmp_path / "runs" / r.name / "metrics.json", r.metrics)
-        write_json(tmp_path / "runs" / r.name / "summary.json", r.summary)
-    assert report_main(["--runs-dir", str(tmp_path / "runs"), "--out", str(tmp_path / "rep")]) == 0
-    assert (tmp_path / "rep" / "fig4_regret.png").exists()
-    assert report_main(["--runs-dir", str(tmp_path / "none"), "--out", str(tmp_path)]) == 2
-    assert "no evaluated runs" in capsys.readouterr().err
-
-
 def test_train_args_set_config_fields_but_not_the_grids(store, tmp_path, capsys):
     fake = FakeTraining()
     argv = grid_argv(store, tmp_path / "r", "--models", "np", "--images-per-door", "3")
@@ -418,3 +306,35 @@ def test_train_args_set_config_fields_but_not_the_grids(store, tmp_path, capsys)
             ex.main([*argv, "--out", str(tmp_path / "x"), "--train-args", extra])
         err = capsys.readouterr().err
         assert exit_info.value.code == 2 and message in err and err.count("\n") == 1
+
+
+def test_the_demo_is_a_named_configuration_that_flags_override(store, tmp_path):
+    parser = ex.build_parser()
+    _, grid = ex.parse_arguments(parser, ["--demo", "--seeds", "3", "--adapt-models"])
+    assert grid == dataclasses.replace(ex.DEMO, seeds=(3,), adapt_models=())
+    assert grid.deployed_models() == () and ex.DEMO.deployed_models() == ex.PAPER.deployed_models()
+    assert set(ex.DEMO.changes()) == {
+        "data",
+        "out",
+        "fractions",
+        "seeds",
+        "images_per_door",
+        "epoch_scale",
+        "adapt_doors",
+    }
+    _, grid = ex.parse_arguments(parser, ["--demo", "--epochs", "2"])
+    assert grid.epoch_scale is None  # an explicit --epochs beats the demo's scale
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--seeds", "-1"], "--seeds must be non-negative"),
+        (["--jobs", "0"], "--jobs must be positive, got 0"),
+        (["--epoch-scale", "0"], "--epoch-scale must be positive, got 0"),
+        (["--adapt-doors", "0"], "--adapt-doors must be positive, got 0"),
+        (["--images-per-door", "0"], "--images-per-door values must be positive"),
+    ],
+)
+def test_a_bad_grid_value_is_a_one_line_error_naming_its_flag(argv, message, cli_error):
+    assert message in cli_error(ex.main, argv)

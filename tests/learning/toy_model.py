@@ -1,6 +1,7 @@
 """A toy model, written only against the model contract (learning/interface.py) and registered
-in a test (tests/test_model_contract.py): an MLP from an action's features to a Normal over its
-reward, the same for every door. It reads no images, no parameters and no tries."""
+in a test (tests/learning/test_model_contract.py): an MLP from an action's features to a
+Normal over its reward, the same for every door. It reads no images, no parameters and no
+tries."""
 
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ import pytest
 from learning.config import TrainConfig
 from learning.errors import ConfigError
 
-RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
+RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 
 
 ADDED_SINCE = {"frontend": None}

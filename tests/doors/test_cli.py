@@ -16,7 +16,7 @@ import pytest
 from doors.cli import CLOSED_STDOUT, fail, needs_extra, random_seed, reports_errors, run_cli
 from doors.errors import MissingExtra, require
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 EXTRA_MODULES = {
     "sim": ("pinocchio", "ruckig"),

@@ -1,6 +1,6 @@
 """The model contract: a model is one module and one registry entry. A toy model
-(tests/toy_model.py), registered for the test only, trains, evaluates, is deployed and appears in
-a report, with no line of the package changed for it."""
+(tests/learning/toy_model.py), registered for the test only, trains, evaluates, is deployed
+and appears in a report, with no line of the package changed for it."""
 
 from __future__ import annotations
 

@@ -16,7 +16,7 @@ from learning.report import load_results, write_report
 from learning.report.adapt import load_adapt_section
 from learning.train import cap_labeled_epochs, filled_in
 
-RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
+RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 RUNS = RESULTS / "runs"
 
 

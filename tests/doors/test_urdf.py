@@ -20,7 +20,7 @@ from doors.errors import InvalidName
 from doors.urdf import box_inertial, combine, cylinder_inertial, is_xml_name, template_folder
 from doors.urdf.__main__ import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def sample(seed=0, preset="busybox"):
