@@ -170,6 +170,10 @@ class TrainConfig:
     """The geometry front-end directory (python -m learning.frontend) that the models built
     on it (ssnp-geo, ns-geo, probe-geo) read; None: ``runs/frontend_s{seed}``. Ignored by the
     other models."""
+    phase_cache: str | None = None
+    """Directory of the label-free phases (the NS's pretraining, the probe's reader) that runs
+    of any labeled fraction share (learning.phase_cache); None: each run trains its own.
+    learning.experiments uses RUNS/phases."""
     model_config: ModelConfig = field(default_factory=ModelConfig)
 
     def __post_init__(self) -> None:

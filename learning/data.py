@@ -82,6 +82,12 @@ class DoorSplits:
     labeled: np.ndarray
     val: np.ndarray
 
+    @property
+    def every(self) -> np.ndarray:
+        """Every training door, the validation doors too: what a phase that reads no labels
+        trains on, whatever the labeled fraction."""
+        return np.union1d(self.all, self.val)
+
 
 def split_doors(
     labeled: np.ndarray, val_fraction: float, seed: int, max_doors: int | None = None

@@ -63,7 +63,7 @@ PROG = "python -m learning.experiments"
 DEFAULT_FRACTIONS = (0.1, 0.25, 0.5)
 DEFAULT_SEEDS = (0, 1, 2)
 DEFAULT_IMAGES_PER_DOOR = (1, 2, 5, 10)
-GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door")
+GRID_FIELDS = ("model", "data", "labeled", "seed", "out", "images_per_door", "phase_cache")
 """The TrainConfig fields each run's place in the grid sets."""
 SHARED_FIELDS = ("epochs", "max_doors", "batch_size", "device")
 """The TrainConfig fields that have flags of their own here (learning.train's), for every run."""
@@ -252,8 +252,15 @@ def train_config(spec: RunSpec, data: Path, run_dir: Path, values: dict[str, Any
         frontend=str(frontend_dir(run_dir.parent, spec.seed))
         if info(spec.model).frontend
         else None,
+        # one pretraining per seed, whatever the fraction (learning.phase_cache)
+        phase_cache=str(phase_cache_dir(run_dir.parent)) if info(spec.model).pretrains else None,
     )
     return override(grid, values)
+
+
+def phase_cache_dir(runs_dir: Path) -> Path:
+    """Where the grid keeps the label-free phases its runs share (``TrainConfig.phase_cache``)."""
+    return runs_dir / "phases"
 
 
 def frontend_dir(runs_dir: Path, seed: int) -> Path:

@@ -56,11 +56,12 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
     )
     from learning.frontend import load_frontend
     from learning.models import build_model, model_class
+    from learning.phase_cache import held_phase
     from learning.predictor import predictive_moments
 
 RUN_FILES = ("config.json", "metrics.jsonl", "last.pt", "best.pt", "summary.json")
 # Fields that may change when a run is resumed; any other difference is a ConfigError.
-RESUMABLE = ("out", "epochs", "finetune_epochs", "device", "workers", "threads")
+RESUMABLE = ("out", "epochs", "finetune_epochs", "device", "workers", "threads", "phase_cache")
 _CONTEXT_CHUNK = 256  # doors per forward pass when encoding many doors without gradients
 
 
@@ -74,8 +75,9 @@ class Phase:
     name: str
     epochs: int
     doors: str
-    """'all': every training door, streamed from the store; 'labeled': the labeled doors,
-    held in memory."""
+    """'all': every training door but the validation doors, streamed from the store; 'every':
+    all of them, the validation doors too (a phase that reads no labels); 'labeled': the
+    labeled doors, held in memory."""
     loss: LossFn
     parameters: list[nn.Parameter]
     predicts: bool
@@ -86,6 +88,9 @@ class Phase:
     action_steps: int = 0
     """For 'all': steps of the action model alone (``model.action_loss``) after each step,
     on the labeled doors with their contexts encoded at the start of the epoch."""
+    part: nn.Module | None = None
+    """A phase that reads no labels: the part of the model it trains, which
+    ``TrainConfig.phase_cache`` keeps and reuses across labeled fractions (learning.phase_cache)."""
 
 
 def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
@@ -110,7 +115,15 @@ def phases(model: nn.Module, cfg: TrainConfig) -> list[Phase]:
     # image part frozen.
     image_part, reward_part = model.phase_parts
     return [
-        Phase("pretrain", epochs, "all", model.pretrain_loss, list(image_part.parameters()), False),
+        Phase(
+            "pretrain",
+            epochs,
+            "every",
+            model.pretrain_loss,
+            list(image_part.parameters()),
+            False,
+            part=image_part,
+        ),
         Phase(
             "finetune",
             cfg.finetune_epochs,
@@ -290,7 +303,10 @@ def execute(plan: Plan, progress: bool = True) -> Path:
         if run.state["epoch"] < last:
             resume_optimizer = ckpt is not None and ckpt["phase"] == phase.name
             optimizer_state = ckpt["optimizer"] if resume_optimizer else None
-            _run_phase(run, phase, first, optimizer_state, progress)
+            if phase.part is not None and cfg.phase_cache is not None:
+                _cached_phase(run, phase, first, optimizer_state, progress)
+            else:
+                _run_phase(run, phase, first, optimizer_state, progress)
         first = last
     write_json(plan.out / "summary.json", _summary(run))
     return plan.out
@@ -308,14 +324,22 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
             model.frontend.load_state_dict(load_frontend(cfg.run_frontend).state_dict())
         model.reward_scale.fit(torch.from_numpy(dataset.rewards(plan.splits.labeled)).to(device))
         if param_names:  # the reference models: the training doors' parameter spread
-            model.param_scale.fit(torch.from_numpy(dataset.params(plan.splits.all)).to(device))
-        state = {"epoch": 0, "best_val_rmse": None, "best_epoch": None, "seconds": {}}
+            # every training door's: the spread does not depend on the labeled fraction
+            model.param_scale.fit(torch.from_numpy(dataset.params(plan.splits.every)).to(device))
+        state = {
+            "epoch": 0,
+            "best_val_rmse": None,
+            "best_epoch": None,
+            "seconds": {},
+            "reused_phases": [],
+        }
     else:
         model.load_state_dict(ckpt["model"])
         write_json(out / "config.json", cfg.to_dict())
         _truncate_metrics(out / "metrics.jsonl", ckpt["epoch"])
         (out / "summary.json").unlink(missing_ok=True)
         state = {k: ckpt[k] for k in ("epoch", "best_val_rmse", "best_epoch", "seconds")}
+        state["reused_phases"] = ckpt.get("reused_phases", [])
     data_info = {
         "preset": dataset.preset,
         "feature_dim": featurize.dim,
@@ -353,7 +377,34 @@ def _summary(run: Run) -> dict[str, Any]:
     if info(cfg.model).pretrains:  # an image phase and a reward phase
         summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)
         summary["finetune_seconds"] = seconds.get("finetune", 0.0)
+        if state["reused_phases"]:  # their seconds are those of the run that trained them
+            summary["reused_phases"] = state["reused_phases"]
     return summary
+
+
+def _cached_phase(
+    run: Run, phase: Phase, first: int, optimizer_state: dict | None, progress: bool
+) -> None:
+    """A label-free phase from the cache (learning.phase_cache), or trained and then cached."""
+    assert phase.part is not None
+    metrics = run.plan.out / "metrics.jsonl"
+    with held_phase(run.plan.cfg, phase.name) as entry:
+        if entry.complete:
+            lines, seconds = entry.restore(phase.part)
+            _truncate_metrics(metrics, first)
+            with open(metrics, "a") as f:
+                f.write("".join(line + "\n" for line in lines))
+            run.state["epoch"] = first + phase.epochs
+            run.state["seconds"][phase.name] = seconds
+            run.state["reused_phases"] = [*run.state["reused_phases"], phase.name]
+            return
+        _run_phase(run, phase, first, optimizer_state, progress)
+        lines = [
+            line
+            for line in metrics.read_text().splitlines()
+            if line.strip() and json.loads(line)["phase"] == phase.name
+        ]
+        entry.store(phase.part, lines, run.state["seconds"][phase.name])
 
 
 def _run_phase(
@@ -420,10 +471,11 @@ class PhaseTraining:
         """``(batches(epoch, generator), steps per epoch)`` of the phase's doors."""
         run, phase = self.run, self.phase
         plan, cfg = run.plan, run.plan.cfg
-        if phase.doors == "all":
+        if phase.doors in ("all", "every"):
+            every = phase.doors == "every"
             loader = door_loader(
                 plan.dataset,
-                epoch_doors(plan.splits, phase.labeled_repeat),
+                plan.splits.every if every else epoch_doors(plan.splits, phase.labeled_repeat),
                 cfg.batch_size,
                 shuffle=True,
                 seed=cfg.seed,
@@ -529,7 +581,7 @@ class PhaseTraining:
             "phase": phase.name,
             "config": self.run.plan.cfg.to_dict(),
             "data": self.run.data_info,
-            **{k: state[k] for k in ("best_val_rmse", "best_epoch", "seconds")},
+            **{k: state[k] for k in ("best_val_rmse", "best_epoch", "seconds", "reused_phases")},
         }
         if improved:  # best before last: a resumed run redoes an epoch, never skips one
             save_torch(checkpoint, out / "best.pt")

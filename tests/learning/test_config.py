@@ -13,10 +13,10 @@ from learning.errors import ConfigError
 RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 
 
-ADDED_SINCE = {"frontend": None}
+ADDED_SINCE = {"frontend": None, "phase_cache": None}
 """Fields added after some committed runs, with the value those runs were trained with (their
-default): ``frontend`` is read only by the -geo models. The committed files are left as their
-runs wrote them."""
+default): ``frontend`` is read only by the -geo models; ``phase_cache`` changes no value. The
+committed files are left as their runs wrote them."""
 
 
 def test_every_committed_run_config_loads_and_names_every_field():

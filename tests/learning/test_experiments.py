@@ -338,3 +338,12 @@ def test_the_demo_is_a_named_configuration_that_flags_override(store, tmp_path):
 )
 def test_a_bad_grid_value_is_a_one_line_error_naming_its_flag(argv, message, cli_error):
     assert message in cli_error(ex.main, argv)
+
+
+def test_the_grid_shares_each_seeds_label_free_phases_across_fractions(tmp_path):
+    runs = tmp_path / "runs"
+    for model, shared in (("ns", True), ("probe", True), ("ssnp", False), ("np", False)):
+        for fraction in (0.1, 0.5):
+            spec = ex.RunSpec(model, fraction, 0, 10)
+            cfg = ex.train_config(spec, tmp_path / "doors", runs / spec.name, {})
+            assert cfg.phase_cache == (str(runs / "phases") if shared else None), model
