@@ -31,7 +31,7 @@ class DoorModel(nn.Module):
     uses_images: bool
     uses_params: bool
 
-    def context(self, inputs: Tensor | None) -> Tensor | None:
+    def context(self, inputs: Any) -> Tensor | None:
         raise NotImplementedError
 
     def batch_context(self, batch: Any) -> Tensor | None:

@@ -189,7 +189,7 @@ class Arcs(_Batch):
             + self.radial[:, i : i + 1] * cos
             + self.tangent[:, i : i + 1] * sin
             for i in range(3)
-        )  # type: ignore[return-value]
+        )
 
     def points(self, phi: np.ndarray) -> np.ndarray:
         """Gripper positions (N, T, 3) at arc angles ``phi`` (N, T) [m]."""

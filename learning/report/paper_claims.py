@@ -115,8 +115,8 @@ def claim_zero_shot_matches_ns(g: Grid) -> Claim:
 def claim_more_images_help(g: Grid) -> Claim:
     checks, parts = [], []
     for f in g.fractions:
-        curves = {m: g.curve("ssnp", f, "rmse", m) for m in g.ablation_images}
-        curves = {m: c for m, c in curves.items() if c}
+        found = {m: g.curve("ssnp", f, "rmse", m) for m in g.ablation_images}
+        curves = {m: c for m, c in found.items() if c is not None}
         if len(curves) >= 2:
             lo, hi = min(curves), max(curves)
             checks.append(bool(curves[hi].mean[0] < curves[lo].mean[0]))
@@ -137,8 +137,8 @@ def claim_ssnp_trains_faster(g: Grid) -> Claim:
     for f in g.fractions:
         s, ns = g.runs("ssnp", f), g.runs("ns", f)
         if s and ns:
-            s_t = np.mean([r.train_seconds for r in s])
-            ns_t = np.mean([r.train_seconds for r in ns])
+            s_t = float(np.mean([r.train_seconds for r in s]))
+            ns_t = float(np.mean([r.train_seconds for r in ns]))
             checks.append(bool(s_t < ns_t))
             parts.append(
                 f"{percent(f)}: SSNP {seconds(s_t)} s vs NS pretrain + finetune {seconds(ns_t)} s"

@@ -33,6 +33,7 @@ def report_summary(
     for model, fraction, images in sorted(g.groups):
         for metric in ("regret", "regret_optimum", "rmse"):
             c = g.curve(model, fraction, metric, images)
+            assert c is not None  # a group of the grid has every metric
             curves.append(
                 {
                     "model": model,

@@ -15,6 +15,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -312,11 +313,18 @@ def test_ctrl_c_stops_the_grid_in_one_line_and_the_run_resumes(faults, grid, tmp
                 return
 
     one_run = ["--models", "np", "--fractions", "0.1", "--seeds", "0", "--images-per-door", "3"]
+    # A CLI process starts with Python's own SIGINT handler; in this long-lived pytest process a
+    # library an earlier test ran may have put another in its place (the suspected cause of the
+    # xfail above): give the grid what a fresh process has, and say what was there.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    if previous is not signal.default_int_handler:
+        warnings.warn(f"SIGINT handler before the test: {previous!r}", stacklevel=1)
     threading.Thread(target=press_ctrl_c, daemon=True).start()
     try:
         status = grid(*one_run, "--adapt-models")
     finally:
         returned.set()
+        signal.signal(signal.SIGINT, previous)
     assert status == 130
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1] == f"interrupted; run the same command again to resume {runs}"
