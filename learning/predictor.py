@@ -8,7 +8,9 @@ spread due to the uncertain c_a. The validation RMSE of training uses the same f
 
 from __future__ import annotations
 
+import hashlib
 import os
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -63,6 +65,10 @@ def predictive_moments(
     return mean, var.clamp_min(0.0).sqrt()
 
 
+CONTEXT_CACHE_DOORS = 4096
+"""Doors whose image contexts a :class:`Predictor` remembers (a few MB at most)."""
+
+
 class Predictor:
     """Reward predictions of a trained model for doors given as the dataset stores them.
 
@@ -88,6 +94,10 @@ class Predictor:
         self.device = torch.device(device)
         self.featurize = Featurizer(preset)
         self.n_samples: int = config["model_config"]["predict_samples"]
+        self._contexts: OrderedDict[bytes, Tensor] = OrderedDict()
+        """Each door's image context by the digest of its images, the most recent last: a
+        robot asks about the same door at every try, and encoding its images (the front-end's
+        keypoint net above all) costs more than the rest of a prediction."""
 
     @torch.inference_mode()
     def predict(
@@ -168,6 +178,23 @@ class Predictor:
             raise InputError("images must hold at least one image per door")
         return torch.from_numpy(images).to(self.device)
 
+    def _image_contexts(self, images: np.ndarray | None, batch: int) -> Tensor:
+        """The contexts (B, c) of the doors' images, each door's encoded once and remembered
+        (the :data:`CONTEXT_CACHE_DOORS` most recent); the new ones are encoded together."""
+        tensor = self._images(images, batch)
+        stack = np.ascontiguousarray(np.asarray(images))
+        shape = str(stack.shape[1:]).encode()
+        keys = [hashlib.sha1(shape + door.tobytes()).digest() for door in stack]
+        new = [i for i, key in enumerate(keys) if key not in self._contexts]
+        if new:
+            for i, row in zip(new, self.model.context(tensor[new]), strict=True):
+                self._contexts[keys[i]] = row
+        for key in keys:
+            self._contexts.move_to_end(key)
+        while len(self._contexts) > CONTEXT_CACHE_DOORS:
+            self._contexts.popitem(last=False)
+        return torch.stack([self._contexts[key] for key in keys])
+
     def _params(self, params: DoorParamsInput, batch: int) -> Tensor:
         if params is None:
             raise InputError(f"the {self.model_name} model needs the doors' params")
@@ -194,7 +221,7 @@ class Predictor:
             raise InputError(f"query_actions must be ({batch}, q, 3), got {query_actions.shape}")
         context = None
         if self.model.uses_images:
-            context = self.model.context(self._images(images, batch))
+            context = self._image_contexts(images, batch)
         elif self.model.uses_params:
             context = self.model.context(self._params(params, batch))
         device = self.device

@@ -244,6 +244,28 @@ def test_the_neural_process_overfits_a_handful_of_doors_and_uses_its_context(sto
     assert rmse < 0.6 * rmse_blind  # the decoder does not ignore c_a
 
 
+def test_each_doors_images_are_encoded_once_however_often_it_is_asked_about(store, tmp_path):
+    model = learning.load(train(config(store, tmp_path / "run"), progress=False))
+    root = zarr.open_group(str(store), mode="r")
+    images, actions = root["test/images"][:3], root["test/actions"][:3]
+    rewards, queries = root["test/rewards"][:3], root["test/candidates"][:3]
+    fresh, _ = model.predict(images, actions[:, :2], rewards[:, :2], queries)
+    encoded = []
+    encode = model.model.context
+    model.model.context = lambda batch: encoded.append(len(batch)) or encode(batch)
+    for k in (0, 2, 4):  # the same doors at every try: no encoding at all
+        model.predict(images, actions[:, :k], rewards[:, :k], queries)
+    again, _ = model.predict(images, actions[:, :2], rewards[:, :2], queries)
+    assert encoded == [] and np.array_equal(again, fresh)
+    more = [root[f"test/{name}"][1:5] for name in ("images", "actions", "rewards", "candidates")]
+    model.predict(more[0], more[1][:, :1], more[2][:, :1], more[3])
+    assert encoded == [2]  # doors 3 and 4 are new; 1 and 2 are remembered
+    changed = images.copy()
+    changed[0, 0, 0, 0, 0] ^= 1  # one pixel: another door
+    model.predict(changed[:1], actions[:1, :1], rewards[:1, :1], queries[:1])
+    assert encoded == [2, 1]
+
+
 def test_load_predict_and_sample(store, tmp_path):
     run = train(config(store, tmp_path / "run"), progress=False)
     model = learning.load(run)
