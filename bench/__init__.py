@@ -5,6 +5,6 @@ python -m bench.physics       # the analytic slip/jam model against PyBullet -> 
 
 ``bench/__main__.py`` is the harness (stages in ``_stages.py``, measurement in ``_measure.py``,
 the report in ``_report.py``); ``physics.py`` is the cross-check, on the PyBullet door and
-compliant gripper of ``_bullet.py`` (tables and plot in ``_physics_report.py``). The other
+compliant gripper of ``planning.bullet`` (tables and plot in ``_physics_report.py``). The other
 ``bench_*.py`` scripts are the stages' own detailed benchmarks.
 """

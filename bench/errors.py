@@ -11,7 +11,3 @@ class StageSkipped(BenchError):
 
 class FreshProcessError(BenchError, RuntimeError):
     """The function failed in the fresh process; the message carries its traceback's last line."""
-
-
-class PhysicsSetupError(BenchError, RuntimeError):
-    """PyBullet's door disagrees with the planned path (the path must start at the grasp point)."""

@@ -39,8 +39,8 @@ with needs_extra(__name__, EXTRAS):
     from scipy.stats import spearmanr
     from tqdm import tqdm
 
-    from bench._bullet import BulletDoorSim, BulletResult, GripperConstants
     from bench._physics_report import plot, summary_table, worst_table
+    from planning.bullet import BulletDoorSim, BulletResult, GripperConstants
 
 SUCCESS_FRACTION = 0.5
 """An action succeeds when its reward exceeds this fraction of the door's optimum reward."""

@@ -23,3 +23,16 @@ class PlannerError(PlanningError, ValueError):
 
 class ContactError(PlanningError, ValueError):
     """Contact-model parameters (grasp tolerance, friction coefficient) are invalid."""
+
+
+class PhysicsSetupError(PlanningError, RuntimeError):
+    """PyBullet's door disagrees with the planned path (the path must start at the grasp point)."""
+
+
+class EngineRunError(PlanningError, RuntimeError):
+    """A physics engine's run of a try failed (an unstable simulation, a NaN): the message names
+    the door and the action."""
+
+
+class UnknownExecutor(PlanningError, ValueError):
+    """An executor name that ``planning.executors.EXECUTORS`` does not hold."""

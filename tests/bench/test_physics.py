@@ -9,9 +9,9 @@ import pybullet as p
 import pytest
 
 import doors
-from bench._bullet import BulletDoorSim
 from bench.physics import coast_angle, cross_check, main, run_pair
 from planning import optimal_action
+from planning.bullet import BulletDoorSim
 from planning.contact import ContactModel
 from planning.rollout import rollout
 

@@ -1,7 +1,8 @@
 """A door opened in PyBullet by a compliant gripper that follows a planned path.
 
-This is the rigid-body reference against which ``bench.physics`` checks the analytic slip/jam
-model of ``planning.contact``. The door is the very URDF of :func:`doors.door_urdf`; the gripper is
+The rigid-body reference against which ``bench.physics`` checks the analytic slip/jam model of
+``planning.contact``, and the engine of ``planning.executors.BulletExecutor`` (the ``[physics]``
+extra). The door is the very URDF of :func:`doors.door_urdf`; the gripper is
 simulated, not modelled:
 
 - **Hand.** A free point mass with no collision shape, pulled along the planned gripper path by a
@@ -28,10 +29,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 import doors
-from bench.errors import PhysicsSetupError
+from doors.errors import require
+from planning.errors import PhysicsSetupError
+
+p = require("pybullet", "physics")
 
 GRAVITY = 9.81
 """[m/s²] along -z. The hinge is vertical, so gravity does no work on the door; it is kept so
@@ -106,7 +109,11 @@ class _Hand:
     """The force that carries the hand's own weight [N], (3,)."""
 
     def pull(
-        self, position: np.ndarray, velocity: np.ndarray, goal: np.ndarray, goal_velocity
+        self,
+        position: np.ndarray,
+        velocity: np.ndarray,
+        goal: np.ndarray,
+        goal_velocity: np.ndarray | float,
     ) -> np.ndarray:
         """The PD force [N] that pulls the hand from ``position`` towards ``goal``, plus its
         weight."""
@@ -134,7 +141,7 @@ class BulletDoorSim:
     def __enter__(self) -> BulletDoorSim:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     # Setup -------------------------------------------------------------------------------------

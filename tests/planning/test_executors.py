@@ -1,0 +1,78 @@
+"""planning.executors: the analytic model and PyBullet execute the same planned tries."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import doors
+import planning
+from planning.errors import EngineRunError, UnknownExecutor
+from planning.executors import EXECUTORS, AnalyticExecutor, BulletExecutor, make_executor
+
+
+def door(seed: int) -> doors.DoorParams:
+    return doors.DoorParams.sample(np.random.default_rng(seed), preset="busybox")
+
+
+def tries(params: doors.DoorParams, n: int, seed: int) -> np.ndarray:
+    """``n`` random actions and the door's optimal one: rewards from none to the best."""
+    drawn = planning.ActionSpace("busybox").sample(np.random.default_rng(seed), n)
+    return np.vstack([drawn, planning.optimal_action(params)[None]])
+
+
+def ranks(values: np.ndarray) -> np.ndarray:
+    return np.argsort(np.argsort(values)).astype(float)
+
+
+def test_the_analytic_executor_is_planning_rewards():
+    params = door(1)
+    actions = tries(params, 8, 0)
+    with make_executor("analytic") as execute:
+        assert execute.name == "analytic"
+        assert np.array_equal(execute.rewards(params, actions), planning.rewards(params, actions))
+
+
+def test_pybullet_ranks_the_tries_as_the_analytic_model_does():
+    analytic, bullet = [], []
+    with BulletExecutor() as execute:
+        for seed in (2, 3, 4):
+            params = door(seed)
+            actions = tries(params, 11, seed)
+            bullet.append(execute.rewards(params, actions))
+            analytic.append(AnalyticExecutor().rewards(params, actions))
+    for a, b in zip(analytic, bullet, strict=True):
+        assert np.argmax(b) == np.argmax(a) or b[np.argmax(a)] >= 0.9 * b.max()
+    a, b = np.concatenate(analytic), np.concatenate(bullet)
+    spearman = np.corrcoef(ranks(a), ranks(b))[0, 1]
+    assert spearman > 0.7, spearman  # docs/physics.md: 0.898 over 300 planned paths
+
+
+def test_pybullet_gives_each_try_a_fresh_world():
+    first, other = door(5), door(6)
+    action = planning.optimal_action(first)[None]
+    with make_executor("pybullet") as execute:
+        before = execute.rewards(first, action)
+        execute.rewards(other, tries(other, 3, 1))
+        assert np.array_equal(execute.rewards(first, action), before)
+
+
+def test_a_failed_engine_run_is_an_error_naming_the_try(monkeypatch):
+    params = door(7)
+    with BulletExecutor() as execute:
+        result = execute.sim.run
+
+        def unstable(*args, **kwargs):
+            return type(result(*args, **kwargs))(
+                **{**vars(result(*args, **kwargs)), "displacement": float("nan")}
+            )
+
+        monkeypatch.setattr(execute.sim, "run", unstable)
+        with pytest.raises(EngineRunError, match="PyBullet returned nan for action"):
+            execute.rewards(params, planning.optimal_action(params)[None])
+
+
+def test_an_unknown_executor_names_the_known_ones():
+    with pytest.raises(UnknownExecutor, match="analytic, pybullet"):
+        make_executor("gazebo")
+    assert set(EXECUTORS) == {"analytic", "pybullet"}
