@@ -40,7 +40,8 @@ with needs_extra(__name__, EXTRAS):
     from tqdm import tqdm
 
     from bench._physics_report import plot, summary_table, worst_table
-    from planning.bullet import BulletDoorSim, BulletResult, GripperConstants
+    from planning.bullet import BulletDoorSim, BulletResult
+    from planning.grasp import GripperConstants
 
 SUCCESS_FRACTION = 0.5
 """An action succeeds when its reward exceeds this fraction of the door's optimum reward."""

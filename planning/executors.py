@@ -11,7 +11,11 @@ as ``planning.rewards`` defines it. It is a small class; another engine implemen
 - ``analytic``: ``planning.rewards``, the model every dataset is labelled with (the default);
 - ``pybullet``: the compliant gripper of ``planning.bullet`` (the ``[physics]`` extra), which
   follows the planned path in a fresh world for every try and lets go past the preset's grasp
-  tolerance, as the analytic model does. docs/physics.md measures how the two agree.
+  tolerance, as the analytic model does;
+- ``mujoco``: the same gripper's force law on the project's MJCF (``planning.mujoco_grasp``, the
+  ``[physics]`` extra), a model compiled afresh for every try.
+
+docs/physics.md measures how each engine agrees with the analytic model.
 
 A try an engine cannot run (an unstable simulation, a NaN) raises
 :class:`~planning.errors.EngineRunError` naming the door and the action: it is never counted as
@@ -46,6 +50,10 @@ class Executor(Protocol):
         """Release the engine (a no-op for the analytic model)."""
         ...
 
+    def __enter__(self) -> Executor: ...
+
+    def __exit__(self, *exc: object) -> None: ...
+
 
 class _Closing:
     """Context-manager methods for an executor with ``close``."""
@@ -73,17 +81,14 @@ class AnalyticExecutor(_Closing):
         return np.asarray(rewards(params, actions, preset=self.preset))
 
 
-class BulletExecutor(_Closing):
-    """PyBullet (``planning.bullet``): the planned path followed by a compliant gripper."""
+class _EngineExecutor(_Closing):
+    """An engine's executor: each try planned by ``planning.rollout`` and run by ``self.sim``
+    (``run(params, times, path, grasp_tolerance)``, whose result has ``displacement``)."""
 
-    name = "pybullet"
-
-    def __init__(self, preset: str | None = None, constants: Any = None):
-        from planning.bullet import BulletDoorSim  # the [physics] extra, named if missing
-
-        self.preset = preset
-        """As :attr:`AnalyticExecutor.preset`."""
-        self.sim = BulletDoorSim(constants)
+    name: str
+    preset: str | None
+    """As :attr:`AnalyticExecutor.preset`."""
+    sim: Any
 
     def rewards(self, params: doors.DoorParams, actions: np.ndarray) -> np.ndarray:
         preset = self.preset or infer_preset(params)
@@ -95,20 +100,45 @@ class BulletExecutor(_Closing):
             reward = self.sim.run(params, planned.times, planned.gripper, tolerance).displacement
             if not np.isfinite(reward):
                 raise EngineRunError(
-                    f"PyBullet returned {reward} for action {action.tolist()} on the door "
+                    f"{self.name} returned {reward} for action {action.tolist()} on the door "
                     f"{params.to_dict()}"
                 )
             out[i] = reward
         return out
+
+
+class BulletExecutor(_EngineExecutor):
+    """PyBullet (``planning.bullet``): the planned path followed by a compliant gripper."""
+
+    name = "pybullet"
+
+    def __init__(self, preset: str | None = None, constants: Any = None):
+        from planning.bullet import BulletDoorSim  # the [physics] extra, named if missing
+
+        self.preset = preset
+        self.sim = BulletDoorSim(constants)
 
     def close(self) -> None:
         """Disconnect from PyBullet."""
         self.sim.close()
 
 
+class MujocoExecutor(_EngineExecutor):
+    """MuJoCo (``planning.mujoco_grasp``): the planned path followed by a compliant grasp."""
+
+    name = "mujoco"
+
+    def __init__(self, preset: str | None = None, constants: Any = None):
+        from planning.mujoco_grasp import MujocoDoorSim  # the [physics] extra, named if missing
+
+        self.preset = preset
+        self.sim = MujocoDoorSim(constants)
+
+
 EXECUTORS: dict[str, Callable[..., Executor]] = {
     "analytic": AnalyticExecutor,
     "pybullet": BulletExecutor,
+    "mujoco": MujocoExecutor,
 }
 """Each executor by name (``learning.adapt --executor``'s choices)."""
 

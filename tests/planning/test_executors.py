@@ -1,4 +1,4 @@
-"""planning.executors: the analytic model and PyBullet execute the same planned tries."""
+"""planning.executors: the analytic model, PyBullet and MuJoCo execute the same planned tries."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 import doors
 import planning
 from planning.errors import EngineRunError, UnknownExecutor
-from planning.executors import EXECUTORS, AnalyticExecutor, BulletExecutor, make_executor
+from planning.executors import EXECUTORS, AnalyticExecutor, make_executor
 
 
 def door(seed: int) -> doors.DoorParams:
@@ -33,9 +33,10 @@ def test_the_analytic_executor_is_planning_rewards():
         assert np.array_equal(execute.rewards(params, actions), planning.rewards(params, actions))
 
 
-def test_pybullet_ranks_the_tries_as_the_analytic_model_does():
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_an_engine_ranks_the_tries_as_the_analytic_model_does(engine):
     analytic, bullet = [], []
-    with BulletExecutor() as execute:
+    with make_executor(engine) as execute:
         for seed in (2, 3, 4):
             params = door(seed)
             actions = tries(params, 11, seed)
@@ -48,18 +49,20 @@ def test_pybullet_ranks_the_tries_as_the_analytic_model_does():
     assert spearman > 0.7, spearman  # docs/physics.md: 0.898 over 300 planned paths
 
 
-def test_pybullet_gives_each_try_a_fresh_world():
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_an_engine_gives_each_try_a_fresh_world(engine):
     first, other = door(5), door(6)
     action = planning.optimal_action(first)[None]
-    with make_executor("pybullet") as execute:
+    with make_executor(engine) as execute:
         before = execute.rewards(first, action)
         execute.rewards(other, tries(other, 3, 1))
         assert np.array_equal(execute.rewards(first, action), before)
 
 
-def test_a_failed_engine_run_is_an_error_naming_the_try(monkeypatch):
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_a_failed_engine_run_is_an_error_naming_the_try(engine, monkeypatch):
     params = door(7)
-    with BulletExecutor() as execute:
+    with make_executor(engine) as execute:
         result = execute.sim.run
 
         def unstable(*args, **kwargs):
@@ -68,11 +71,11 @@ def test_a_failed_engine_run_is_an_error_naming_the_try(monkeypatch):
             )
 
         monkeypatch.setattr(execute.sim, "run", unstable)
-        with pytest.raises(EngineRunError, match="PyBullet returned nan for action"):
+        with pytest.raises(EngineRunError, match=f"{engine} returned nan for action"):
             execute.rewards(params, planning.optimal_action(params)[None])
 
 
 def test_an_unknown_executor_names_the_known_ones():
-    with pytest.raises(UnknownExecutor, match="analytic, pybullet"):
+    with pytest.raises(UnknownExecutor, match="analytic, pybullet, mujoco"):
         make_executor("gazebo")
-    assert set(EXECUTORS) == {"analytic", "pybullet"}
+    assert set(EXECUTORS) == {"analytic", "pybullet", "mujoco"}

@@ -1,0 +1,125 @@
+"""How each physics engine's executor agrees with the analytic model on the same planned tries.
+
+``python -m bench.executors --doors 25 --actions 11 --out runs/executors.json``: on ``--doors``
+BusyBox doors sampled from ``--seed``, ``--actions`` random actions and the door's optimal one
+are executed by the analytic model and by every engine of ``--engines``
+(``planning.executors``). Per engine: the Spearman correlation of its rewards with the analytic
+ones over every try, the share of doors on which both pick the same best try (or the engine's
+reward of the analytic best is within 10 % of its own best), the mean and largest absolute
+reward difference [m], and the seconds per try. Written as JSON, printed as a Markdown table.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import doors
+import planning
+from doors.atomic import write_json
+from doors.cli import ArgumentParser, needs_extra, random_seed, reports_errors, run_cli
+from doors.errors import DoorError
+from planning.errors import PlanningError
+from planning.executors import EXECUTORS, make_executor
+
+with needs_extra(__name__, "data,physics"):  # tqdm; the engines name [physics] themselves
+    from tqdm import tqdm
+
+PROG = "python -m bench.executors"
+NEAR_BEST = 0.9
+"""An engine agrees on a door's best try when its reward of the analytic best is at least this
+share of its own best."""
+
+
+def door_tries(
+    n_doors: int, n_actions: int, seed: int
+) -> list[tuple[doors.DoorParams, np.ndarray]]:
+    """``n_doors`` BusyBox doors, each with ``n_actions`` random actions and its optimal one."""
+    rng = np.random.default_rng(seed)
+    space = planning.ActionSpace("busybox")
+    out = []
+    for _ in range(n_doors):
+        params = doors.DoorParams.sample(rng, preset="busybox")
+        actions = np.vstack([space.sample(rng, n_actions), planning.optimal_action(params)[None]])
+        out.append((params, actions))
+    return out
+
+
+def _ranks(values: np.ndarray) -> np.ndarray:
+    return np.argsort(np.argsort(values)).astype(float)
+
+
+def compare(engine: str, tries: list[tuple[doors.DoorParams, np.ndarray]]) -> dict[str, Any]:
+    """One engine's agreement with the analytic model on ``tries`` (see the module docstring)."""
+    analytic = make_executor("analytic")
+    ours, theirs, agree, seconds = [], [], [], 0.0
+    with make_executor(engine) as execute:
+        for params, actions in tqdm(tries, desc=engine, unit="door", leave=False):
+            a = analytic.rewards(params, actions)
+            start = time.perf_counter()
+            b = execute.rewards(params, actions)
+            seconds += time.perf_counter() - start
+            ours.append(a)
+            theirs.append(b)
+            agree.append(b[np.argmax(a)] >= NEAR_BEST * b.max())
+    a, b = np.concatenate(ours), np.concatenate(theirs)
+    return {
+        "engine": engine,
+        "tries": int(len(a)),
+        "doors": len(tries),
+        "spearman": float(np.corrcoef(_ranks(a), _ranks(b))[0, 1]),
+        "same_best_share": float(np.mean(agree)),
+        "mean_abs_difference": float(np.mean(np.abs(a - b))),
+        "max_abs_difference": float(np.max(np.abs(a - b))),
+        "seconds_per_try": seconds / len(a),
+    }
+
+
+def table(results: list[dict[str, Any]]) -> str:
+    lines = [
+        "| engine | tries | Spearman with analytic | same best try "
+        "| mean / max abs. difference [mm] | s per try |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        lines.append(
+            f"| {r['engine']} | {r['tries']} | {r['spearman']:.3f} "
+            f"| {100 * r['same_best_share']:.0f} % of {r['doors']} doors "
+            f"| {1000 * r['mean_abs_difference']:.2f} / {1000 * r['max_abs_difference']:.1f} "
+            f"| {r['seconds_per_try']:.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def build_parser() -> ArgumentParser:
+    parser = ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
+    parser.add_argument("--doors", type=int, default=25, help="BusyBox doors")
+    parser.add_argument("--actions", type=int, default=11, help="random actions per door")
+    parser.add_argument("--seed", type=random_seed, default=0, help="doors' and actions' seed")
+    engines = [name for name in EXECUTORS if name != "analytic"]
+    parser.add_argument("--engines", nargs="+", choices=engines, default=engines)
+    parser.add_argument("--out", help="JSON record (default: none)")
+    return parser
+
+
+@reports_errors(PROG, DoorError, PlanningError)
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    for flag in ("doors", "actions"):
+        if getattr(args, flag) < 1:
+            parser.fail(f"--{flag} must be at least 1, got {getattr(args, flag)}")
+    tries = door_tries(args.doors, args.actions, args.seed)
+    results = [compare(engine, tries) for engine in args.engines]
+    if args.out:
+        command = f"{PROG} --doors {args.doors} --actions {args.actions} --seed {args.seed}"
+        write_json(Path(args.out), {"command": command, "results": results})
+    print(table(results))
+    return 0
+
+
+if __name__ == "__main__":
+    run_cli(main, "data,physics")

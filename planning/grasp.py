@@ -1,0 +1,39 @@
+"""The simulated gripper's constants, shared by the engines that open doors with it
+(``planning.bullet`` in PyBullet, ``planning.mujoco_grasp`` in MuJoCo). Pure Python."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+GRAVITY = 9.81
+"""[m/s²] along -z. The hinge is vertical, so gravity does no work on the door; it is kept so
+that the joint carries the leaf's weight as it would on a real board."""
+
+
+@dataclass(frozen=True)
+class GripperConstants:
+    """Every constant of the simulated gripper, with its unit and the reason for its value."""
+
+    time_step: float = 1.0 / 240.0
+    """Physics step [s]: PyBullet's default (BusyBox's simulator used it too), 2.4 steps per 100 Hz
+    control sample. The hand's PD loop (10 Hz) is resolved with ``omega * dt = 0.26``, inside the
+    explicit integrator's stability bound; 1 ms and 0.25 ms steps change the cross-check's figures
+    by less than 0.005 (docs/physics.md)."""
+    hand_mass_ratio: float = 10.0
+    """Hand mass / (door leaf + handle mass) [-]. A heavy hand is barely deflected by the door's
+    inertia, like a position-controlled arm; the ratio makes it scale-free across presets."""
+    hand_frequency: float = 10.0
+    """Natural frequency of the hand's PD loop [Hz]. Its stiffness is ``K = m (2 pi f)^2``; at
+    BusyBox scale (m ~ 1 kg) ~4 kN/m, so the door's loads (~0.1 N) deflect it by ~25 µm and a
+    0.5 m/s² path acceleration lags by ~0.1 mm, both far below the grasp tolerance."""
+    hand_damping_ratio: float = 1.0
+    """Damping ratio of the PD loop [-]: critically damped, no overshoot along the path."""
+    slide_fraction: float = 0.1
+    """Grasp strength as a fraction of the hand's pull at the grasp tolerance [-]:
+    ``maxForce = slide_fraction * K * grasp_tolerance``. The hand may be dragged off its path by a
+    tenth of the tolerance before the bar starts to slide in the fingers (~4 N at BusyBox
+    scale, ~40 times the door's loads, so a matching action never slides)."""
+    settle_time: float = 1.0
+    """Longest time the door is left to come to rest after the path ends [s]."""
+    rest_speed: float = 1e-3
+    """Door angular speed below which it counts as at rest [rad/s]."""

@@ -1,0 +1,121 @@
+"""A door opened in MuJoCo by a compliant grasp that follows a planned path.
+
+The door is the project's own MJCF (:func:`doors.door_mjcf`: the URDF as MuJoCo compiles it, the
+hinge's damping and friction as ``damping`` and ``frictionloss``). MuJoCo's equality constraints
+(``weld``, ``connect``) have no force limit, so the grasp is the force law such a constraint with
+a limit would apply, written out:
+
+- **Hand.** Position-controlled: it is at the planned gripper point at every step.
+- **Grasp.** A spring-damper from the hand to the grasp point (the origin of the ``handle``
+  body), of the stiffness PyBullet's hand has (``GripperConstants``: a hand of
+  ``hand_mass_ratio`` times the door's mass on a ``hand_frequency`` PD loop,
+  ``planning.grasp``), critically damped
+  on the door's mass at the handle, its force capped at the same grasp strength
+  (``slide_fraction * stiffness * grasp_tolerance``): beyond it the bar slides in the fingers.
+  The gripper lets go once hand and grasp point are more than the grasp tolerance apart.
+- After the path the hand holds its last point (or has let go) and the door settles; the reward
+  is the distance from the closed door's grasp point to where it comes to rest.
+
+The time step (0.25 ms) keeps the stiff grasp inside the integrator's stability bound.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import doors
+from doors.errors import require
+from planning.errors import PhysicsSetupError
+from planning.grasp import GRAVITY, GripperConstants
+
+mujoco = require("mujoco", "physics")
+
+TIME_STEP = 0.25e-3
+"""MuJoCo's step [s]: the grasp spring on a BusyBox handle has ω·dt below 0.1, well inside the
+semi-implicit integrator's bound."""
+
+
+@dataclass(frozen=True)
+class MujocoResult:
+    """What the door did in MuJoCo under one planned gripper path."""
+
+    displacement: float
+    """Distance of the grasp point at rest from where it was with the door closed [m]."""
+    q_final: float
+    """Hinge angle at rest [rad]."""
+    release_time: float | None
+    """When the gripper let go [s from the start of the path]; None when it held throughout."""
+    steps: int
+    """Physics steps simulated."""
+
+
+class MujocoDoorSim:
+    """Opens one door at a time, each in a model compiled afresh from its MJCF."""
+
+    def __init__(self, constants: GripperConstants | None = None):
+        self.constants = constants or GripperConstants()
+
+    def run(
+        self,
+        params: doors.DoorParams,
+        times: np.ndarray,
+        path: np.ndarray,
+        grasp_tolerance: float,
+    ) -> MujocoResult:
+        """Drive the grasp along ``path`` (T, 3) [m] sampled at ``times`` (T,) [s];
+        ``grasp_tolerance`` [m] is the separation at which the gripper lets go. Raises
+        PhysicsSetupError when the path does not start at MuJoCo's grasp point."""
+        k = self.constants
+        model = mujoco.MjModel.from_xml_string(doors.door_mjcf(params))
+        model.opt.timestep = TIME_STEP
+        model.opt.gravity[:] = (0.0, 0.0, -GRAVITY)
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        handle = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "handle")
+        hinge = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hinge")]
+        grasp0 = data.xpos[handle].copy()
+        if np.linalg.norm(grasp0 - path[0]) > 1e-6 * max(1.0, params.width):
+            raise PhysicsSetupError(
+                f"the path starts at {path[0]}, but MuJoCo's grasp point is at {grasp0}"
+            )
+        door_mass = params.door_mass + params.handle_mass
+        stiffness = k.hand_mass_ratio * door_mass * (2 * np.pi * k.hand_frequency) ** 2
+        damping = 2 * k.hand_damping_ratio * np.sqrt(stiffness * door_mass)
+        strength = k.slide_fraction * stiffness * grasp_tolerance
+        n_path = max(1, int(np.ceil(times[-1] / TIME_STEP)))
+        step_times = np.minimum(np.arange(1, n_path + 1) * TIME_STEP, times[-1])
+        target = np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
+        n_settle = int(np.ceil(k.settle_time / TIME_STEP))
+        held, release_time, previous = True, None, grasp0.copy()
+        steps = 0
+        for step in range(n_path + n_settle):
+            steps += 1
+            hand = target[min(step, n_path - 1)]
+            grasp = data.xpos[handle].copy()
+            data.qfrc_applied[:] = 0.0
+            if held:
+                if np.linalg.norm(hand - grasp) > grasp_tolerance:
+                    held, release_time = False, step * TIME_STEP
+                else:
+                    hand_velocity = (target[min(step + 1, n_path - 1)] - hand) / TIME_STEP
+                    velocity = (grasp - previous) / TIME_STEP
+                    force = stiffness * (hand - grasp) + damping * (hand_velocity - velocity)
+                    norm = np.linalg.norm(force)
+                    if norm > strength:  # the bar slides in the fingers
+                        force *= strength / norm
+                    mujoco.mj_applyFT(
+                        model, data, force, np.zeros(3), grasp, handle, data.qfrc_applied
+                    )
+            previous = grasp
+            mujoco.mj_step(model, data)
+            if step >= n_path and abs(data.qvel[0]) < k.rest_speed:
+                break
+        mujoco.mj_forward(model, data)
+        return MujocoResult(
+            displacement=float(np.linalg.norm(data.xpos[handle] - grasp0)),
+            q_final=float(data.qpos[hinge]),
+            release_time=release_time,
+            steps=steps,
+        )
