@@ -75,13 +75,16 @@ def ci95(values: np.ndarray, axis: int = 0) -> np.ndarray:
 def summarise_episodes(episodes: Any, cap: int) -> dict[str, Any]:
     """Per-step means with 95 % half-widths over doors, and the interactions' quartiles, of
     one strategy's episodes (``learning.adapt.Episodes``: ``regret`` and ``rewards`` (N, steps),
-    ``interactions`` and ``solved`` (N,))."""
-    best = np.minimum.accumulate(episodes.regret, axis=1)
-    cumulative = np.cumsum(episodes.rewards, axis=1)
-    q25, median, q75 = np.percentile(episodes.interactions, [25, 50, 75])
-    out: dict[str, Any] = {"step": list(range(1, episodes.regret.shape[1] + 1))}
+    ``interactions`` and ``solved`` (N,)), over the doors that did not fail (``failed``)."""
+    failed = getattr(episodes, "failed", None)
+    keep = slice(None) if failed is None else ~np.asarray(failed, dtype=bool)
+    regret, rewards = episodes.regret[keep], episodes.rewards[keep]
+    best = np.minimum.accumulate(regret, axis=1)
+    cumulative = np.cumsum(rewards, axis=1)
+    q25, median, q75 = np.percentile(episodes.interactions[keep], [25, 50, 75])
+    out: dict[str, Any] = {"step": list(range(1, regret.shape[1] + 1))}
     for name, values in (
-        ("regret", episodes.regret),
+        ("regret", regret),
         ("best_regret", best),
         ("cumulative_reward", cumulative),
     ):
@@ -91,7 +94,7 @@ def summarise_episodes(episodes: Any, cap: int) -> dict[str, Any]:
         interactions_median=float(median),
         interactions_q25=float(q25),
         interactions_q75=float(q75),
-        solved_fraction=float(episodes.solved.mean()),
+        solved_fraction=float(episodes.solved[keep].mean()),
         cap=cap,
     )
     return out
@@ -100,7 +103,8 @@ def summarise_episodes(episodes: Any, cap: int) -> dict[str, Any]:
 def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
     """Solved share per strategy by handle-offset quintile and by hinge side, and the doors no
     strategy solved (with every column of the door table), from an ``adapt.json`` dictionary
-    (None without ``doors``)."""
+    (None without ``doors``). A door whose engine run failed under a strategy (its ``failed``)
+    counts in none of that strategy's shares, and is not listed as unsolved."""
     table = result.get("doors")
     if not table:
         return None
@@ -109,25 +113,30 @@ def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
     quintile = np.searchsorted(edges, offsets, side="right")
     bounds = np.concatenate([[offsets.min()], edges, [offsets.max()]])
     sides = np.asarray(table["hinge_side"])
-    solved = {name: np.asarray(s["solved"]) for name, s in result["strategies"].items()}
-    counts = {name: np.asarray(s["interactions"]) for name, s in result["strategies"].items()}
-    never = ~np.any(list(solved.values()), axis=0)
+    strategies = result["strategies"]
+    solved = {name: np.asarray(s["solved"]) for name, s in strategies.items()}
+    counts = {name: np.asarray(s["interactions"]) for name, s in strategies.items()}
+    ran = {name: np.ones(len(offsets), dtype=bool) for name in strategies}
+    for name, s in strategies.items():
+        ran[name][s.get("failed", [])] = False
+    never = ~np.any(list(solved.values()), axis=0) & np.all(list(ran.values()), axis=0)
 
-    def over(x: np.ndarray, mask: np.ndarray, reduce=np.mean) -> float:
-        """``reduce`` of the doors in ``mask`` (NaN for an empty group)."""
+    def over(name: str, x: np.ndarray, mask: np.ndarray, reduce=np.mean) -> float:
+        """``reduce`` of the doors in ``mask`` that ran under ``name`` (NaN for none)."""
+        mask = mask & ran[name]
         return float(reduce(x[mask])) if mask.any() else float("nan")
 
     return {
         "quintile_bounds": bounds.tolist(),
         "by_quintile": {
-            name: [over(x, quintile == q) for q in range(5)] for name, x in solved.items()
+            name: [over(name, x, quintile == q) for q in range(5)] for name, x in solved.items()
         },
         "median_by_quintile": {
-            name: [over(x, quintile == q, np.median) for q in range(5)]
+            name: [over(name, x, quintile == q, np.median) for q in range(5)]
             for name, x in counts.items()
         },
         "by_side": {
-            name: {side: over(x, sides == side) for side in ("left", "right")}
+            name: {side: over(name, x, sides == side) for side in ("left", "right")}
             for name, x in solved.items()
         },
         "unsolved": [

@@ -14,9 +14,10 @@ from learning.errors import LearningError
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
     from learning.adapt.config import DEFAULTS, RESIDUALS, STRATEGIES, AdaptConfig
-    from learning.adapt.store import adapt_run_dir
+    from learning.adapt.store import DEFAULT_OPTIMUM_CACHE, adapt_run_dir
     from learning.report.adapt import adapt_table
     from learning.residual_gp import Kernel
+    from planning.executors import EXECUTORS
 
 PROG = "python -m learning.adapt"
 
@@ -39,12 +40,18 @@ def build_parser() -> ArgumentParser:
         default=list(STRATEGIES),
         help="one or more strategies (default: all)",
     )
-    add_flags(parser, DEFAULTS, choices={"residual": RESIDUALS})
+    add_flags(parser, DEFAULTS, choices={"residual": RESIDUALS, "executor": tuple(EXECUTORS)})
     add_flags(parser, DEFAULTS.kernel, prefix="gp")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")
     parser.add_argument("--preset", help="action-space preset (default: the doors')")
     parser.add_argument("--out", help="output directory (default: RUN/adapt)")
+    parser.add_argument(
+        "--optimum-cache",
+        default=DEFAULT_OPTIMUM_CACHE,
+        help="where each door's optimum under an --executor engine is cached "
+        "(default: %(default)s)",
+    )
     return parser
 
 
@@ -78,6 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         preset=args.preset,
         max_doors=args.max_doors,
         images_per_door=args.images_per_door,
+        optimum_cache=args.optimum_cache,
         progress=True,
     )
     print(adapt_table(result))

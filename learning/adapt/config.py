@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 from learning.errors import ConfigError
 from learning.residual_gp import Kernel
+from planning.executors import EXECUTORS
 
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
 DEFAULT_STRATEGY = "ucb"
@@ -43,6 +44,11 @@ class AdaptConfig:
     """The residual GP's length scales and noise (learning.residual_gp.Kernel)."""
     seed: int = 0
     """Seed of the candidate and choice streams."""
+    executor: str = "analytic"
+    """Who executes each try: analytic (planning.rewards, the model the dataset is labelled
+    with), pybullet or mujoco (planning.executors, the [physics] extra). Under an engine, each
+    door's optimum, against which regret is measured, is found in that engine
+    (learning.adapt.optima)."""
 
     def __post_init__(self) -> None:
         for name in ("steps", "cap", "candidates"):
@@ -52,6 +58,10 @@ class AdaptConfig:
             raise ConfigError(f"threshold must lie in (0, 1), got {self.threshold}")
         if self.seed < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed}")
+        if self.executor not in EXECUTORS:
+            raise ConfigError(
+                f"executor must be one of {', '.join(EXECUTORS)}, got {self.executor!r}"
+            )
 
 
 DEFAULTS = AdaptConfig()

@@ -27,6 +27,7 @@ from learning.adapt.config import (
 )
 from learning.errors import EvaluationError
 from learning.metrics import regret_against, summarise_episodes
+from planning.errors import EngineRunError
 
 with needs_extra(__name__, "learning"):  # torch, tqdm: a library import names the extra
     from tqdm import tqdm
@@ -63,6 +64,9 @@ class Episodes:
     regret: np.ndarray
     interactions: np.ndarray
     solved: np.ndarray
+    failed: np.ndarray | None = None
+    """(N,) the doors whose engine run failed (``planning.errors.EngineRunError``, or no
+    optimum could be found): neither solved nor unsolved, left out of every statistic."""
 
 
 def choose(
@@ -157,7 +161,7 @@ def run_episodes(
     steps, cap, seed = config.steps, config.cap, config.seed
     n = len(doors.params)
     optimum = np.asarray(doors.optimal_reward, dtype=np.float64)
-    loop = _Loop.start(n, steps, cap)
+    loop = _Loop.start(n, steps, cap, failed=~np.isfinite(optimum))
     pick_rng = np.random.default_rng([seed, 1])
     horizon = max(steps, cap)
     for t in tqdm(range(horizon), desc=strategy, unit="step", disable=not progress, leave=False):
@@ -180,10 +184,13 @@ def run_episodes(
         )
         executed = candidates[active, choice]
         reward = _execute(simulate, doors, active, executed)
+        loop.failed[active[~np.isfinite(reward)]] = True
         loop.record(
             t, active, executed, reward, regret_against(optimum[active], reward), config.threshold
         )
-    return Episodes(strategy, loop.rewards, loop.regret, loop.interactions, loop.solved)
+    return Episodes(
+        strategy, loop.rewards, loop.regret, loop.interactions, loop.solved, loop.failed
+    )
 
 
 @dataclass
@@ -200,10 +207,12 @@ class _Loop:
     regret: np.ndarray
     interactions: np.ndarray
     solved: np.ndarray
+    failed: np.ndarray
 
     @classmethod
-    def start(cls, n: int, steps: int, cap: int) -> _Loop:
-        """``n`` doors before their first try: empty contexts, nothing solved."""
+    def start(cls, n: int, steps: int, cap: int, failed: np.ndarray | None = None) -> _Loop:
+        """``n`` doors before their first try: empty contexts, nothing solved; ``failed``: the
+        doors left out from the start (no optimum)."""
         return cls(
             steps,
             cap,
@@ -213,6 +222,7 @@ class _Loop:
             regret=np.full((n, steps), np.nan),
             interactions=np.full(n, cap),
             solved=np.zeros(n, dtype=bool),
+            failed=np.zeros(n, dtype=bool) if failed is None else failed.copy(),
         )
 
     @property
@@ -221,8 +231,9 @@ class _Loop:
 
     def active(self, t: int) -> np.ndarray:
         """The doors that try at step ``t``: every door in the reported steps, then the
-        unsolved ones."""
-        return np.flatnonzero(~self.solved) if t >= self.steps else np.arange(len(self.solved))
+        unsolved ones; never a failed one."""
+        trying = ~self.solved if t >= self.steps else np.ones(len(self.solved), dtype=bool)
+        return np.flatnonzero(trying & ~self.failed)
 
     def record(
         self,
@@ -257,10 +268,15 @@ def _step_candidates(
 def _execute(
     simulate: Simulator, doors: Doors, active: np.ndarray, executed: np.ndarray
 ) -> np.ndarray:
-    """The rewards [m] of the ``executed`` actions (one per active door) in the simulator."""
-    return np.array(
-        [float(simulate(doors.params[i], executed[j : j + 1])[0]) for j, i in enumerate(active)]
-    )
+    """The rewards [m] of the ``executed`` actions (one per active door) in the simulator; NaN
+    for a door whose engine run failed (``planning.errors.EngineRunError``)."""
+    out = np.empty(len(active))
+    for j, i in enumerate(active):
+        try:
+            out[j] = float(simulate(doors.params[i], executed[j : j + 1])[0])
+        except EngineRunError:
+            out[j] = np.nan
+    return out
 
 
 def _choose_active(
@@ -336,6 +352,7 @@ def adapt_run(
         strategies_out[strategy] = summarise_episodes(episodes, config.cap) | {
             "interactions": episodes.interactions.tolist(),
             "solved": episodes.solved.tolist(),
+            "failed": [] if episodes.failed is None else np.flatnonzero(episodes.failed).tolist(),
         }
     return {
         "model": model.model_name,
@@ -349,6 +366,7 @@ def adapt_run(
         "n_candidates": config.candidates,
         "beta": config.beta,
         "residual": config.residual,
+        "executor": config.executor,
         "kernel": None if config.residual == "none" else dataclasses.asdict(config.kernel),
         "strategies": strategies_out,
         "doors": door_table(doors.params),

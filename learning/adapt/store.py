@@ -8,7 +8,9 @@ test split (:func:`learning.driver.open_run`), meet the test doors in the simula
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any, cast
 
@@ -18,13 +20,22 @@ import zarr
 import planning
 from doors import DoorParams
 from doors.atomic import write_json, write_text
+from doors.cli import needs_extra
 from learning.adapt.config import DEFAULTS, STRATEGIES, AdaptConfig
 from learning.adapt.loop import Doors, Simulator, adapt_run
+from learning.adapt.optima import EXECUTED, SCREENED, engine_optima
 from learning.driver import open_run
 from learning.errors import EvaluationError
 from learning.report.adapt import adapt_markdown, plot_strategies
 from learning.test_doors import n_test_doors, read_doors
+from planning.executors import make_executor
 from planning.presets import infer_preset
+
+with needs_extra(__name__, "learning"):
+    from tqdm import tqdm
+
+DEFAULT_OPTIMUM_CACHE = "runs/optima"
+"""Where the engines' per-door optima are cached (``--optimum-cache``)."""
 
 
 def load_test_doors(split: zarr.Group, images_per_door: int, max_doors: int | None = None) -> Doors:
@@ -37,6 +48,19 @@ def load_test_doors(split: zarr.Group, images_per_door: int, max_doors: int | No
         params=list(batch.door_params or ()),
         optimal_reward=batch.optimal_reward.astype(np.float64),
     )
+
+
+def failed_doors(result: dict[str, Any], params: Sequence[DoorParams]) -> list[dict[str, Any]]:
+    """The doors an engine failed on under any strategy, with the strategies and their whole
+    parameters: reported, never counted as solved or unsolved."""
+    failed: dict[int, list[str]] = {}
+    for name, strategy in result["strategies"].items():
+        for door in strategy["failed"]:
+            failed.setdefault(door, []).append(name)
+    return [
+        {"door": door, "strategies": names, "params": params[door].to_dict()}
+        for door, names in sorted(failed.items())
+    ]
 
 
 def doors_preset(params: Sequence[DoorParams]) -> str:
@@ -57,18 +81,34 @@ def adapt_run_dir(
     preset: str | None = None,
     max_doors: int | None = None,
     images_per_door: int | None = None,
+    optimum_cache: str | Path = DEFAULT_OPTIMUM_CACHE,
     progress: bool = False,
 ) -> dict[str, Any]:
-    """Load a run, adapt on the dataset's test doors in the simulator, write JSON, PNG, MD."""
+    """Load a run, adapt on the dataset's test doors with ``config.executor`` executing the
+    tries, write JSON, PNG, MD. Under an engine each door's optimum comes from a sweep in it,
+    cached in ``optimum_cache`` (learning.adapt.optima)."""
     opened = open_run(run_dir, data_dir, images_per_door)
     doors = load_test_doors(opened.split, opened.images_per_door, max_doors)
-    space = planning.ActionSpace(preset or doors_preset(doors.params))
-    simulate = cast(Simulator, planning.rewards)  # rewards only: its outcomes=False
-    result = adapt_run(
-        opened.model, doors, strategies, simulate, space.sample, config, progress=progress
-    )
+    preset = preset or doors_preset(doors.params)
+    space = planning.ActionSpace(preset)
+    with make_executor(config.executor, preset) as executor:
+        optimum: dict[str, Any] = {"source": "the store's test/optimal_reward (analytic)"}
+        if config.executor != "analytic":
+            wrap = partial(tqdm, desc="optima", unit="door", leave=False, disable=not progress)
+            found = engine_optima(executor, doors.params, preset, optimum_cache, wrap)
+            doors = dataclasses.replace(doors, optimal_reward=found)
+            optimum = {
+                "source": f"the best of a sweep in {config.executor} (learning.adapt.optima)",
+                "screened": SCREENED,
+                "executed": EXECUTED + 1,
+            }
+        simulate = cast(Simulator, executor.rewards)
+        result = adapt_run(
+            opened.model, doors, strategies, simulate, space.sample, config, progress=progress
+        )
     # The store as given (a path relative to where the command ran), no machine's absolute path.
-    result = {"run": str(opened.run), "data": opened.data, **result}
+    result = {"run": str(opened.run), "data": opened.data, **result, "optimum": optimum}
+    result["failed_doors"] = failed_doors(result, doors.params)
     out = Path(out)
     write_json(out / "adapt.json", result)
     plot_strategies(result, out / "adapt.png")

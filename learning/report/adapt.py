@@ -108,7 +108,7 @@ def adapt_markdown(result: dict[str, Any], image: str) -> str:
     return "\n".join(
         [
             f"### {result['model']} at {100 * result['labeled']:g} % labeled, "
-            f"seed {result['seed']}",
+            f"seed {result['seed']}{_executed_by(result)}",
             "",
             adapt_table(result),
             "",
@@ -139,7 +139,7 @@ def load_adapt_section(adapt_dir: Path, report_dir: Path) -> tuple[str, list[dic
         {k: result[k] for k in ("run", "model", "labeled", "seed", "threshold", "cap")}
         | {
             "strategies": {
-                name: {k: v for k, v in s.items() if k not in ("interactions", "solved")}
+                name: {k: v for k, v in s.items() if k not in ("interactions", "solved", "failed")}
                 for name, s in result["strategies"].items()
             }
         }
@@ -193,3 +193,13 @@ def breakdown_markdown(result: dict[str, Any]) -> str:
             for d in info["unsolved"]
         ]
     return "\n".join(lines)
+
+
+def _executed_by(result: dict[str, Any]) -> str:
+    """ ", tries executed by ENGINE (N doors failed)" under an engine; nothing for the analytic
+    model (and the files written before executors existed)."""
+    executor = result.get("executor", "analytic")
+    if executor == "analytic":
+        return ""
+    failed = len(result.get("failed_doors", []))
+    return f", tries executed by {executor}" + (f" ({failed} doors failed)" if failed else "")

@@ -9,12 +9,16 @@ import pytest
 from learning_fakes import StubModel, door_params, reward, sample_actions, write_store
 
 import learning
+import planning
+from doors import DoorParams
 from learning import adapt
 from learning.adapt import __main__ as adapt_cli
+from learning.adapt import optima
 from learning.errors import EvaluationError
 from learning.metrics import breakdown, summarise_episodes
 from learning.report.adapt import breakdown_markdown
 from learning.residual_gp import Kernel
+from planning.errors import EngineRunError
 
 
 def fake_doors(n=6, m=2):
@@ -297,3 +301,55 @@ def test_every_setting_is_a_flag_with_its_default_that_sets_the_config(cli_error
         (["--gp-radius", "0"], "Kernel.radius must be positive, got 0.0"),
     ):
         assert message in cli_error(adapt_cli.main, ["--run", "r", *bad])
+
+
+def test_a_door_whose_engine_run_fails_is_reported_and_left_out_of_every_statistic():
+    doors = fake_doors(n=6)
+
+    def simulate(params, actions):
+        if params is doors.params[2]:
+            raise EngineRunError("unstable simulation")
+        return reward(params, actions)
+
+    model = StubModel(doors.params, "perfect")
+    config = adapt.AdaptConfig(steps=3, cap=5, candidates=20)
+    ep = adapt.run_episodes(model, doors, "greedy", simulate, sample_actions, config)
+    assert ep.failed.tolist() == [False, False, True, False, False, False]
+    assert np.isnan(ep.rewards[2]).all() and not ep.solved[2]
+    summary = summarise_episodes(ep, cap=5)
+    kept = [0, 1, 3, 4, 5]
+    assert summary["regret"] == pytest.approx(ep.regret[kept].mean(axis=0))
+    assert summary["solved_fraction"] == pytest.approx(ep.solved[kept].mean())
+    # A door without an optimum (its engine sweep failed) never tries at all.
+    no_optimum = adapt.Doors(doors.images, doors.params, np.r_[np.nan, doors.optimal_reward[1:]])
+    model = StubModel(doors.params, "perfect")
+    ep = adapt.run_episodes(model, no_optimum, "greedy", reward, sample_actions, config)
+    assert ep.failed.tolist() == [True] + [False] * 5 and np.isnan(ep.regret[0]).all()
+
+
+class CountingExecutor:
+    name = "counting"
+
+    def __init__(self, fail_on=None):
+        self.calls, self.fail_on = 0, fail_on
+
+    def rewards(self, params, actions):
+        self.calls += 1
+        if params is self.fail_on:
+            raise EngineRunError("NaN")
+        return planning.rewards(params, actions) * 0.9
+
+
+def test_engine_optima_are_a_sweep_cached_per_door_and_a_failed_door_has_none(tmp_path):
+    params = [DoorParams.sample(np.random.default_rng(s), preset="busybox") for s in range(3)]
+    execute = CountingExecutor(fail_on=params[1])
+    found = optima.engine_optima(execute, params, "busybox", tmp_path)
+    assert execute.calls == 3 and np.isnan(found[1]) and np.isfinite(found[[0, 2]]).all()
+    sweep = optima.sweep_actions(params[0], "busybox")
+    assert found[0] == pytest.approx(execute.rewards(params[0], sweep).max())
+    assert len(sweep) == optima.EXECUTED + 1
+    execute.calls = 0
+    again = optima.engine_optima(execute, params, "busybox", tmp_path)  # all from the cache
+    assert execute.calls == 0 and np.array_equal(again, found, equal_nan=True)
+    cached = json.loads((tmp_path / "counting.json").read_text())
+    assert cached[optima.door_digest(params[1])]["error"] == "NaN"

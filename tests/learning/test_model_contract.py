@@ -48,6 +48,21 @@ def test_a_registered_toy_model_goes_through_the_whole_pipeline(rendered_store, 
             config=AdaptConfig(steps=2, cap=3, candidates=4),
         )
         assert adapted["model"] == "toy" and (run / "adapt" / "adapt.md").is_file()
+        assert adapted["executor"] == "analytic" and adapted["failed_doors"] == []
+        # The same deployment with PyBullet executing the tries and finding each optimum.
+        engine = adapt_run_dir(
+            run,
+            rendered_store,
+            run / "adapt_pybullet",
+            strategies=("greedy",),
+            config=AdaptConfig(steps=2, cap=3, candidates=4, executor="pybullet"),
+            max_doors=1,
+            optimum_cache=tmp_path / "optima",
+        )
+        assert (
+            engine["executor"] == "pybullet" and "sweep in pybullet" in engine["optimum"]["source"]
+        )
+        assert (tmp_path / "optima" / "pybullet.json").is_file()
         write_report(load_results(runs), tmp_path / "report")
         report = (tmp_path / "report" / "report.md").read_text()
         assert TOY.label in report
