@@ -163,7 +163,8 @@ def _time_lines(g: Grid, time_rows: list[dict[str, Any]]) -> list[str]:
         ),
         "",
         f"All {len(g.results)} runs together: "
-        f"{sum(r.train_seconds for r in g.results) / 3600:.2f} h of training.",
+        f"{sum(r.spent_seconds for r in g.results) / 3600:.2f} h of training"
+        + (" (a pretraining shared by several runs counted once)." if _shares(g) else "."),
         "",
         "![training time](fig_train_time.png)",
         "",
@@ -200,3 +201,8 @@ def _runs_lines(g: Grid) -> list[str]:
         ),
         "",
     ]
+
+
+def _shares(g: Grid) -> bool:
+    """Whether some run reused a phase another run trained (learning.phase_cache)."""
+    return any(r.summary.get("reused_phases") for r in g.results)

@@ -52,6 +52,14 @@ class RunResult:
             return float(s["pretrain_seconds"]) + float(s["finetune_seconds"])
         return float(s["train_seconds"])
 
+    @property
+    def spent_seconds(self) -> float:
+        """The training time this run itself spent [s]: :attr:`train_seconds` without the
+        phases it reused from another run of its seed (``reused_phases``, learning.phase_cache)."""
+        s = self.summary
+        reused = sum(float(s.get(f"{phase}_seconds", 0.0)) for phase in s.get("reused_phases", []))
+        return self.train_seconds - reused
+
 
 def load_results(runs_dir: str | Path) -> list[RunResult]:
     """Every complete, evaluated run directly under ``runs_dir``, sorted by name."""

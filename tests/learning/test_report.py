@@ -159,3 +159,13 @@ def test_the_adapt_table_marks_the_default_strategy_beside_the_reference():
     assert lines[2].startswith("| greedy | 3 [2, 7] | 75 %") and "(default)" not in lines[2]
     assert lines[3].startswith("| ucb (default) |")
     assert lines[-1].startswith("| Moses et al. 2020:")
+
+
+def test_a_pretraining_shared_by_runs_is_counted_once_in_the_grids_total(tmp_path):
+    results = fake_grid(models=("ns",), fractions=(0.1, 0.25), seeds=(0,), images=(10,))
+    results[1].summary["reused_phases"] = ["pretrain"]  # the 25 % run reused the 10 % one's
+    assert results[1].train_seconds == 14.0 and results[1].spent_seconds == 8.0
+    report.write_report(results, tmp_path)
+    text = (tmp_path / "report.md").read_text()
+    hours = (14.0 + 8.0) / 3600
+    assert f"All 2 runs together: {hours:.2f} h of training (a pretraining shared" in text
