@@ -13,7 +13,7 @@ from doors.errors import DoorError
 from learning.errors import LearningError
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
-    from learning.adapt.config import DEFAULTS, RESIDUALS, STRATEGIES, AdaptConfig
+    from learning.adapt.config import DEFAULTS, RENDERERS, RESIDUALS, STRATEGIES, AdaptConfig
     from learning.adapt.store import DEFAULT_OPTIMUM_CACHE, adapt_run_dir
     from learning.report.adapt import adapt_table
     from learning.residual_gp import Kernel
@@ -40,7 +40,11 @@ def build_parser() -> ArgumentParser:
         default=list(STRATEGIES),
         help="one or more strategies (default: all)",
     )
-    add_flags(parser, DEFAULTS, choices={"residual": RESIDUALS, "executor": tuple(EXECUTORS)})
+    add_flags(
+        parser,
+        DEFAULTS,
+        choices={"residual": RESIDUALS, "executor": tuple(EXECUTORS), "renderer": RENDERERS},
+    )
     add_flags(parser, DEFAULTS.kernel, prefix="gp")
     parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
     parser.add_argument("--images-per-door", type=int, help="default: the run's")

@@ -18,6 +18,8 @@ DEFAULT_STRATEGY = "ucb"
 """The strategy a robot should use (:func:`learning.adapt.next_action`); the comparison that
 chose it, and its files, are in docs/learning.md."""
 RESIDUALS = ("gp", "cpp", "none")
+RENDERERS = ("pyrender", "mujoco")
+"""Who renders the images the deployed model sees (:attr:`AdaptConfig.renderer`)."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +51,10 @@ class AdaptConfig:
     with), pybullet or mujoco (planning.executors, the [physics] extra). Under an engine, each
     door's optimum, against which regret is measured, is found in that engine
     (learning.adapt.optima)."""
+    renderer: str = "pyrender"
+    """The images the model is shown: pyrender, the store's own; mujoco, the same views (camera
+    poses, hinge angles, size, field of view) rendered afresh by MuJoCo's offscreen renderer
+    (doors.data.mujoco_render, the [physics] extra): another renderer's images."""
 
     def __post_init__(self) -> None:
         for name in ("steps", "cap", "candidates"):
@@ -58,6 +64,10 @@ class AdaptConfig:
             raise ConfigError(f"threshold must lie in (0, 1), got {self.threshold}")
         if self.seed < 0:
             raise ConfigError(f"seed must be a non-negative integer, got {self.seed}")
+        if self.renderer not in RENDERERS:
+            raise ConfigError(
+                f"renderer must be one of {', '.join(RENDERERS)}, got {self.renderer!r}"
+            )
         if self.executor not in EXECUTORS:
             raise ConfigError(
                 f"executor must be one of {', '.join(EXECUTORS)}, got {self.executor!r}"

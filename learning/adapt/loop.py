@@ -367,6 +367,7 @@ def adapt_run(
         "beta": config.beta,
         "residual": config.residual,
         "executor": config.executor,
+        "renderer": config.renderer,
         "kernel": None if config.residual == "none" else dataclasses.asdict(config.kernel),
         "strategies": strategies_out,
         "doors": door_table(doors.params),

@@ -21,6 +21,7 @@ import planning
 from doors import DoorParams
 from doors.atomic import write_json, write_text
 from doors.cli import needs_extra
+from doors.data.store import GenerateConfig, open_store, read_config
 from learning.adapt.config import DEFAULTS, STRATEGIES, AdaptConfig
 from learning.adapt.loop import Doors, Simulator, adapt_run
 from learning.adapt.optima import EXECUTED, SCREENED, engine_optima
@@ -38,16 +39,45 @@ DEFAULT_OPTIMUM_CACHE = "runs/optima"
 """Where the engines' per-door optima are cached (``--optimum-cache``)."""
 
 
-def load_test_doors(split: zarr.Group, images_per_door: int, max_doors: int | None = None) -> Doors:
+def load_test_doors(
+    split: zarr.Group,
+    images_per_door: int,
+    max_doors: int | None = None,
+    rendered_by: GenerateConfig | None = None,
+    progress: bool = False,
+) -> Doors:
     """The first ``max_doors`` test doors (:func:`learning.test_doors.read_doors`), with their
-    ``doors.DoorParams`` for the simulator."""
+    ``doors.DoorParams`` for the simulator; given the store's ``rendered_by`` configuration,
+    their images rendered afresh by MuJoCo (:func:`mujoco_images`) instead of the stored ones."""
     doors = slice(n_test_doors(split, max_doors))
     batch = read_doors(split, doors, images_per_door, door_params=True)
+    images = batch.images
+    if rendered_by is not None:
+        images = mujoco_images(rendered_by, len(images), images_per_door, progress)
     return Doors(
-        images=batch.images,
+        images=images,
         params=list(batch.door_params or ()),
         optimal_reward=batch.optimal_reward.astype(np.float64),
     )
+
+
+def mujoco_images(
+    config: GenerateConfig, n_doors: int, images_per_door: int, progress: bool = False
+) -> np.ndarray:
+    """The first ``n_doors`` test doors' first ``images_per_door`` views as MuJoCo renders
+    them (m, H, W, 3) uint8 per door: the store's views (``doors.data.generation.door_views``:
+    the same doors, hinge angles and cameras) at the store's resolution."""
+    from doors.data.generation import door_views
+    from doors.data.mujoco_render import MujocoRenderer  # the [physics] extra, named if missing
+
+    renderer = MujocoRenderer(config.resolution, config.resolution)
+    out = []
+    doors = tqdm(range(n_doors), desc="mujoco", unit="door", leave=False, disable=not progress)
+    for i in doors:
+        params, angles, cameras = door_views(config, "test", i)
+        m = images_per_door
+        out.append(renderer.render_views(params, angles[:m], cameras[:m]))
+    return np.stack(out)
 
 
 def failed_doors(result: dict[str, Any], params: Sequence[DoorParams]) -> list[dict[str, Any]]:
@@ -88,7 +118,8 @@ def adapt_run_dir(
     tries, write JSON, PNG, MD. Under an engine each door's optimum comes from a sweep in it,
     cached in ``optimum_cache`` (learning.adapt.optima)."""
     opened = open_run(run_dir, data_dir, images_per_door)
-    doors = load_test_doors(opened.split, opened.images_per_door, max_doors)
+    rendered_by = read_config(open_store(data_dir)) if config.renderer == "mujoco" else None
+    doors = load_test_doors(opened.split, opened.images_per_door, max_doors, rendered_by, progress)
     preset = preset or doors_preset(doors.params)
     space = planning.ActionSpace(preset)
     with make_executor(config.executor, preset) as executor:

@@ -199,7 +199,9 @@ def _executed_by(result: dict[str, Any]) -> str:
     """ ", tries executed by ENGINE (N doors failed)" under an engine; nothing for the analytic
     model (and the files written before executors existed)."""
     executor = result.get("executor", "analytic")
-    if executor == "analytic":
-        return ""
-    failed = len(result.get("failed_doors", []))
-    return f", tries executed by {executor}" + (f" ({failed} doors failed)" if failed else "")
+    renderer = result.get("renderer", "pyrender")
+    words = "" if renderer == "pyrender" else f", images rendered by {renderer}"
+    if executor != "analytic":
+        failed = len(result.get("failed_doors", []))
+        words += f", tries executed by {executor}" + (f" ({failed} doors failed)" if failed else "")
+    return words

@@ -63,6 +63,17 @@ def test_a_registered_toy_model_goes_through_the_whole_pipeline(rendered_store, 
             engine["executor"] == "pybullet" and "sweep in pybullet" in engine["optimum"]["source"]
         )
         assert (tmp_path / "optima" / "pybullet.json").is_file()
+        # And shown MuJoCo's renders of the same views instead of the store's images.
+        rendered = adapt_run_dir(
+            run,
+            rendered_store,
+            run / "adapt_mujoco",
+            strategies=("greedy",),
+            config=AdaptConfig(steps=2, cap=3, candidates=4, renderer="mujoco"),
+            max_doors=1,
+        )
+        assert rendered["renderer"] == "mujoco"
+        assert "images rendered by mujoco" in (run / "adapt_mujoco" / "adapt.md").read_text()
         write_report(load_results(runs), tmp_path / "report")
         report = (tmp_path / "report" / "report.md").read_text()
         assert TOY.label in report
