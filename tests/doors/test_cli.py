@@ -53,6 +53,7 @@ CLIS = {
     "bench.physics": ([], "learning", "scipy", "data,physics,dev"),
     "bench.bench_engine": ([], "sim", "zarr", "data"),
     "bench.executors": ([], "sim", "tqdm", "data,physics"),
+    "bench.renderers": ([], "data", "torch", "learning"),
     "bench.bench_generate": ([], "sim", "zarr", "data"),
     "bench.bench_rewards": ([], "core", "pinocchio", "sim"),
     "bench.bench_training": ([], "data", "torch", "learning"),
