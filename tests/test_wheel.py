@@ -21,14 +21,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_cli import CLIS
+from _clis import CLIS, HEAVY
 
 import doors
 import planning
 
 ROOT = Path(__file__).resolve().parents[1]
-HEAVY = ("pinocchio", "ruckig", "torch", "pyrender", "trimesh", "yourdfpy", "zarr", "matplotlib")
-"""Modules of the extras, none of which the core install may bring."""
 SIM_HINT = "install it with: pip install 'ssnp-doors[sim]'"
 CORE_SIZE_LIMIT = 150e6  # [bytes] the whole venv, its own pip included (issue 13)
 

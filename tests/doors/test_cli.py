@@ -12,6 +12,7 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
+from _clis import CLIS
 
 from doors.cli import CLOSED_STDOUT, fail, needs_extra, random_seed, reports_errors, run_cli
 from doors.errors import MissingExtra, require
@@ -35,32 +36,6 @@ INSTALLS = {
     "learning": ("sim", "render", "data", "learning"),
 }
 """The extras an install has: ``[data]`` brings ``sim`` and ``render``, ``[learning]`` ``data``."""
-
-CLIS = {
-    # module: (arguments, the install just below its extra, missing module, extra named)
-    "doors.urdf": (["--format", "mjcf"], "learning", "mujoco", "physics"),
-    "doors.generate": (["--n", "1", "--out", "store"], "sim", "zarr", "data"),
-    "doors.inspect": (["store"], "sim", "zarr", "data"),
-    "doors.show": (["store", "--out", "sheet.png"], "data", "matplotlib", "learning"),
-    "planning.rollout": ([], "core", "pinocchio", "sim"),
-    "learning.train": ([], "data", "torch", "learning"),
-    "learning.evaluate": (["--run", "run"], "sim", "zarr", "learning"),
-    "learning.adapt": (["--run", "run"], "sim", "torch", "learning"),
-    "learning.experiments": ([], "sim", "tqdm", "learning"),
-    "learning.report": ([], "sim", "torch", "learning"),
-    "learning.frontend": ([], "data", "torch", "learning"),
-    "bench": ([], "sim", "tqdm", "data"),
-    "bench.physics": ([], "learning", "scipy", "data,physics,dev"),
-    "bench.bench_engine": ([], "sim", "zarr", "data"),
-    "bench.executors": ([], "sim", "tqdm", "data,physics"),
-    "bench.renderers": ([], "data", "torch", "learning"),
-    "bench.bench_generate": ([], "sim", "zarr", "data"),
-    "bench.bench_rewards": ([], "core", "pinocchio", "sim"),
-    "bench.bench_training": ([], "data", "torch", "learning"),
-    "bench.probe_encoders": ([], "data", "torch", "learning"),
-    "bench.grid_schedule": ([], "data", "torch", "learning"),
-    "bench.readout": ([], "data", "torch", "learning"),
-}
 
 RUNNER = """
 import runpy, sys

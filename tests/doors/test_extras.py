@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 import pytest
-from test_wheel import HEAVY
+from _clis import HEAVY
 
 import doors
 from doors.errors import DoorError, MissingExtra, require
