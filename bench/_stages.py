@@ -250,7 +250,7 @@ def rewards(sizes: Sizes, workdir: Path) -> list[Figure]:
         )
     ]
     try:
-        bullet = importlib.import_module("bench._bullet")
+        bullet = importlib.import_module("planning.bullet")
     except ImportError as error:
         return [*figures, Figure("PyBullet rollouts", float("nan"), "1/s", f"skipped: {error}")]
     few = actions[: sizes.physics_actions]

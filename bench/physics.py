@@ -6,7 +6,7 @@ python -m bench.physics --pairs 50 --json physics.json    # a quicker look, with
 For random doors (``DoorParams.sample``) and random actions (``ActionSpace(preset).sample``, the
 dataset's own distribution) the planned gripper path of ``planning.rollout`` is executed twice: by
 the analytic model (the rollout's own reward) and by a compliant gripper in PyBullet
-(``bench._bullet``). The report compares the two rewards: rank correlation, agreement on which
+(``planning.bullet``). The report compares the two rewards: rank correlation, agreement on which
 actions succeed, mean absolute difference, time per action, and the worst disagreements with
 their cause. A second experiment ranks several actions on each of a few doors, which is what
 learning uses the labels for: it measures in PyBullet what choosing by the analytic reward costs.

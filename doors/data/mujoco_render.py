@@ -5,50 +5,33 @@ door, at the same camera poses, size and field of view as :class:`doors.data.ren
 uint8, as ``DoorRenderer.render_views`` does, from the project's MJCF (:func:`doors.door_mjcf`):
 the geometry, the colours and the hinge angle are the door's; the lighting and the background are
 MuJoCo's (its head light, a black sky), which is the point: a model trained on pyrender's images
-meets the images of another renderer. Needs the ``physics`` extra and EGL (``MUJOCO_GL=egl``, set
-here unless given).
+meets the images of another renderer. :func:`render_doors` renders many doors at once. Needs the
+``physics`` extra and EGL.
 
-pyrender pins PyOpenGL 3.1.0, which predates the ``EGLDeviceEXT`` type MuJoCo's EGL backend
-names; it is an opaque pointer, added here when missing. In one process, pyrender must be imported
-before MuJoCo's renderer (this module imports it first).
+MuJoCo's EGL context and pyrender's do not live together in one process (pyrender's renders
+fail with a ``GLError`` once MuJoCo has rendered), so every render runs in a fresh child process,
+where ``MUJOCO_GL=egl`` is set; pyrender pins PyOpenGL 3.1.0, which predates the
+``EGLDeviceEXT`` type MuJoCo's EGL backend names, so the child adds that opaque pointer type.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import ctypes
 import math
+import multiprocessing
 import os
+from collections.abc import Sequence
 
 import numpy as np
 
-from doors.data import render as _pyrender_first  # noqa: F401  (GL import order, see above)
 from doors.data.cameras import Camera
 from doors.errors import RenderError, require
 from doors.mjcf import door_mjcf
 from doors.params import DoorParams
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-import OpenGL.EGL  # noqa: E402  (after MUJOCO_GL: the platform is chosen on first import)
-
-if not hasattr(OpenGL.EGL, "EGLDeviceEXT"):  # PyOpenGL 3.1.0 (pyrender's pin)
-    OpenGL.EGL.EGLDeviceEXT = ctypes.c_void_p
-mujoco = require("mujoco", "physics")
-
-
-def free_camera(camera: Camera) -> tuple[object, float]:
-    """MuJoCo's free camera at ``camera``'s eye looking at its target with +z up, and the
-    vertical field of view [deg] to set: the same pinhole as ``Camera.pose``."""
-    eye, target = np.asarray(camera.eye, float), np.asarray(camera.target, float)
-    forward = target - eye
-    distance = float(np.linalg.norm(forward))
-    forward /= distance
-    view = mujoco.MjvCamera()
-    view.type = mujoco.mjtCamera.mjCAMERA_FREE
-    view.lookat[:] = target
-    view.distance = distance
-    view.azimuth = math.degrees(math.atan2(forward[1], forward[0]))
-    view.elevation = math.degrees(math.asin(float(np.clip(forward[2], -1.0, 1.0))))
-    return view, math.degrees(camera.yfov)
+View = tuple[DoorParams, "np.ndarray | Sequence[float]", Sequence[Camera]]
+"""One door's parameters, hinge angles [rad] and cameras, as ``door_views`` gives them."""
 
 
 class MujocoRenderer:
@@ -60,22 +43,61 @@ class MujocoRenderer:
         self.width, self.height = int(width), int(height)
 
     def render_views(
-        self, params: DoorParams, angles: np.ndarray, cameras: list[Camera]
+        self, params: DoorParams, angles: np.ndarray | Sequence[float], cameras: Sequence[Camera]
     ) -> np.ndarray:
         """Images (m, height, width, 3) uint8 of one door at hinge ``angles`` [rad] seen by
         ``cameras``, as ``DoorRenderer.render_views`` gives them."""
-        if len(angles) != len(cameras):
-            raise RenderError(f"{len(angles)} angles but {len(cameras)} cameras")
+        return self.render_doors([(params, angles, cameras)])[0]
+
+    def render_doors(self, views: Sequence[View]) -> list[np.ndarray]:
+        """:meth:`render_views` of every door of ``views``, all in one child process."""
+        for _, angles, cameras in views:
+            if len(angles) != len(cameras):
+                raise RenderError(f"{len(angles)} angles but {len(cameras)} cameras")
+        require("mujoco", "physics")  # named here, in this process, if missing
+        context = multiprocessing.get_context("spawn")
+        with concurrent.futures.ProcessPoolExecutor(1, mp_context=context) as child:
+            return child.submit(_render_in_child, list(views), self.width, self.height).result()
+
+
+def _render_in_child(views: list[View], width: int, height: int) -> list[np.ndarray]:
+    """The child's work: MuJoCo's EGL renderer on every door of ``views``."""
+    os.environ["MUJOCO_GL"] = "egl"
+    os.environ["PYOPENGL_PLATFORM"] = "egl"
+    import OpenGL.EGL
+
+    if not hasattr(OpenGL.EGL, "EGLDeviceEXT"):  # PyOpenGL 3.1.0 (pyrender's pin)
+        OpenGL.EGL.EGLDeviceEXT = ctypes.c_void_p
+    mujoco = require("mujoco", "physics")
+    out = []
+    for params, angles, cameras in views:
         model = mujoco.MjModel.from_xml_string(door_mjcf(params))
         data = mujoco.MjData(model)
         hinge = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hinge")]
-        out = np.empty((len(angles), self.height, self.width, 3), dtype=np.uint8)
-        with mujoco.Renderer(model, self.height, self.width) as renderer:
+        images = np.empty((len(angles), height, width, 3), dtype=np.uint8)
+        with mujoco.Renderer(model, height, width) as renderer:
             for i, (angle, camera) in enumerate(zip(angles, cameras, strict=True)):
                 data.qpos[hinge] = angle
                 mujoco.mj_forward(model, data)
-                view, fovy = free_camera(camera)
+                view, fovy = _free_camera(mujoco, camera)
                 model.vis.global_.fovy = fovy
                 renderer.update_scene(data, camera=view)
-                out[i] = renderer.render()
-        return out
+                images[i] = renderer.render()
+        out.append(images)
+    return out
+
+
+def _free_camera(mujoco: object, camera: Camera) -> tuple[object, float]:
+    """MuJoCo's free camera at ``camera``'s eye looking at its target with +z up, and the
+    vertical field of view [deg] to set: the same pinhole as ``Camera.pose``."""
+    eye, target = np.asarray(camera.eye, float), np.asarray(camera.target, float)
+    forward = target - eye
+    distance = float(np.linalg.norm(forward))
+    forward /= distance
+    view = mujoco.MjvCamera()  # type: ignore[attr-defined]
+    view.type = mujoco.mjtCamera.mjCAMERA_FREE  # type: ignore[attr-defined]
+    view.lookat[:] = target
+    view.distance = distance
+    view.azimuth = math.degrees(math.atan2(forward[1], forward[0]))
+    view.elevation = math.degrees(math.asin(float(np.clip(forward[2], -1.0, 1.0))))
+    return view, math.degrees(camera.yfov)

@@ -70,13 +70,12 @@ def mujoco_images(
     from doors.data.generation import door_views
     from doors.data.mujoco_render import MujocoRenderer  # the [physics] extra, named if missing
 
-    renderer = MujocoRenderer(config.resolution, config.resolution)
-    out = []
-    doors = tqdm(range(n_doors), desc="mujoco", unit="door", leave=False, disable=not progress)
-    for i in doors:
+    m = images_per_door
+    views = []
+    for i in tqdm(range(n_doors), desc="views", unit="door", leave=False, disable=not progress):
         params, angles, cameras = door_views(config, "test", i)
-        m = images_per_door
-        out.append(renderer.render_views(params, angles[:m], cameras[:m]))
+        views.append((params, angles[:m], cameras[:m]))
+    out = MujocoRenderer(config.resolution, config.resolution).render_doors(views)
     return np.stack(out)
 
 
