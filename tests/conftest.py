@@ -63,8 +63,15 @@ def trained_frontend(rendered_store_64, tmp_path_factory: pytest.TempPathFactory
     from learning.frontend.train import FrontEndConfig, train_frontend
 
     out = tmp_path_factory.mktemp("frontend") / "fe"
+    # One thread, set by the run itself: a test that trains it again (the resume test) gets the
+    # same arithmetic whatever thread count the tests before it left behind.
     cfg = FrontEndConfig(
-        data=str(rendered_store_64), out=str(out), keypoint_epochs=2, head_epochs=3, batch_views=8
+        data=str(rendered_store_64),
+        out=str(out),
+        keypoint_epochs=2,
+        head_epochs=3,
+        batch_views=8,
+        threads=1,
     )
     train_frontend(cfg, progress=False)
     return cfg, out
