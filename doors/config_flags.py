@@ -99,6 +99,14 @@ def given_values(
     return {name: value for name, value in values.items() if value is not None}
 
 
+def flag_message(error: Exception, prefix: str = "") -> str:
+    """A configuration's error ``field reason`` (``"max_doors must be at least 1, got 0"``) as
+    the flag's: ``--PREFIX-field-name reason``, for the parser's one-line error."""
+    field, _, reason = str(error).partition(" ")
+    flag = "-".join(filter(None, (prefix, field.replace("_", "-"))))
+    return f"--{flag} {reason}"
+
+
 def boolean(text: str) -> bool:
     """``true``/``1``/``yes`` or ``false``/``0``/``no`` (any case), as an argparse type."""
     if text.lower() in ("true", "1", "yes"):

@@ -36,7 +36,7 @@ import numpy as np
 
 from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
-from doors.config_flags import add_flags, given_values
+from doors.config_flags import add_flags, flag_message, given_values
 from doors.errors import DatasetError
 from learning.errors import ConfigError, EvaluationError, LearningError
 from learning.metrics import ci95, regret, rmse
@@ -333,9 +333,8 @@ def config_from_args(parser: ArgumentParser, args: argparse.Namespace) -> Evalua
     error."""
     try:
         return EvaluateConfig(**given_values(args, EvaluateConfig))
-    except ConfigError as exc:  # "field must ...": the flag's name first
-        field, _, reason = str(exc).partition(" ")
-        parser.error(f"--{field.replace('_', '-')} {reason}")
+    except ConfigError as exc:
+        parser.error(flag_message(exc))
 
 
 @reports_errors(PROG, LearningError, DatasetError)  # also learning.load's, a damaged store

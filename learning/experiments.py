@@ -46,7 +46,7 @@ from typing import Any
 from doors import engine as engines
 from doors.atomic import write_json
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
-from doors.config_flags import add_flags, given_values
+from doors.config_flags import add_flags, flag_message, given_values
 from doors.errors import DatasetError, EngineError
 from learning.errors import ConfigError, ExperimentError, LearningError, RunFailed
 from learning.registry import adapting_models, grid_models, info, models
@@ -572,9 +572,8 @@ def grid_config(parser: ArgumentParser, args: argparse.Namespace) -> GridConfig:
         given["epoch_scale"] = None
     try:
         return replace(base, **given)
-    except ConfigError as exc:  # "field must ...": the flag's name first
-        field, _, reason = str(exc).partition(" ")
-        parser.error(f"--{field.replace('_', '-')} {reason}")
+    except ConfigError as exc:
+        parser.error(flag_message(exc))
 
 
 def _validate(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
@@ -590,9 +589,8 @@ def adapt_config(parser: ArgumentParser, args: argparse.Namespace) -> adapt.Adap
     is the parser's one-line error."""
     try:
         return adapt.AdaptConfig(**given_values(args, adapt.AdaptConfig, prefix="adapt"))
-    except LearningError as exc:  # "field must ...": the flag's name first
-        field, _, reason = str(exc).partition(" ")
-        parser.error(f"--adapt-{field} {reason}")
+    except LearningError as exc:
+        parser.error(flag_message(exc, prefix="adapt"))
 
 
 def train_options(args: argparse.Namespace, grid: GridConfig) -> dict[str, dict[str, Any]]:

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from doors.config_flags import add_flags, boolean, field_docs, given_values
+from doors.config_flags import add_flags, boolean, field_docs, flag_message, given_values
 
 
 @dataclass(frozen=True)
@@ -114,3 +114,9 @@ def test_boolean_names_what_it_expected():
     assert boolean("True") is True and boolean("0") is False
     with pytest.raises(argparse.ArgumentTypeError, match="expected true or false, got 'y'"):
         boolean("y")
+
+
+def test_a_fields_error_names_its_flag():
+    error = ValueError("max_doors must be at least 1, got 0")
+    assert flag_message(error) == "--max-doors must be at least 1, got 0"
+    assert flag_message(error, prefix="adapt") == "--adapt-max-doors must be at least 1, got 0"
