@@ -32,8 +32,7 @@ import numpy as np
 
 import doors
 from doors.errors import require
-from planning.errors import PhysicsSetupError
-from planning.grasp import GRAVITY, GripperConstants
+from planning.grasp import GRAVITY, GripperConstants, check_start, path_at_steps
 
 p = require("pybullet", "physics")
 
@@ -169,9 +168,8 @@ class BulletDoorSim:
         """Create the hand at ``start`` [m] and grasp the handle at ``pivot`` (the grasp point in
         the handle link's centre-of-mass frame) with a constraint of the grasp's strength."""
         k, c = self.constants, self.client
-        mass = k.hand_mass_ratio * (params.door_mass + params.handle_mass)
-        omega = 2 * np.pi * k.hand_frequency
-        stiffness, damping = mass * omega**2, 2 * k.hand_damping_ratio * mass * omega
+        mass, stiffness = k.hand_mass(params), k.hand_stiffness(params)
+        damping = 2 * k.hand_damping_ratio * mass * (2 * np.pi * k.hand_frequency)
         weight = np.array([0.0, 0.0, mass * GRAVITY])
         hand = p.createMultiBody(baseMass=mass, basePosition=start.tolist(), physicsClientId=c)
         p.changeDynamics(hand, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
@@ -180,19 +178,18 @@ class BulletDoorSim:
             physicsClientId=c,
         )  # fmt: skip
         # PyBullet clamps each of the constraint's three rows at maxForce.
-        strength = k.slide_fraction * stiffness * grasp_tolerance
-        p.changeConstraint(grasp, maxForce=strength, physicsClientId=c)
+        p.changeConstraint(
+            grasp, maxForce=k.grasp_strength(stiffness, grasp_tolerance), physicsClientId=c
+        )
         return _Hand(hand, grasp, stiffness, damping, weight)
 
     def _step_targets(self, times: np.ndarray, path: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The path at the end of every physics step until it ends, (steps, 3) positions [m]
         interpolated and (steps, 3) velocities [m/s] differenced."""
-        k = self.constants
-        n_path = max(1, int(np.ceil(times[-1] / k.time_step)))
-        step_times = np.minimum(np.arange(1, n_path + 1) * k.time_step, times[-1])
-        target = np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
-        target_velocity = np.gradient(target, k.time_step, axis=0) if n_path > 1 else 0 * target
-        return target, target_velocity
+        step = self.constants.time_step
+        target = path_at_steps(times, path, step)
+        velocity = np.gradient(target, step, axis=0) if len(target) > 1 else 0 * target
+        return target, velocity
 
     # Simulation --------------------------------------------------------------------------------
     def run(
@@ -213,10 +210,7 @@ class BulletDoorSim:
         load_seconds = time.perf_counter() - start
 
         grasp0, pivot = self._handle_state(body, handle)
-        if np.linalg.norm(grasp0 - path[0]) > 1e-6 * max(1.0, params.width):
-            raise PhysicsSetupError(
-                f"the path starts at {path[0]}, but PyBullet's grasp point is at {grasp0}"
-            )
+        check_start("PyBullet", grasp0, path, params)
         hand = self._attach_hand(params, body, handle, path[0], pivot, grasp_tolerance)
         # After the path's end the hand holds its last point at rest while the door settles.
         target, target_velocity = self._step_targets(times, path)

@@ -5,6 +5,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+import doors
+from planning.errors import PhysicsSetupError
+
 GRAVITY = 9.81
 """[m/s²] along -z. The hinge is vertical, so gravity does no work on the door; it is kept so
 that the joint carries the leaf's weight as it would on a real board."""
@@ -37,3 +42,34 @@ class GripperConstants:
     """Longest time the door is left to come to rest after the path ends [s]."""
     rest_speed: float = 1e-3
     """Door angular speed below which it counts as at rest [rad/s]."""
+
+    def hand_mass(self, params: doors.DoorParams) -> float:
+        """The hand's mass [kg]: ``hand_mass_ratio`` times the leaf's and the handle's."""
+        return self.hand_mass_ratio * (params.door_mass + params.handle_mass)
+
+    def hand_stiffness(self, params: doors.DoorParams) -> float:
+        """The stiffness [N/m] of the hand's PD loop, ``K = m (2 pi f)^2``."""
+        return self.hand_mass(params) * (2 * np.pi * self.hand_frequency) ** 2
+
+    def grasp_strength(self, stiffness: float, grasp_tolerance: float) -> float:
+        """The force [N] beyond which the bar slides in the fingers (:attr:`slide_fraction`)."""
+        return self.slide_fraction * stiffness * grasp_tolerance
+
+
+def path_at_steps(times: np.ndarray, path: np.ndarray, time_step: float) -> np.ndarray:
+    """The path (T, 3) [m] sampled at ``times`` (T,) [s], interpolated at the end of every
+    physics step of ``time_step`` [s] until it ends: (steps, 3)."""
+    n = max(1, int(np.ceil(times[-1] / time_step)))
+    step_times = np.minimum(np.arange(1, n + 1) * time_step, times[-1])
+    return np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
+
+
+def check_start(
+    engine: str, grasp0: np.ndarray, path: np.ndarray, params: doors.DoorParams
+) -> None:
+    """A :class:`~planning.errors.PhysicsSetupError` unless the path starts at the engine's
+    grasp point ``grasp0`` (the door's frames agree across engines to well below 1 µm)."""
+    if np.linalg.norm(grasp0 - path[0]) > 1e-6 * max(1.0, params.width):
+        raise PhysicsSetupError(
+            f"the path starts at {path[0]}, but {engine}'s grasp point is at {grasp0}"
+        )

@@ -27,8 +27,7 @@ import numpy as np
 
 import doors
 from doors.errors import require
-from planning.errors import PhysicsSetupError
-from planning.grasp import GRAVITY, GripperConstants
+from planning.grasp import GRAVITY, GripperConstants, check_start, path_at_steps
 
 mujoco = require("mujoco", "physics")
 
@@ -76,22 +75,15 @@ class MujocoDoorSim:
         handle = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "handle")
         hinge = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hinge")]
         grasp0 = data.xpos[handle].copy()
-        if np.linalg.norm(grasp0 - path[0]) > 1e-6 * max(1.0, params.width):
-            raise PhysicsSetupError(
-                f"the path starts at {path[0]}, but MuJoCo's grasp point is at {grasp0}"
-            )
+        check_start("MuJoCo", grasp0, path, params)
         door_mass = params.door_mass + params.handle_mass
-        stiffness = k.hand_mass_ratio * door_mass * (2 * np.pi * k.hand_frequency) ** 2
+        stiffness = k.hand_stiffness(params)
         damping = 2 * k.hand_damping_ratio * np.sqrt(stiffness * door_mass)
-        strength = k.slide_fraction * stiffness * grasp_tolerance
-        n_path = max(1, int(np.ceil(times[-1] / TIME_STEP)))
-        step_times = np.minimum(np.arange(1, n_path + 1) * TIME_STEP, times[-1])
-        target = np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
-        n_settle = int(np.ceil(k.settle_time / TIME_STEP))
+        strength = k.grasp_strength(stiffness, grasp_tolerance)
+        target = path_at_steps(times, path, TIME_STEP)
+        n_path, n_settle = len(target), int(np.ceil(k.settle_time / TIME_STEP))
         held, release_time, previous = True, None, grasp0.copy()
-        steps = 0
-        for step in range(n_path + n_settle):
-            steps += 1
+        for step in range(n_path + n_settle):  # noqa: B007 (step is read after the loop)
             hand = target[min(step, n_path - 1)]
             grasp = data.xpos[handle].copy()
             data.qfrc_applied[:] = 0.0
@@ -117,5 +109,5 @@ class MujocoDoorSim:
             displacement=float(np.linalg.norm(data.xpos[handle] - grasp0)),
             q_final=float(data.qpos[hinge]),
             release_time=release_time,
-            steps=steps,
+            steps=step + 1,
         )
