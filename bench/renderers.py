@@ -24,8 +24,8 @@ from learning.errors import LearningError
 with needs_extra(__name__, "learning"):
     from doors.data.integrity import read_split
     from doors.data.keypoints import KEYPOINTS
+    from doors.data.mujoco_render import render_stored_views
     from doors.data.store import open_store, open_test_split, read_config
-    from learning.adapt.store import mujoco_images
 
 PROG = "python -m bench.renderers"
 READ = ("handle_offset", "width")
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     n = min(args.doors if args.frontend else args.sheet, config.n_test)
     m = config.images
     stored = read_split(split, "images", slice(n))
-    rendered = mujoco_images(config, n, m, progress=True)
+    rendered = render_stored_views(config, "test", n, m, progress=True)
     out = Path(args.out)
     contact_sheet(stored[: args.sheet], rendered[: args.sheet], out / "contact_sheet.png")
     if args.frontend:

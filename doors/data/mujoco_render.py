@@ -5,7 +5,8 @@ door, at the same camera poses, size and field of view as :class:`doors.data.ren
 uint8, as ``DoorRenderer.render_views`` does, from the project's MJCF (:func:`doors.door_mjcf`):
 the geometry, the colours and the hinge angle are the door's; the lighting and the background are
 MuJoCo's (its head light, a black sky), which is the point: a model trained on pyrender's images
-meets the images of another renderer. :func:`render_doors` renders many doors at once. Needs the
+meets the images of another renderer. :meth:`~MujocoRenderer.render_doors` renders many doors at
+once, :func:`render_stored_views` a store's own views. Needs the
 ``physics`` extra and EGL.
 
 MuJoCo's EGL context and pyrender's do not live together in one process (pyrender's renders
@@ -26,12 +27,31 @@ from collections.abc import Sequence
 import numpy as np
 
 from doors.data.cameras import Camera
+from doors.data.store import GenerateConfig
 from doors.errors import RenderError, require
 from doors.mjcf import door_mjcf
 from doors.params import DoorParams
 
 View = tuple[DoorParams, "np.ndarray | Sequence[float]", Sequence[Camera]]
 """One door's parameters, hinge angles [rad] and cameras, as ``door_views`` gives them."""
+
+
+def render_stored_views(
+    config: GenerateConfig, split: str, n_doors: int, images_per_door: int, progress: bool = False
+) -> np.ndarray:
+    """The first ``n_doors`` doors of a store's ``split``, their first ``images_per_door``
+    views as MuJoCo renders them, (n_doors, m, H, W, 3) uint8: the store's own views
+    (``door_views``: the same doors, hinge angles and cameras) at its resolution."""
+    from tqdm import tqdm
+
+    from doors.data.generation import door_views
+
+    m = images_per_door
+    views = []
+    for i in tqdm(range(n_doors), desc="views", unit="door", leave=False, disable=not progress):
+        params, angles, cameras = door_views(config, split, i)
+        views.append((params, angles[:m], cameras[:m]))
+    return np.stack(MujocoRenderer(config.resolution, config.resolution).render_doors(views))
 
 
 class MujocoRenderer:

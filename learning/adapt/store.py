@@ -48,35 +48,20 @@ def load_test_doors(
 ) -> Doors:
     """The first ``max_doors`` test doors (:func:`learning.test_doors.read_doors`), with their
     ``doors.DoorParams`` for the simulator; given the store's ``rendered_by`` configuration,
-    their images rendered afresh by MuJoCo (:func:`mujoco_images`) instead of the stored ones."""
+    their images rendered afresh by MuJoCo (``doors.data.mujoco_render.render_stored_views``)
+    instead of the stored ones."""
     doors = slice(n_test_doors(split, max_doors))
     batch = read_doors(split, doors, images_per_door, door_params=True)
     images = batch.images
     if rendered_by is not None:
-        images = mujoco_images(rendered_by, len(images), images_per_door, progress)
+        from doors.data.mujoco_render import render_stored_views  # [physics], named if missing
+
+        images = render_stored_views(rendered_by, "test", len(images), images_per_door, progress)
     return Doors(
         images=images,
         params=list(batch.door_params or ()),
         optimal_reward=batch.optimal_reward.astype(np.float64),
     )
-
-
-def mujoco_images(
-    config: GenerateConfig, n_doors: int, images_per_door: int, progress: bool = False
-) -> np.ndarray:
-    """The first ``n_doors`` test doors' first ``images_per_door`` views as MuJoCo renders
-    them (m, H, W, 3) uint8 per door: the store's views (``doors.data.generation.door_views``:
-    the same doors, hinge angles and cameras) at the store's resolution."""
-    from doors.data.generation import door_views
-    from doors.data.mujoco_render import MujocoRenderer  # the [physics] extra, named if missing
-
-    m = images_per_door
-    views = []
-    for i in tqdm(range(n_doors), desc="views", unit="door", leave=False, disable=not progress):
-        params, angles, cameras = door_views(config, "test", i)
-        views.append((params, angles[:m], cameras[:m]))
-    out = MujocoRenderer(config.resolution, config.resolution).render_doors(views)
-    return np.stack(out)
 
 
 def failed_doors(result: dict[str, Any], params: Sequence[DoorParams]) -> list[dict[str, Any]]:

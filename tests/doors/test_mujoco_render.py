@@ -18,13 +18,19 @@ def test_mujoco_draws_the_door_where_pyrender_does():
     ours = MujocoRenderer(64, 64).render_views(params, angles, cameras)
     with DoorRenderer(64, 64) as renderer:
         theirs = renderer.render_views(params, angles, cameras)
+        further_open = renderer.render_views(params, angles + 0.4, cameras)
     assert ours.shape == theirs.shape and ours.dtype == np.uint8
     # The door and its board cover the same pixels in both: the same cameras and hinge angles.
     background = np.round(np.asarray(BACKGROUND) * 255)
-    theirs_fg = np.abs(theirs.astype(float) - background).sum(-1) > 6
-    ours_fg = ours.sum(-1) > 0  # MuJoCo's sky is black
-    iou = (theirs_fg & ours_fg).sum((1, 2)) / (theirs_fg | ours_fg).sum((1, 2))
-    assert iou.min() > 0.98, iou  # the door 0.4 rad further open gives 0.83-1.0
+
+    def overlap(pyrender_images: np.ndarray) -> np.ndarray:
+        """Per view, the IoU of pyrender's foreground with MuJoCo's (whose sky is black)."""
+        theirs_fg = np.abs(pyrender_images.astype(float) - background).sum(-1) > 6
+        ours_fg = ours.sum(-1) > 0
+        return (theirs_fg & ours_fg).sum((1, 2)) / (theirs_fg | ours_fg).sum((1, 2))
+
+    assert overlap(theirs).min() > 0.98, overlap(theirs)
+    assert overlap(further_open).min() < 0.98  # the check tells a 0.4 rad error apart
     assert not np.array_equal(ours, theirs)  # another renderer: other light, other background
 
 
