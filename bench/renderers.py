@@ -26,6 +26,7 @@ with needs_extra(__name__, "learning"):
     from doors.data.keypoints import KEYPOINTS
     from doors.data.mujoco_render import render_stored_views
     from doors.data.store import open_store, open_test_split, read_config
+    from learning.frontend import GEOMETRY, load_reader
 
 PROG = "python -m bench.renderers"
 READ = ("handle_offset", "width")
@@ -37,8 +38,6 @@ def frontend_errors(
 ) -> dict[str, Any]:
     """The front-end's keypoint error [px] (median per keypoint over the visible labels) and
     geometry error [spread] of ``images`` (n, m, 64, 64, 3) of the first test doors."""
-    from learning.frontend import GEOMETRY, load_reader
-
     reader = load_reader(frontend_dir)
     reading = reader.read(images)
     labels = read_split(split, "keypoints", slice(n))[:, :m]
