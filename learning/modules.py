@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor, nn
 from torch.distributions import Normal, kl_divergence
-from torch.nn.functional import avg_pool2d, interpolate, softplus
+from torch.nn.functional import conv2d, interpolate, softplus
 
 
 def mlp(sizes: Sequence[int]) -> nn.Sequential:
@@ -140,10 +140,18 @@ def prepare_images(images: Tensor, size: int) -> Tensor:
     height, width = x.shape[-2:]
     if (height, width) != (size, size):
         if height == width and height % size == 0:
-            x = avg_pool2d(x, height // size)
+            x = block_mean(x, height // size)
         else:
             x = interpolate(x, size=(size, size), mode="bilinear", antialias=True)
     return x.mul_(1.0 / 255.0).reshape(*lead, 3, size, size)
+
+
+def block_mean(x: Tensor, factor: int) -> Tensor:
+    """The mean of each ``factor`` x ``factor`` pixel block of integer-valued images (N, C, H,
+    W): ``avg_pool2d(x, factor)`` to the bit (sums of integers are exact in any order), as a
+    per-channel convolution with a kernel of ones, about four times faster on CPU."""
+    ones = x.new_ones(x.shape[1], 1, factor, factor)
+    return conv2d(x, ones, stride=factor, groups=x.shape[1]).div_(factor * factor)
 
 
 class ImageEncoder(nn.Module):
