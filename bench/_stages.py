@@ -27,8 +27,9 @@ from types import ModuleType
 import numpy as np
 
 import doors
-from bench._measure import in_fresh_process, median_seconds, usable_cpus
+from bench._measure import in_fresh_process, median_seconds
 from bench.errors import StageSkipped
+from doors.environment import usable_cpus
 from doors.errors import RenderError
 
 PRESET = "busybox"
@@ -452,6 +453,7 @@ def training(sizes: Sizes, workdir: Path) -> list[Figure]:
         ]
         for model in ("ssnp", "ns")
     }  # fmt: skip
+    projected = in_fresh_process(_projection_in_child, str(data), sizes.learning_repeats).value
     shutil.rmtree(data, ignore_errors=True)
     ssnp = statistics.median(r.value["train_seconds"] for r in runs["ssnp"])
     pre = statistics.median(r.value["pretrain_seconds"] for r in runs["ns"])
@@ -467,6 +469,39 @@ def training(sizes: Sizes, workdir: Path) -> list[Figure]:
                "epoch proportions"),
         Figure("training run peak RSS (SSNP)", max(r.peak_mib for r in runs["ssnp"]), "MiB",
                "a whole learning.train run, data loading included"),
+    ] + _projection_figures(projected)  # fmt: skip
+
+
+def _projection_in_child(data: str, steps: int) -> dict:
+    """``bench.grid_projection``'s projection of the paper's grid from steps timed on ``data``."""
+    from bench.grid_projection import projection
+
+    return projection(data, n_doors=8000, cores=2, steps=steps, epochs={})
+
+
+def _projection_figures(projected: dict) -> list[Figure]:
+    """Each model's phases in images (or doors) per second, one thread, and the paper's grid
+    projected onto 2 one-thread workers, with and without the shared label-free phases."""
+    figures = []
+    for key, phase_costs in projected["phases"].items():
+        model, images = key.rsplit("_m", 1)
+        for phase, cost in phase_costs.items():
+            per_step = cost["images_per_step"] or cost["doors_per_step"]
+            unit = "images" if cost["images_per_step"] else "doors"
+            figures.append(
+                Figure(f"{model} {phase}, {images} images per door: {unit} per second",
+                       per_step / cost["step_seconds"], "1/s",
+                       f"1 thread, {1e3 * cost['step_seconds']:.1f} ms per step of "
+                       f"{cost['doors_per_step']} doors")
+            )  # fmt: skip
+    shared, unshared = projected["makespan_minutes"], projected["makespan_minutes_unshared"]
+    return figures + [
+        Figure("paper's grid, projected training time on 2 one-thread workers", shared, "min",
+               f"{projected['one_thread_hours']:.2f} h of one-thread steps over 54 runs of 8000 "
+               "doors (bench.grid_projection); label-free phases shared"),
+        Figure("the same, every label-free phase trained by every run", unshared, "min",
+               "as the grid trained before learning.phase_cache"),
+        Figure("shared / unshared", shared / unshared, "×", "same step times"),
     ]  # fmt: skip
 
 

@@ -9,6 +9,10 @@
   one thread and with torch's default (one per core).
 - ``predict``: ``Predictor.predict`` for one door (10 images, 10 context pairs, 100 candidate
   actions), milliseconds, median over the calls; also with an empty context.
+- ``jobs`` (only with ``--jobs N ...``): N processes taking one-thread steps at once, as
+  ``learning.experiments --jobs N`` trains N runs; each one's step time against one process
+  alone (the slowdown that two runs at once cost each other), and the images per second of all
+  N together, beside one process with N threads.
 - ``run`` (only with ``--run``): ``python -m learning.train`` with default settings on ``--data``
   (into a temporary directory), its ``train_seconds`` and the wall time of the whole call.
 
@@ -20,11 +24,13 @@ several threads, threads waiting for a descheduled peer also burn CPU time).
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import statistics
 import tempfile
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -83,6 +89,38 @@ def bench_step(repeats: int, threads: int) -> dict[str, float]:
     }
 
 
+def _step_in_process(repeats: int, barrier: Any, queue: Any) -> None:
+    barrier.wait()  # every process starts its steps together
+    queue.put(bench_step(repeats, threads=1)["step_ms_1t"])
+
+
+def bench_jobs(jobs: int, repeats: int) -> dict[str, float]:
+    """``jobs`` processes of one-thread steps at once: the median of their step times, its
+    ratio to one process alone, and all of them together in images per second."""
+    context = multiprocessing.get_context("spawn")
+    alone = statistics.median(_steps_at_once(context, 1, repeats))
+    together = statistics.median(_steps_at_once(context, jobs, repeats))
+    return {
+        f"step_ms_{jobs}jobs": together,
+        f"slowdown_{jobs}jobs": together / alone,
+        f"images_per_second_{jobs}jobs": jobs * 320 * 1e3 / together,
+    }
+
+
+def _steps_at_once(context: Any, jobs: int, repeats: int) -> list[float]:
+    barrier, queue = context.Barrier(jobs), context.Queue()
+    processes = [
+        context.Process(target=_step_in_process, args=(repeats, barrier, queue))
+        for _ in range(jobs)
+    ]
+    for process in processes:
+        process.start()
+    times = [queue.get() for _ in processes]
+    for process in processes:
+        process.join()
+    return times
+
+
 def bench_predict(repeats: int) -> dict[str, float]:
     torch.manual_seed(0)
     model = build_model("ssnp", ModelConfig(), feature_dim=4)
@@ -133,12 +171,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=20, help="timed training steps")
     parser.add_argument("--run", action="store_true", help="also time one default run")
     parser.add_argument("--data", default="data/doors", help="store for --run")
+    parser.add_argument(
+        "--jobs", type=int, nargs="*", default=[], help="also time N one-thread processes at once"
+    )
     args = parser.parse_args(argv)
+    if any(jobs < 1 for jobs in args.jobs):
+        parser.error("--jobs must be positive")
     figures = {"load_average_before": os.getloadavg()[0]}
     threads = torch.get_num_threads()
     figures.update(bench_step(args.repeats, threads=1))
     figures.update(bench_step(args.repeats, threads=threads))
     figures.update(bench_predict(10 * args.repeats))
+    for jobs in args.jobs:
+        figures.update(bench_jobs(jobs, args.repeats))
+        figures.update(bench_step(args.repeats, threads=jobs))  # one process, N threads
     if args.run:
         figures.update(bench_run(args.data))
     figures["load_average_after"] = os.getloadavg()[0]

@@ -1,0 +1,41 @@
+"""bench.grid_projection: the grid's steps counted as learning.train takes them, shared phases
+paid once."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from bench.grid_projection import PhaseCost, projected_runs, run_steps
+from learning.config import TrainConfig
+from learning.experiments import RunSpec
+from learning.train import train
+
+
+@pytest.mark.parametrize("model", ["ssnp", "ns"])
+def test_run_steps_are_the_steps_learning_train_takes(model, rendered_store, tmp_path):
+    cfg = TrainConfig(model=model, data=str(rendered_store), labeled=0.5, out=str(tmp_path),
+                      epochs=2, finetune_epochs=3, batch_size=2, threads=1)  # fmt: skip
+    run = train(cfg, progress=False)
+    lines = [json.loads(line) for line in (run / "metrics.jsonl").read_text().splitlines()]
+    taken: dict[str, int] = {}
+    for line in lines:
+        doors = round(line["doors_per_second"] * line["seconds"])
+        taken[line["phase"]] = taken.get(line["phase"], 0) + math.ceil(doors / cfg.batch_size)
+    counted = run_steps(RunSpec(model, 0.5, 0, 2), 5, {}, base=cfg)
+    assert {part.phase: part.steps for part in counted} == taken
+    assert [part.shared_as is not None for part in counted] == [model == "ns", False][: len(taken)]
+
+
+def test_a_shared_phase_is_paid_by_the_first_run_of_its_seed():
+    cost = PhaseCost(step_seconds=1.0, validate_seconds_per_door=0.0, doors_per_step=32,
+                     images_per_step=320)  # fmt: skip
+    costs = {("ns", 10): {"pretrain": cost, "finetune": cost}}
+    specs = [RunSpec("ns", f, seed, 10) for f in (0.1, 0.5) for seed in (0, 1)]
+    shared = projected_runs(specs, costs, 8000, {})
+    unshared = projected_runs(specs, costs, 8000, {}, shared=False)
+    pretrain = next(p.steps for p in run_steps(specs[0], 8000, {}) if p.phase == "pretrain")
+    assert shared[:2] == unshared[:2]  # each seed's first run trains it
+    assert [u - s for u, s in zip(unshared[2:], shared[2:], strict=True)] == [pretrain] * 2
