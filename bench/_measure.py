@@ -18,7 +18,6 @@ from __future__ import annotations
 import datetime
 import multiprocessing
 import os
-import platform
 import queue as queue_module
 import resource
 import statistics
@@ -31,6 +30,7 @@ from importlib import metadata
 from typing import Any
 
 from bench.errors import FreshProcessError
+from doors.environment import environment
 
 LIBRARIES = (
     "numpy",
@@ -112,26 +112,6 @@ def in_fresh_process(function: Callable[..., Any], *args: Any) -> FreshRun:
     return FreshRun(value, own, children)
 
 
-def cpu_model() -> str:
-    """The CPU's model name (Linux ``/proc/cpuinfo``), else what ``platform`` knows."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as info:
-            for line in info:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine() or "unknown"
-
-
-def usable_cpus() -> int:
-    """CPUs this process may run on (its affinity), which is what a worker pool can use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
 def now() -> str:
     """The current time, UTC, to the minute."""
     return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
@@ -147,10 +127,7 @@ def machine() -> dict[str, Any]:
             versions[name] = "not installed"
     return {
         "date": now(),
-        "cpu": cpu_model(),
         "cpu_count": os.cpu_count(),
-        "usable_cpus": usable_cpus(),
-        "platform": platform.platform(),
-        "python": platform.python_version(),
+        **environment(),
         "libraries": versions,
     }

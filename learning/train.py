@@ -32,6 +32,7 @@ import numpy as np
 from doors.atomic import save_torch, write_json, write_text
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.config_flags import add_flags, given_values
+from doors.environment import environment
 from learning.errors import ConfigError, LearningError, RunDirError, TrainingError
 from learning.registry import info
 
@@ -361,7 +362,8 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
 
 
 def _summary(run: Run) -> dict[str, Any]:
-    """``summary.json``: what was trained, for how long, and its best validation epoch."""
+    """``summary.json``: what was trained, for how long, its best validation epoch, and the
+    threads and environment (doors.environment) it was trained with."""
     cfg, state, seconds = run.plan.cfg, run.state, run.state["seconds"]
     summary = {
         "model": cfg.model,
@@ -373,6 +375,10 @@ def _summary(run: Run) -> dict[str, Any]:
         "best_val_rmse": state["best_val_rmse"],
         "device": str(run.plan.device),
         **{k: v for k, v in run.data_info.items() if k.startswith("n_")},
+        # What the result may depend on beyond the configuration: the torch threads the run
+        # used (config.json's threads 0 means torch's default) and the machine's arithmetic.
+        "threads": torch.get_num_threads(),
+        "environment": environment(),
     }
     if info(cfg.model).pretrains:  # an image phase and a reward phase
         summary["pretrain_seconds"] = seconds.get("pretrain", 0.0)

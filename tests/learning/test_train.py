@@ -139,6 +139,11 @@ def test_cli_run_directory_and_existing_run(store, tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert (summary["model"], summary["labeled"], summary["seed"]) == ("ssnp", 0.5, 0)
     assert summary["train_seconds"] > 0
+    # The threads it ran with and the arithmetic's environment, beside the configuration.
+    assert summary["threads"] == torch.get_num_threads() >= 1
+    environment = summary["environment"]
+    assert environment["torch"] == torch.__version__ and environment["numpy"] == np.__version__
+    assert environment["cpu"] and environment["torch_threads"] == summary["threads"]
     # An existing run is not touched without --resume/--overwrite.
     capsys.readouterr()
     assert main(argv) == 2
