@@ -157,12 +157,16 @@ def score_batch(model: RewardPredictor, batch: DoorBatch, max_context: int) -> D
 
 
 def summarise(scores: DoorScores) -> dict[str, Any]:
-    """Means over doors and their 95 % half-widths, as JSON-ready lists indexed by ``x``."""
+    """Means over doors and their 95 % half-widths, as JSON-ready lists indexed by ``x``; and
+    each door's regret and RMSE (``regret_doors``, ``rmse_doors``: one list per door, indexed
+    by ``x``, to 6 decimals), which comparisons paired by test door read."""
     out: dict[str, Any] = {}
     for name in ("regret", "regret_optimum", "rmse"):
         values = getattr(scores, name)
         out[name] = values.mean(axis=0).tolist()
         out[f"{name}_ci"] = np.atleast_1d(ci95(values, axis=0)).tolist()
+    for name in ("regret", "rmse"):
+        out[f"{name}_doors"] = np.round(getattr(scores, name), 6).tolist()
     return out
 
 

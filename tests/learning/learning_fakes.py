@@ -165,7 +165,7 @@ def fake_metrics(model: str, labeled: float, seed: int, images_per_door: int, n_
     curves = {
         "ssnp": 0.30 * np.exp(-x / 1.5) + 0.10,
         "np": 0.50 * np.exp(-x / 6.0) + 0.05,
-        "ns": np.full(n_x, 0.38),
+        "ns": np.full(n_x, 0.39),
         "oracle": np.full(n_x, 0.06),
         "probe": np.full(n_x, 0.2),
         "ssnp-geo": 0.05 * np.exp(-x / 1.5) + 0.05,

@@ -52,6 +52,11 @@ def test_constant_predictor_scores_the_mean_regret_of_a_random_candidate(store):
     assert metrics["random_regret"] == pytest.approx(expected)
     per_door = ((best - cand) / best).mean(1)
     assert metrics["regret_ci"][0] == pytest.approx(1.96 * per_door.std(ddof=1) / np.sqrt(7))
+    # Each door's own numbers, for comparisons paired by door: the curves are their means.
+    doors = np.array(metrics["regret_doors"])
+    assert doors.shape == (7, len(metrics["x"]))
+    assert np.allclose(doors[:, 0], per_door, atol=1e-6)
+    assert np.allclose(np.mean(metrics["rmse_doors"], 0), metrics["rmse"], atol=1e-6)
     # RMSE at x = 2: stored actions 2.. and all candidates, against the constant 0.1.
     truth = np.concatenate([np.asarray(split["rewards"])[:, 2:], cand], axis=1)
     door_rmse = np.sqrt(((truth - 0.1) ** 2).mean(1))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 from learning_fakes import fake_metrics, fake_summary
 
@@ -169,3 +170,27 @@ def test_a_pretraining_shared_by_runs_is_counted_once_in_the_grids_total(tmp_pat
     text = (tmp_path / "report.md").read_text()
     hours = (14.0 + 8.0) / 3600
     assert f"All 2 runs together: {hours:.2f} h of training (a pretraining shared" in text
+
+
+def test_claims_need_their_intervals_to_clear_the_bound():
+    results = fake_grid(seeds=(0, 1, 2))
+    for r in results:  # NP's x = 0 regret scattered around the SSNP's over the seeds
+        if r.metrics["model"] == "np":
+            shift = {0: -0.3, 1: 0.0, 2: 0.25}[r.metrics["seed"]] - 0.15
+            r.metrics["regret"] = [0.40 - 0.05 * r.metrics["labeled"] + shift] * 11
+    claim = report.claims(report.Grid(results))[0]
+    assert claim.verdict == "not resolved with 3 seeds"
+    assert "over 3 seeds" in claim.measured
+
+
+def test_a_single_seed_is_judged_over_its_test_doors():
+    results = fake_grid(seeds=(0,))
+    rng = np.random.default_rng(0)
+    for r in results:  # per-door regrets whose means are the curves
+        offsets = rng.normal(0.0, 0.01, (20, 1))
+        curve = np.array(r.metrics["regret"])
+        r.metrics["regret_doors"] = (curve + offsets - offsets.mean()).tolist()
+    claim = report.claims(report.Grid(results))[0]
+    assert claim.verdict == "holds" and "over 20 doors" in claim.measured
+    del results[0].metrics["regret_doors"]  # one run without them: over the one seed
+    assert report.claims(report.Grid(results))[0].verdict.startswith("not resolved with 1 seed")
