@@ -13,7 +13,7 @@ from torch.distributions import Normal
 from learning.config import TrainConfig
 from learning.data import Batch
 from learning.models import build_model, model_class
-from learning.modules import floored_std, kl, masked_mean, prepare_images
+from learning.modules import block_mean, floored_std, kl, masked_mean, prepare_images
 from learning.predictor import predictive_moments
 from learning.registry import REGISTRY, models
 from learning.train import phases
@@ -126,6 +126,15 @@ def test_prepare_images_averages_pixel_blocks():
     block = images[1, 2, 2:4, 4:6, 0].float().mean() / 255
     assert torch.isclose(x[1, 2, 0, 1, 2], block)
     assert prepare_images(images, 8).max() <= 1.0
+
+
+@pytest.mark.parametrize("factor", [2, 3, 4])
+def test_block_mean_is_avg_pool2d_to_the_bit(factor):
+    images = torch.randint(0, 256, (5, 3, 12 * factor, 12 * factor)).float()
+    pooled = block_mean(images, factor)
+    assert torch.equal(pooled, torch.nn.functional.avg_pool2d(images, factor))
+    channels_last = images.contiguous(memory_format=torch.channels_last)  # the stored layout
+    assert torch.equal(block_mean(channels_last, factor), pooled)
 
 
 def test_masked_mean_ignores_masked_rows():
