@@ -10,12 +10,16 @@ export PYOPENGL_PLATFORM ?= egl
 
 .PHONY: setup test lint demo reproduce bench clean
 
-# torch==2.13.0 first: on these machines it is a local CPU build; the `torch>=2.3` range of the
-# `learning` extra (in `all`) is then already satisfied and pip pulls no multi-GB CUDA build.
+# torch first, so that the `torch>=2.3` range of the `learning` extra (in `all`) is already
+# satisfied and pip pulls no other build. On this project's machines the configured index serves
+# torch 2.13.0 as a CPU build; elsewhere PyPI's Linux torch is the multi-GB CUDA build: set
+# TORCH_INDEX=https://download.pytorch.org/whl/cpu (and TORCH_VERSION to one it serves).
+TORCH_VERSION ?= 2.13.0
+TORCH_INDEX ?=
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -m pip install --quiet torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
 	$(PY) -m pip install --quiet -e '.[all,dev]'
 	touch $(STAMP)
 
