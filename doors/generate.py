@@ -19,7 +19,7 @@ from doors.params import PRESETS
 
 with needs_extra(__name__, "data"):  # without it, python -m doors.generate says so in one line
     from doors.data.generation import generate
-    from doors.data.store import SHADINGS, GenerateConfig, open_store, read_config
+    from doors.data.store import APPEARANCES, SHADINGS, GenerateConfig, open_store, read_config
 
 
 def build_parser() -> ArgumentParser:
@@ -32,7 +32,11 @@ def build_parser() -> ArgumentParser:
     parser.add_argument(
         "--out", default="data/doors", help="the store's directory (default: %(default)s)"
     )
-    add_flags(parser, GenerateConfig(), choices={"shading": SHADINGS, "preset": tuple(PRESETS)})
+    add_flags(
+        parser,
+        GenerateConfig(),
+        choices={"shading": SHADINGS, "appearance": APPEARANCES, "preset": tuple(PRESETS)},
+    )
     parser.add_argument(
         "--workers",
         default="auto",

@@ -43,7 +43,7 @@ with needs_extra(__name__, "data"):  # without it, MissingExtra names the data e
     from doors.data.cameras import Camera, sample_views
     from doors.data.integrity import block_digest, complete_blocks, iter_checks
     from doors.data.keypoints import view_keypoints
-    from doors.data.render import DoorRenderer, shared_renderer
+    from doors.data.render import DoorRenderer, random_appearance, shared_renderer
     from doors.data.store import (
         COMPLETE_ARRAY,
         PARAM_FIELDS,
@@ -67,12 +67,14 @@ def door_streams(seed: int, split: str, index: int) -> dict[str, np.random.Gener
     parameters and actions unchanged.
     """
     root = np.random.SeedSequence([int(seed), SPLIT_IDS[split], int(index)])
-    params, views, actions, candidates = root.spawn(4)
+    # Spawned children are numbered: a stream added at the end leaves the others as they were.
+    params, views, actions, candidates, appearance = root.spawn(5)
     return {
         "params": np.random.default_rng(params),
         "views": np.random.default_rng(views),
         "actions": np.random.default_rng(actions),
         "candidates": np.random.default_rng(candidates),
+        "appearance": np.random.default_rng(appearance),
     }
 
 
@@ -135,7 +137,7 @@ def _generate_door(
     n = config.actions
     keypoints, visible = view_keypoints(params, angles, cameras, config.resolution)
     door: dict[str, Any] = {
-        "images": renderer.render_views(params, angles, cameras),
+        "images": renderer.render_views(params, angles, cameras, _appearance(config, streams)),
         "image_angles": angles,
         "keypoints": keypoints,
         "keypoint_visible": visible,
@@ -154,6 +156,13 @@ def _generate_door(
         door["candidate_rewards"] = rewards[n + 1 :]
         door["candidate_outcomes"] = outcomes[n + 1 :]
     return door
+
+
+def _appearance(config: GenerateConfig, streams: dict[str, np.random.Generator]):
+    """The door's look: the fixed one, or its own draw under ``appearance = "randomised"``."""
+    if config.appearance == "fixed":
+        return None
+    return random_appearance(streams["appearance"])
 
 
 # Driver ----------------------------------------------------------------------------------------

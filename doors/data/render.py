@@ -31,6 +31,7 @@ from __future__ import annotations
 import io
 import math
 import os
+from dataclasses import dataclass
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("LP_NUM_THREADS", "0")
@@ -56,12 +57,48 @@ BACKGROUND = (0.3, 0.3, 0.3)
 """RGB of the background behind the board."""
 
 
+@dataclass(frozen=True)
+class Appearance:
+    """How a door looks apart from its geometry and its materials' colours: the light (its
+    direction, baked into the face colours or lighting the lit shader, and the brightness of
+    faces turned away from it), the background, and a tint multiplying every face colour.
+    The default is the dataset's fixed look; :func:`random_appearance` draws another per door
+    (``GenerateConfig.appearance = "randomised"``), so that what a model learns from the images
+    is the door, not one renderer's lighting and palette."""
+
+    light_direction: tuple[float, float, float] = tuple(BAKED_LIGHT_DIRECTION)  # type: ignore[assignment]
+    """Unit vector towards the light, in the closed door's world frame."""
+    ambient: float = BAKED_AMBIENT
+    """Brightness of a face turned away from the light (flat shading)."""
+    background: tuple[float, float, float] = BACKGROUND
+    tint: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    """RGB gains on every face colour (clipped to 1)."""
+
+
+def random_appearance(rng: np.random.Generator) -> Appearance:
+    """A look drawn from ``rng``: a light from the robot's side (any azimuth across the door,
+    from level to overhead), ambient 0.25-0.65, a background of any dim colour, and each
+    colour channel of the door scaled by 0.7-1.3."""
+    direction = np.array([rng.uniform(-1.0, 1.0), rng.uniform(-1.0, -0.2), rng.uniform(0.0, 1.0)])
+    direction /= np.linalg.norm(direction)
+    return Appearance(
+        light_direction=tuple(float(v) for v in direction),  # type: ignore[arg-type]
+        ambient=float(rng.uniform(0.25, 0.65)),
+        background=tuple(float(v) for v in rng.uniform(0.05, 0.6, 3)),  # type: ignore[arg-type]
+        tint=tuple(float(v) for v in rng.uniform(0.7, 1.3, 3)),  # type: ignore[arg-type]
+    )
+
+
 # Scene -----------------------------------------------------------------------------------------
-def _triangle_soup(urdf: yourdfpy.URDF, nodes: list[str], frame: str, lit: bool):
+def _triangle_soup(
+    urdf: yourdfpy.URDF, nodes: list[str], frame: str, lit: bool, appearance: Appearance
+):
     """Positions, colours and (if lit) normals of the faces of ``nodes``, in ``frame``.
 
     Every triangle gets its own three vertices so that each face keeps its own colour.
     """
+    light = np.asarray(appearance.light_direction)
+    tint = np.asarray(appearance.tint, dtype=np.float32)
     graph = urdf.scene.graph
     positions, colors, normals = [], [], []
     for node in nodes:
@@ -74,9 +111,11 @@ def _triangle_soup(urdf: yourdfpy.URDF, nodes: list[str], frame: str, lit: bool)
         face_normals = mesh.face_normals @ rotation.T
         # yourdfpy has painted each face with the visual's URDF material (from DoorParams).
         rgba = np.asarray(mesh.visual.face_colors, dtype=np.float32) / 255.0
+        if appearance.tint != (1.0, 1.0, 1.0):  # the fixed look stays bit for bit as it was
+            rgba[:, :3] = np.minimum(rgba[:, :3] * tint, 1.0)
         if not lit:
-            shade = BAKED_AMBIENT + (1.0 - BAKED_AMBIENT) * np.clip(
-                face_normals @ BAKED_LIGHT_DIRECTION, 0.0, None
+            shade = appearance.ambient + (1.0 - appearance.ambient) * np.clip(
+                face_normals @ light, 0.0, None
             )
             rgba[:, :3] *= shade[:, None].astype(np.float32)
         positions.append(vertices[mesh.faces].reshape(-1, 3))
@@ -110,7 +149,8 @@ class DoorScene:
     hinge's URDF origin and axis (as read by yourdfpy).
     """
 
-    def __init__(self, params: DoorParams, lit: bool = False):
+    def __init__(self, params: DoorParams, lit: bool = False, appearance: Appearance | None = None):
+        appearance = appearance or Appearance()
         if not isinstance(params, DoorParams):
             raise TypeError(f"DoorScene expects DoorParams, got {type(params).__name__}")
         self.params = params
@@ -131,10 +171,12 @@ class DoorScene:
         material = pyrender.MetallicRoughnessMaterial(
             baseColorFactor=(1.0, 1.0, 1.0, 1.0), metallicFactor=0.0, roughnessFactor=1.0
         )
-        self.scene = pyrender.Scene(bg_color=(*BACKGROUND, 1.0), ambient_light=(0.3, 0.3, 0.3))
+        self.scene = pyrender.Scene(
+            bg_color=(*appearance.background, 1.0), ambient_light=(0.3, 0.3, 0.3)
+        )
         meshes = {}
         for frame, nodes in groups.items():
-            positions, colors, normals = _triangle_soup(self.urdf, nodes, frame, lit)
+            positions, colors, normals = _triangle_soup(self.urdf, nodes, frame, lit, appearance)
             primitive = pyrender.Primitive(
                 positions=positions, normals=normals, color_0=colors, material=material
             )
@@ -143,7 +185,7 @@ class DoorScene:
         self.door_node = self.scene.add(meshes[self.moving_frame])
         self.camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=math.radians(45.0)))
         if lit:
-            light_pose = Camera(tuple(BAKED_LIGHT_DIRECTION), (0.0, 0.0, 0.0), 1.0).pose()
+            light_pose = Camera(appearance.light_direction, (0.0, 0.0, 0.0), 1.0).pose()
             self.scene.add(pyrender.DirectionalLight(intensity=3.0), pose=light_pose)
         self.set_angle(0.0)
 
@@ -235,9 +277,10 @@ class DoorRenderer:
                 "rendering needs Mesa's EGL (libegl1, libgl1-mesa-dri) or a GPU driver"
             ) from error
 
-    def scene(self, params: DoorParams) -> DoorScene:
-        """The scene of one door, shaded to match this renderer."""
-        return DoorScene(params, lit=self.lit)
+    def scene(self, params: DoorParams, appearance: Appearance | None = None) -> DoorScene:
+        """The scene of one door, shaded to match this renderer (``appearance``: the dataset's
+        fixed look if None)."""
+        return DoorScene(params, lit=self.lit, appearance=appearance)
 
     def render(self, scene: DoorScene, angle: float, camera: Camera) -> np.ndarray:
         """The image (height, width, 3) uint8 of ``scene`` at hinge angle ``angle`` [rad]."""
@@ -248,11 +291,17 @@ class DoorRenderer:
         color, _ = self._offscreen.render(scene.scene, self.flags)
         return np.array(color)
 
-    def render_views(self, params: DoorParams, angles, cameras: list[Camera]) -> np.ndarray:
+    def render_views(
+        self,
+        params: DoorParams,
+        angles,
+        cameras: list[Camera],
+        appearance: Appearance | None = None,
+    ) -> np.ndarray:
         """Images (m, height, width, 3) uint8 of one door at ``angles`` seen by ``cameras``."""
         if len(angles) != len(cameras):
             raise RenderError(f"{len(angles)} angles but {len(cameras)} cameras")
-        scene = self.scene(params)
+        scene = self.scene(params, appearance)
         out = np.empty((len(angles), self.height, self.width, 3), dtype=np.uint8)
         for i, (angle, camera) in enumerate(zip(angles, cameras, strict=True)):
             out[i] = self.render(scene, angle, camera)

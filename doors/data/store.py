@@ -64,6 +64,7 @@ DIGEST_ARRAY = "block_digest"
 
 
 SHADINGS = ("flat", "lit")
+APPEARANCES = ("fixed", "randomised")
 """The renderer's shading modes (doors.data.render)."""
 
 
@@ -96,6 +97,10 @@ class GenerateConfig:
     """The camera distribution (angles in radians, distances for ``busybox``)."""
     shading: str = "flat"
     """``flat`` (baked light) or ``lit`` (pyrender's lit shader), see doors.data.render."""
+    appearance: str = "fixed"
+    """``fixed``: every door in the same light, colours and background (the paper's dataset);
+    ``randomised``: each door's own, drawn by ``doors.data.render.random_appearance`` from the
+    door's stream (domain randomisation, docs/dataset.md)."""
 
     def __post_init__(self) -> None:
         for name, low in (
@@ -115,6 +120,10 @@ class GenerateConfig:
             raise UnknownPreset(self.preset, tuple(PRESETS))
         if self.shading not in SHADINGS:
             raise InvalidConfig("shading", f"must be 'flat' or 'lit', got {self.shading!r}")
+        if self.appearance not in APPEARANCES:
+            raise InvalidConfig(
+                "appearance", f"must be one of {', '.join(APPEARANCES)}, got {self.appearance!r}"
+            )
         if isinstance(self.views, dict):  # from a stored config
             object.__setattr__(self, "views", ViewDistribution(**_tuples(self.views)))
 

@@ -128,6 +128,23 @@ def test_a_door_depends_only_on_seed_split_and_index(rendered_config):
     assert reseeded["params/json"][0] != whole["params/json"][0]
 
 
+def test_randomised_appearance_changes_the_images_only(rendered_config):
+    randomised = GenerateConfig(**{**rendered_config.to_dict(), "appearance": "randomised"})
+    fixed, a = (
+        generate_block(rendered_config, "train", 0, 3),
+        generate_block(randomised, "train", 0, 3),
+    )
+    for name in ("params/json", "actions", "rewards", "keypoints", "image_angles"):
+        np.testing.assert_array_equal(a[name], fixed[name], err_msg=name)
+    # each door its own look: the background (the top-left corner) differs from door to door
+    corners = {tuple(door[0, 0, 0]) for door in a["images"]}
+    assert len(corners) == 3 and tuple(fixed["images"][0, 0, 0, 0]) not in corners
+    # and a pure function of the door, as everything else
+    np.testing.assert_array_equal(
+        generate_block(randomised, "train", 1, 2)["images"], a["images"][1:2]
+    )
+
+
 def test_more_images_leave_the_doors_and_actions_unchanged(rendered_config):
     more = GenerateConfig(**{**rendered_config.to_dict(), "images": 3})
     a, b = generate_block(rendered_config, "train", 0, 2), generate_block(more, "train", 0, 2)

@@ -10,7 +10,13 @@ import pytest
 
 from doors import DoorKinematics, DoorParams
 from doors.data.cameras import Camera, ViewDistribution, preset_scale, sample_views
-from doors.data.render import BAKED_AMBIENT, DoorRenderer, shared_renderer
+from doors.data.render import (
+    BAKED_AMBIENT,
+    Appearance,
+    DoorRenderer,
+    random_appearance,
+    shared_renderer,
+)
 
 
 @pytest.fixture(scope="module")
@@ -127,6 +133,25 @@ def test_images_depend_on_angle_and_camera(renderer):
     assert (closed != opened).any(axis=-1).mean() > 0.02
     moved = Camera(tuple(np.add(camera.eye, (0.05, 0.0, 0.0))), camera.target, camera.yfov)
     assert (renderer.render(scene, 0.0, moved) != closed).any(axis=-1).mean() > 0.02
+
+
+def test_an_appearance_sets_the_background_light_and_tint(renderer):
+    params = door(5)
+    angles, cameras = sample_views(np.random.default_rng(2), params, 2)
+    fixed = renderer.render_views(params, angles, cameras)
+    assert np.array_equal(renderer.render_views(params, angles, cameras, Appearance()), fixed)
+    red = Appearance(background=(1.0, 0.0, 0.0))
+    assert tuple(renderer.render_views(params, angles, cameras, red)[0, 0, 0]) == (255, 0, 0)
+    dark = Appearance(light_direction=(0.0, 1.0, 0.0), ambient=0.1, tint=(0.5, 0.5, 0.5))
+    door_pixels = (fixed != fixed[:, :1, :1]).any(-1)  # not the background
+    darker = renderer.render_views(params, angles, cameras, dark)
+    assert darker[door_pixels].mean() < 0.7 * fixed[door_pixels].mean()
+    rng = np.random.default_rng(3)
+    draws = [random_appearance(rng) for _ in range(20)]
+    assert len({d.background for d in draws}) == 20
+    assert all(math.isclose(np.linalg.norm(d.light_direction), 1.0) for d in draws)
+    assert all(d.light_direction[1] < 0 and 0.7 <= min(d.tint) <= max(d.tint) <= 1.3 for d in draws)
+    assert random_appearance(np.random.default_rng(3)) == draws[0]
 
 
 def test_image_shape_dtype_and_lit_shading():
