@@ -29,6 +29,7 @@ NS_FLAT_TOLERANCE = 0.01
 """Claim 3: NS counts as not adapting if its regret moves less than this between x=0 and 10."""
 COMPARABLE_TOLERANCE = 0.02
 """Claim 4: SSNP's regret at most this above NS's counts as comparable."""
+PAIRING = "paired by seed (by test door with one seed)"
 
 
 @dataclass(frozen=True)
@@ -114,7 +115,7 @@ def claim_zero_shot_beats_np(g: Grid) -> Claim:
     return Claim(
         1,
         "At x = 0, SSNP's regret is below NP's at every labeled fraction.",
-        "SSNP − NP regret at x = 0, paired by seed: the 95 % t interval below 0 at every fraction",
+        f"SSNP − NP regret at x = 0, {PAIRING}: the 95 % t interval below 0 at every fraction",
         measured or "no SSNP/NP pair",
         verdict,
     )
@@ -132,7 +133,7 @@ def claim_ssnp_plateaus(g: Grid) -> Claim:
         2,
         f"SSNP's regret stops improving after about {PLATEAU_X} actions at 10 % and 25 % "
         "labeled, while NP keeps improving.",
-        f"SSNP's regret drop from x = {PLATEAU_X} to 10 minus NP's, paired by seed: the 95 % t "
+        f"SSNP's regret drop from x = {PLATEAU_X} to 10 minus NP's, {PAIRING}: the 95 % t "
         "interval below 0 at fractions <= 25 %",
         measured or "no SSNP/NP pair at <= 25 % with x up to 10",
         verdict,
@@ -151,7 +152,8 @@ def claim_ns_does_not_adapt(g: Grid) -> Claim:
     return Claim(
         3,
         "NS does not adapt: its regret barely changes with the number of context actions.",
-        f"NS's regret drop from x = 0 to 10 over seeds: the 95 % t interval within "
+        f"NS's regret drop from x = 0 to 10 over seeds (test doors with one seed): the 95 % t "
+        "interval within "
         f"±{NS_FLAT_TOLERANCE} at every fraction",
         measured or "no NS run",
         verdict,
@@ -168,7 +170,7 @@ def claim_zero_shot_matches_ns(g: Grid) -> Claim:
     return Claim(
         4,
         "At x = 0, SSNP is comparable to NS.",
-        f"SSNP − NS regret at x = 0, paired by seed: the 95 % t interval below "
+        f"SSNP − NS regret at x = 0, {PAIRING}: the 95 % t interval below "
         f"+{COMPARABLE_TOLERANCE} at every fraction",
         measured or "no SSNP/NS pair",
         verdict,

@@ -42,7 +42,12 @@ class Interval:
     units: str
 
     def __str__(self) -> str:
-        return f"{self.mean:+.3f} [{self.low:+.3f}, {self.high:+.3f}] over {self.n} {self.units}"
+        return f"{self.mean:+.3f} [{self.low:+.3f}, {self.high:+.3f}] over {self.n} {self.unit}"
+
+    @property
+    def unit(self) -> str:
+        """``units`` in the singular for one."""
+        return self.units[:-1] if self.n == 1 and self.units.endswith("s") else self.units
 
 
 def interval(differences: Sequence[float] | np.ndarray, units: str) -> Interval:
@@ -76,8 +81,7 @@ def within(iv: Interval, tolerance: float) -> str:
 
 
 def unresolved(iv: Interval) -> str:
-    units = iv.units[:-1] if iv.n == 1 and iv.units.endswith("s") else iv.units
-    return f"not resolved with {iv.n} {units}"
+    return f"not resolved with {iv.n} {iv.unit}"
 
 
 def combine(verdicts: Sequence[str]) -> str:
