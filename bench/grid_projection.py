@@ -1,7 +1,7 @@
 """The grid's training time projected from measured step times, before anyone waits for it.
 
     python -m bench.grid_projection --data data/doors              # the paper's grid, 2 cores
-    python -m bench.grid_projection --data data/doors --epochs ssnp=8
+    python -m bench.grid_projection --data data/doors --epochs ssnp=8 --out projection.json
 
 Each phase of each model (and the SSNP at each ablation image count) is timed on ``--data``:
 ``--steps`` optimiser steps of the phase as ``learning.train`` takes them (the loader's batches,
@@ -30,6 +30,7 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from doors.atomic import write_json
 from doors.cli import ArgumentParser, needs_extra, run_cli
 
 with needs_extra(__name__, "learning"):
@@ -242,12 +243,15 @@ def main(argv: list[str] | None = None) -> int:
         "--epochs", type=_epochs_flag, nargs="*", default=[], metavar="MODEL=N",
         help="a model's epochs instead of its default",
     )  # fmt: skip
+    parser.add_argument("--out", default=None, help="also write the projection here (JSON)")
     args = parser.parse_args(argv)
     if not Path(args.data, "zarr.json").is_file():
         parser.error(f"--data {args.data} is not a door store (python -m doors.generate)")
     if min(args.doors, args.cores, args.steps) < 1:
         parser.error("--doors, --cores and --steps must be positive")
     result = projection(args.data, args.doors, args.cores, args.steps, dict(args.epochs))
+    if args.out:
+        write_json(Path(args.out), result)
     for model, seconds in result["by_model_seconds"].items():
         print(f"{model:>8}: {seconds:7.0f} s of one-thread training")
     print(
