@@ -234,7 +234,9 @@ def _epochs_flag(text: str) -> tuple[str, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(description=__doc__.splitlines()[0])
+    parser = ArgumentParser(
+        prog="python -m bench.grid_projection", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--data", default="data/doors", help="the store the steps are timed on")
     parser.add_argument("--doors", type=int, default=8000, help="training doors of the grid")
     parser.add_argument("--cores", type=int, default=2, help="one-thread workers")

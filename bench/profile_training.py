@@ -203,7 +203,9 @@ def markdown(results: list[dict[str, Any]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(description=__doc__.splitlines()[0])
+    parser = ArgumentParser(
+        prog="python -m bench.profile_training", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--data", default="data/doors", help="the door store")
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch threads")
     parser.add_argument("--models", nargs="+", default=["ssnp", "ns"], choices=["ssnp", "ns"])
