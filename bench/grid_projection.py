@@ -21,6 +21,7 @@ A projection, not a measurement: it leaves out evaluation (about 10 s a run, the
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import statistics
@@ -229,7 +230,9 @@ def projection(
 def _epochs_flag(text: str) -> tuple[str, int]:
     model, _, value = text.partition("=")
     if model not in grid_models() or not value.isdigit() or int(value) < 1:
-        raise ValueError(text)
+        raise argparse.ArgumentTypeError(
+            f"expected MODEL=N, MODEL one of {', '.join(grid_models())} and N >= 1, got {text!r}"
+        )
     return model, int(value)
 
 

@@ -25,6 +25,8 @@ CLIS = {
     "bench.probe_encoders": ([], "data", "torch", "learning"),
     "bench.grid_schedule": ([], "data", "torch", "learning"),
     "bench.readout": ([], "data", "torch", "learning"),
+    "bench.profile_training": ([], "data", "torch", "learning"),
+    "bench.grid_projection": ([], "data", "torch", "learning"),
 }
 
 HEAVY = ("pinocchio", "ruckig", "torch", "pyrender", "trimesh", "yourdfpy", "zarr", "matplotlib")

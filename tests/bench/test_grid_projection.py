@@ -39,3 +39,13 @@ def test_a_shared_phase_is_paid_by_the_first_run_of_its_seed():
     pretrain = next(p.steps for p in run_steps(specs[0], 8000, {}) if p.phase == "pretrain")
     assert shared[:2] == unshared[:2]  # each seed's first run trains it
     assert [u - s for u, s in zip(unshared[2:], shared[2:], strict=True)] == [pretrain] * 2
+
+
+def test_bad_input_is_one_line_and_status_2(rendered_store, tmp_path, cli_error):
+    from bench.grid_projection import main
+    from bench.profile_training import main as profile_main
+
+    assert "is not a door store" in cli_error(main, ["--data", str(tmp_path)])
+    assert "must be positive" in cli_error(main, ["--data", str(rendered_store), "--cores", "0"])
+    assert "expected MODEL=N" in cli_error(main, ["--epochs", "ssnp=0"])
+    assert "is not a door store" in cli_error(profile_main, ["--data", str(tmp_path)])
