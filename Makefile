@@ -39,10 +39,19 @@ demo: setup
 	$(PY) -m learning.experiments --demo --jobs $(JOBS)
 
 # The paper's grid, the deployment and the report into reports/paper: 2 h 29 min on the 2-core
-# CPU with the store generated (docs/results/README.md).
-reproduce: setup
-	$(PY) -m doors.generate --n 8000 --n-test 200 --out data/doors --resume
-	$(PY) -m learning.experiments --data data/doors --out reports/paper --jobs $(JOBS)
+# CPU with the store generated (docs/results/README.md). Each step's start, end, seconds and exit
+# status are appended to REPRODUCE_LOG, the record's timing log.
+REPRODUCE_LOG ?= reports/paper/reproduce_times.log
+timed = start=$$(date -u +%FT%TZ); t0=$$(date +%s); $(1); \
+	status=$$?; echo "$$start $$(date -u +%FT%TZ) $$(( $$(date +%s) - t0 )) s status $$status: $(1)" \
+	>> $(REPRODUCE_LOG); exit $$status
+
+reproduce:
+	@mkdir -p $(dir $(REPRODUCE_LOG))
+	@echo "$$(date -u +%FT%TZ) make reproduce on $$(nproc) CPUs, JOBS=$(JOBS), commit $$(git rev-parse --short HEAD 2>/dev/null)" >> $(REPRODUCE_LOG)
+	$(call timed,$(MAKE) --no-print-directory setup)
+	$(call timed,$(PY) -m doors.generate --n 8000 --n-test 200 --out data/doors --resume)
+	$(call timed,$(PY) -m learning.experiments --data data/doors --out reports/paper --jobs $(JOBS))
 
 bench: setup
 	$(PY) -m bench
