@@ -32,7 +32,7 @@ lint: setup
 test: setup lint
 	$(PY) -m pytest -q
 
-# The whole pipeline on 1000 doors, every model at its default epochs: about 4 minutes on a
+# The whole pipeline on 1000 doors, every model at its default epochs: 4-5 minutes on a
 # 2-core CPU once .venv is built (docs/benchmarks.md).
 demo: setup
 	$(PY) -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo --resume
