@@ -489,7 +489,7 @@ def _projection_figures(projected: dict) -> list[Figure]:
             per_step = cost["images_per_step"] or cost["doors_per_step"]
             unit = "images" if cost["images_per_step"] else "doors"
             figures.append(
-                Figure(f"{model} {phase}, {images} images per door: {unit} per second",
+                Figure(f"{model} {phase}, m = {images} images per door: {unit} per second",
                        per_step / cost["step_seconds"], "1/s",
                        f"1 thread, {1e3 * cost['step_seconds']:.1f} ms per step of "
                        f"{cost['doors_per_step']} doors")
