@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 
 import planning
+from doors import engine as engines
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.config_flags import add_flags, given_values
 from doors.errors import DoorError
@@ -56,6 +57,14 @@ def build_parser() -> ArgumentParser:
         help="where each door's optimum under an --executor engine is cached "
         "(default: %(default)s)",
     )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help="processes (or Ray CPUs) that sweep the doors' optima under an --executor "
+        "engine; the deployment itself runs here (default: %(default)s)",
+    )
+    engines.add_arguments(parser, "--workers")
     return parser
 
 
@@ -75,23 +84,26 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     config = config_from_args(parser, args)
-    for flag in ("max_doors", "images_per_door"):
+    for flag in ("max_doors", "images_per_door", "workers"):
         value = getattr(args, flag)
         if value is not None and value < 1:
             parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
+    engines.check_arguments(parser, args)
     out = Path(args.out) if args.out else Path(args.run) / "adapt"
-    result = adapt_run_dir(
-        args.run,
-        args.data,
-        out,
-        args.strategy,
-        config,
-        preset=args.preset,
-        max_doors=args.max_doors,
-        images_per_door=args.images_per_door,
-        optimum_cache=args.optimum_cache,
-        progress=True,
-    )
+    with engines.make_engine(args.engine, args.workers, args.ray_address) as engine:
+        result = adapt_run_dir(
+            args.run,
+            args.data,
+            out,
+            args.strategy,
+            config,
+            preset=args.preset,
+            max_doors=args.max_doors,
+            images_per_door=args.images_per_door,
+            optimum_cache=args.optimum_cache,
+            progress=True,
+            engine=engine,
+        )
     print(adapt_table(result))
     print(f"-> {out / 'adapt.json'}, {out / 'adapt.png'}")
     return 0

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -27,8 +27,9 @@ import numpy as np
 import planning
 from doors import DoorParams
 from doors.atomic import write_json
+from doors.engine import Engine
 from planning.errors import EngineRunError
-from planning.executors import Executor
+from planning.executors import Executor, make_executor
 
 SCREENED = 2000
 """Random actions per door scored by the analytic model."""
@@ -49,34 +50,70 @@ def sweep_actions(params: DoorParams, preset: str) -> np.ndarray:
     return np.vstack([drawn[best], planning.optimal_action(params)[None]])
 
 
+def sweep(executor: Executor, door: DoorParams, preset: str) -> dict[str, Any]:
+    """One door's cache entry: the best of its sweep under ``executor``, or the engine's error."""
+    actions = sweep_actions(door, preset)
+    try:
+        rewards = executor.rewards(door, actions)
+    except EngineRunError as error:
+        return {"optimum": None, "error": str(error)}
+    best = int(np.argmax(rewards))
+    return {
+        "optimum": float(rewards[best]),
+        "action": actions[best].tolist(),
+        "sweep": {"screened": SCREENED, "executed": len(actions)},
+    }
+
+
+_WORKER_EXECUTORS: dict[tuple[str, str], Executor] = {}
+"""Each worker process's executors, opened on its first door and kept for the others."""
+
+
+def sweep_in_worker(task: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
+    """:func:`sweep` of one door ``(executor name, preset, the door's parameters as a dict)``,
+    in whichever process an engine runs it (a fresh world per try, as every executor does)."""
+    name, preset, door = task
+    if (name, preset) not in _WORKER_EXECUTORS:
+        _WORKER_EXECUTORS[(name, preset)] = make_executor(name, preset)
+    return sweep(_WORKER_EXECUTORS[(name, preset)], DoorParams.from_dict(door), preset)
+
+
+def _sweep_item(item: tuple[int, tuple[str, str, dict[str, Any]]]) -> dict[str, Any]:
+    return sweep_in_worker(item[1])
+
+
 def engine_optima(
     executor: Executor,
     params: Sequence[DoorParams],
     preset: str,
     cache: str | Path,
     progress: Any = None,
+    engine: Engine | None = None,
 ) -> np.ndarray:
     """The optimum (N,) [m] of every door under ``executor``, NaN where its engine failed;
-    ``progress`` wraps the doors' iterable (a tqdm, for instance)."""
+    ``progress`` wraps the doors' iterable (a tqdm, for instance). With ``engine`` (entered by
+    the caller) running its items elsewhere (``doors.engine``: a local pool, Ray), the doors
+    not cached are swept there, each worker opening its own executor of the same name;
+    otherwise here, with ``executor``. The cache is written as each door finishes."""
     path = Path(cache) / f"{executor.name}.json"
     known: dict[str, Any] = json.loads(path.read_text()) if path.is_file() else {}
-    out = np.full(len(params), np.nan)
-    doors = list(enumerate(params))
-    for i, door in progress(doors) if progress else doors:
-        key = door_digest(door)
-        if key not in known:
-            actions = sweep_actions(door, preset)
-            try:
-                rewards = executor.rewards(door, actions)
-                best = int(np.argmax(rewards))
-                known[key] = {
-                    "optimum": float(rewards[best]),
-                    "action": actions[best].tolist(),
-                    "sweep": {"screened": SCREENED, "executed": len(actions)},
-                }
-            except EngineRunError as error:
-                known[key] = {"optimum": None, "error": str(error)}
-            write_json(path, known)
-        value = known[key]["optimum"]
-        out[i] = np.nan if value is None else value
-    return out
+    missing = [i for i, door in enumerate(params) if door_digest(door) not in known]
+    if engine is None or engine.in_process:
+        finished: Iterable[tuple[int, dict[str, Any]]] = (
+            (i, sweep(executor, params[i], preset)) for i in missing
+        )
+    else:
+        tasks = {i: (executor.name, preset, params[i].to_dict()) for i in missing}
+        finished = (
+            (i, entry)
+            for (i, _), entry in engine.map_unordered(
+                _sweep_item,
+                list(tasks.items()),
+                describe=lambda item: f"door {item[0]}",
+            )
+        )
+    for i, entry in progress(finished, total=len(missing)) if progress else finished:
+        known[door_digest(params[i])] = entry
+        write_json(path, known)
+    values = [known[door_digest(door)]["optimum"] for door in params]
+    return np.array([np.nan if v is None else v for v in values], dtype=np.float64)

@@ -22,6 +22,7 @@ from doors import DoorParams
 from doors.atomic import write_json, write_text
 from doors.cli import needs_extra
 from doors.data.store import GenerateConfig, open_store, read_config
+from doors.engine import Engine
 from learning.adapt.config import DEFAULTS, STRATEGIES, AdaptConfig
 from learning.adapt.loop import Doors, Simulator, adapt_run
 from learning.adapt.optima import EXECUTED, SCREENED, engine_optima
@@ -97,10 +98,12 @@ def adapt_run_dir(
     images_per_door: int | None = None,
     optimum_cache: str | Path = DEFAULT_OPTIMUM_CACHE,
     progress: bool = False,
+    engine: Engine | None = None,
 ) -> dict[str, Any]:
     """Load a run, adapt on the dataset's test doors with ``config.executor`` executing the
     tries, write JSON, PNG, MD. Under an engine each door's optimum comes from a sweep in it,
-    cached in ``optimum_cache`` (learning.adapt.optima)."""
+    cached in ``optimum_cache`` (learning.adapt.optima), the doors swept on ``engine``'s
+    workers (``doors.engine``, entered by the caller) when it has any."""
     opened = open_run(run_dir, data_dir, images_per_door)
     rendered_by = read_config(open_store(data_dir)) if config.renderer == "mujoco" else None
     doors = load_test_doors(opened.split, opened.images_per_door, max_doors, rendered_by, progress)
@@ -110,7 +113,7 @@ def adapt_run_dir(
         optimum: dict[str, Any] = {"source": "the store's test/optimal_reward (analytic)"}
         if config.executor != "analytic":
             wrap = partial(tqdm, desc="optima", unit="door", leave=False, disable=not progress)
-            found = engine_optima(executor, doors.params, preset, optimum_cache, wrap)
+            found = engine_optima(executor, doors.params, preset, optimum_cache, wrap, engine)
             doors = dataclasses.replace(doors, optimal_reward=found)
             optimum = {
                 "source": f"the best of a sweep in {config.executor} (learning.adapt.optima)",

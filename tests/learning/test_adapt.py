@@ -353,3 +353,20 @@ def test_engine_optima_are_a_sweep_cached_per_door_and_a_failed_door_has_none(tm
     assert execute.calls == 0 and np.array_equal(again, found, equal_nan=True)
     cached = json.loads((tmp_path / "counting.json").read_text())
     assert cached[optima.door_digest(params[1])]["error"] == "NaN"
+
+
+def test_engine_optima_swept_by_worker_processes_are_the_same(tmp_path):
+    from doors.engine import LocalEngine
+    from planning.executors import make_executor
+
+    params = [DoorParams.sample(np.random.default_rng(s), preset="busybox") for s in range(3)]
+    with make_executor("analytic", "busybox") as executor:
+        here = optima.engine_optima(executor, params, "busybox", tmp_path / "here")
+        with LocalEngine(workers=2) as pool:
+            pooled = tmp_path / "pool"
+            swept = optima.engine_optima(executor, params[:2], "busybox", pooled, None, pool)
+            # the third door only: the first two come from the cache the workers filled
+            more = optima.engine_optima(executor, params, "busybox", pooled, None, pool)
+    assert np.array_equal(swept, here[:2]) and np.array_equal(more, here)
+    cached = json.loads((tmp_path / "pool" / "analytic.json").read_text())
+    assert set(cached) == {optima.door_digest(p) for p in params}
