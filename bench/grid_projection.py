@@ -56,6 +56,7 @@ with needs_extra(__name__, "learning"):
         _action_batches,
         _start,
         _step,
+        budget_epochs,
         cap_labeled_epochs,
         epoch_generator,
         filled_in,
@@ -149,7 +150,7 @@ def run_steps(
                             epochs=epochs.get(spec.model, base.epochs)))  # fmt: skip
     labeled = labeled_mask(n_doors, spec.labeled, spec.seed)
     splits = split_doors(labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
-    cfg = cap_labeled_epochs(cfg, len(splits.labeled))
+    cfg = cap_labeled_epochs(budget_epochs(cfg, splits), len(splits.labeled))
     model = build_model(spec.model, cfg.model_config, feature_dim=4, param_dim=6)
     doors = {
         "all": len(epoch_doors(splits, cfg.run_labeled_repeat)),

@@ -135,6 +135,13 @@ class TrainConfig:
     training, the NS's and the probe's finetuning): its epochs are cut to fit. None: the
     model's entry in learning.registry (7000 for the references, no cap for the others), which
     leaves their 10 % runs as they are and caps their 25 % and 50 % runs."""
+    step_budget: int | None = None
+    """The joint models (the SSNP): train for the fewest epochs whose optimiser steps reach this
+    many, in place of ``epochs`` (resolved by learning.train when it knows the run's doors, and
+    written into config.json's ``epochs``); None: ``epochs``. Ignored by the other models. On
+    the default store 2704 (8 epochs of 338 steps at 10 % labeled) gives 8, 10 and 12 epochs
+    at 10, 25 and 50 %, which keep the published regret at every fraction
+    (docs/results/ssnp_8_epochs/)."""
     labeled_repeat: int | None = None
     """Visits of each labeled door per SSNP epoch; None: round(0.5 / labeled), at least 1
     (so the reward part sees each labeled door about as often as at 50 % labeled)."""
@@ -195,6 +202,11 @@ class TrainConfig:
         _check(
             self.images_per_door is None or self.images_per_door >= 1,
             "images_per_door",
+            "must be at least 1",
+        )
+        _check(
+            self.step_budget is None or self.step_budget >= 1,
+            "step_budget",
             "must be at least 1",
         )
         _check(self.batch_size >= 1, "batch_size", "must be at least 1")

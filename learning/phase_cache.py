@@ -45,6 +45,7 @@ LABEL_FREE_IGNORED = (
     "finetune_epochs",
     "labeled_steps",
     "labeled_repeat",
+    "step_budget",
     "action_steps",
     "val_fraction",
     "workers",

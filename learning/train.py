@@ -220,7 +220,7 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
             f"no labeled training doors at --labeled {cfg.labeled} among "
             f"{len(splits.all) + len(splits.val)} doors; label more doors"
         )
-    cfg = cap_labeled_epochs(cfg, len(splits.labeled))
+    cfg = cap_labeled_epochs(budget_epochs(cfg, splits), len(splits.labeled))
     readings = frontend_readings(cfg, len(dataset)) if info(cfg.model).frontend else None
     return Plan(cfg, out, device, dataset, splits, checkpoint, readings)
 
@@ -253,6 +253,16 @@ def filled_in(cfg: TrainConfig) -> TrainConfig:
         labeled_repeat=cfg.run_labeled_repeat,
         labeled_steps=cfg.run_labeled_steps,
     )
+
+
+def budget_epochs(cfg: TrainConfig, splits: DoorSplits) -> TrainConfig:
+    """``cfg`` with a joint model's ``epochs`` set by its ``step_budget``: the fewest epochs
+    over the run's epoch doors (labeled repeats included) whose steps reach the budget."""
+    if cfg.step_budget is None or not info(cfg.model).joint:
+        return cfg
+    doors = len(epoch_doors(splits, cfg.run_labeled_repeat))
+    steps_per_epoch = math.ceil(doors / cfg.batch_size)
+    return dataclasses.replace(cfg, epochs=max(1, math.ceil(cfg.step_budget / steps_per_epoch)))
 
 
 def cap_labeled_epochs(cfg: TrainConfig, n_labeled: int) -> TrainConfig:

@@ -13,7 +13,7 @@ from learning.errors import ConfigError
 RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 
 
-ADDED_SINCE = {"frontend": None, "phase_cache": None}
+ADDED_SINCE = {"frontend": None, "phase_cache": None, "step_budget": None}
 """Fields added after some committed runs, with the value those runs were trained with (their
 default): ``frontend`` is read only by the -geo models; ``phase_cache`` changes no value. The
 committed files are left as their runs wrote them."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 
 import numpy as np
 import pytest
@@ -18,7 +19,8 @@ import learning.train
 from doors.config_flags import field_docs
 from doors.data.dataset import labeled_mask
 from learning.config import ModelConfig, TrainConfig
-from learning.train import build_parser, config_from_args, main, train
+from learning.data import epoch_doors
+from learning.train import build_parser, config_from_args, main, prepare, train
 
 
 @pytest.fixture(scope="module")
@@ -344,3 +346,17 @@ def test_a_capped_run_records_its_cut_epochs_and_resumes(store, tmp_path):
     assert saved["labeled_steps"] == 3 and saved["epochs"] < 40
     assert json.loads((run / "summary.json").read_text())["epochs"] == saved["epochs"]
     train(cfg, resume=True, progress=False)  # the same configuration, filled in alike
+
+
+def test_a_step_budget_resolves_the_epochs_and_writes_them_down(store, tmp_path):
+    cfg = tiny_config(store, tmp_path / "b", model="ssnp", step_budget=5, epochs=50)
+    plan = prepare(cfg)
+    steps_per_epoch = math.ceil(
+        len(epoch_doors(plan.splits, plan.cfg.run_labeled_repeat)) / cfg.batch_size
+    )
+    assert plan.cfg.epochs == math.ceil(5 / steps_per_epoch) < 50
+    run = train(cfg, progress=False)
+    assert json.loads((run / "config.json").read_text())["epochs"] == plan.cfg.epochs
+    assert json.loads((run / "summary.json").read_text())["epochs"] == plan.cfg.epochs
+    np_plan = prepare(tiny_config(store, tmp_path / "n", model="np", step_budget=5, epochs=3))
+    assert np_plan.cfg.epochs == 3  # only the joint models read it
