@@ -2,6 +2,7 @@
 
     python -m bench.grid_projection --data data/doors              # the paper's grid, 2 cores
     python -m bench.grid_projection --data data/doors --epochs ssnp=8 --out projection.json
+    python -m bench.grid_projection --data data/doors --step-budget 2704
 
 Each phase of each model (and the SSNP at each ablation image count) is timed on ``--data``:
 ``--steps`` optimiser steps of the phase as ``learning.train`` takes them (the loader's batches,
@@ -174,15 +175,16 @@ def projected_runs(
     n_doors: int,
     epochs: dict[str, int],
     shared: bool = True,
+    base: TrainConfig | None = None,
 ) -> list[float]:
     """Each run's projected training seconds, in the grid's order; a shared phase is paid by
     the first run that needs it (``shared``, as ``learning.phase_cache`` does) or by every run
-    (not ``shared``, as the grid did before it)."""
+    (not ``shared``, as the grid did before it). ``base``: as for :func:`run_steps`."""
     paid: set[tuple[str, int]] = set()
     seconds = []
     for spec in specs:
         total = 0.0
-        for part in run_steps(spec, n_doors, epochs):
+        for part in run_steps(spec, n_doors, epochs, base):
             if shared and part.shared_as is not None:
                 if part.shared_as in paid:
                     continue
@@ -195,11 +197,18 @@ def projected_runs(
 
 
 def projection(
-    data: str, n_doors: int, cores: int, steps: int, epochs: dict[str, int]
+    data: str,
+    n_doors: int,
+    cores: int,
+    steps: int,
+    epochs: dict[str, int],
+    step_budget: int | None = None,
 ) -> dict[str, Any]:
     """The paper's grid (``learning.experiments``' defaults, the ablation's image counts up to
-    those ``data`` stores) projected: per-run seconds, one-thread hours and the makespan on
-    ``cores``."""
+    those ``data`` stores) projected under ``epochs`` and ``step_budget`` (TrainConfig's):
+    per-run seconds, one-thread hours and the makespan on ``cores``, and the makespan at the
+    defaults from the same step times (the ratio that holds between calls)."""
+    base = TrainConfig(step_budget=step_budget)
     stored = array_shape(open_test_split(Path(data)), "images")[1]
     images = sorted({m for m in DEFAULT_IMAGES_PER_DOOR if m < stored} | {stored})
     specs = plan_grid(grid_models(), DEFAULT_FRACTIONS, DEFAULT_SEEDS, images, stored,
@@ -208,8 +217,9 @@ def projection(
         key: time_phases(key[0], data, key[1], steps, epochs.get(key[0]))
         for key in sorted({(s.model, s.images_per_door) for s in specs})
     }
-    seconds = projected_runs(specs, costs, n_doors, epochs)
-    unshared = projected_runs(specs, costs, n_doors, epochs, shared=False)
+    seconds = projected_runs(specs, costs, n_doors, epochs, base=base)
+    unshared = projected_runs(specs, costs, n_doors, epochs, shared=False, base=base)
+    defaults = projected_runs(specs, costs, n_doors, {})
     by_model: dict[str, float] = {}
     for spec, s in zip(specs, seconds, strict=True):
         by_model[spec.model] = by_model.get(spec.model, 0.0) + s
@@ -220,6 +230,7 @@ def projection(
         "cores": cores,
         "makespan_minutes": makespan(seconds, cores) / 60,
         "makespan_minutes_unshared": makespan(unshared, cores) / 60,
+        "makespan_minutes_defaults": makespan(defaults, cores) / 60,
         "phases": {
             f"{m}_m{images}": {p: asdict(c) for p, c in phase_costs.items()}
             for (m, images), phase_costs in costs.items()
@@ -249,13 +260,19 @@ def main(argv: list[str] | None = None) -> int:
         "--epochs", type=_epochs_flag, nargs="*", default=[], metavar="MODEL=N",
         help="a model's epochs instead of its default",
     )  # fmt: skip
+    parser.add_argument(
+        "--step-budget", type=int, default=None, help="the SSNP's TrainConfig.step_budget"
+    )
     parser.add_argument("--out", default=None, help="also write the projection here (JSON)")
     args = parser.parse_args(argv)
     if not Path(args.data, "zarr.json").is_file():
         parser.error(f"--data {args.data} is not a door store (python -m doors.generate)")
-    if min(args.doors, args.cores, args.steps) < 1:
-        parser.error("--doors, --cores and --steps must be positive")
-    result = projection(args.data, args.doors, args.cores, args.steps, dict(args.epochs))
+    budget = 1 if args.step_budget is None else args.step_budget
+    if min(args.doors, args.cores, args.steps, budget) < 1:
+        parser.error("--doors, --cores, --steps and --step-budget must be positive")
+    result = projection(
+        args.data, args.doors, args.cores, args.steps, dict(args.epochs), args.step_budget
+    )
     if args.out:
         write_json(Path(args.out), result)
     for model, seconds in result["by_model_seconds"].items():
@@ -263,7 +280,8 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"grid: {result['one_thread_hours']:.2f} h of one-thread training, "
         f"{result['makespan_minutes']:.0f} min on {args.cores} one-thread workers "
-        f"({result['makespan_minutes_unshared']:.0f} min with every label-free phase repeated)"
+        f"({result['makespan_minutes_unshared']:.0f} min with every label-free phase repeated; "
+        f"{result['makespan_minutes_defaults']:.0f} min at the defaults from the same steps)"
     )
     return 0
 

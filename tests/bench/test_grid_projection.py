@@ -47,6 +47,9 @@ def test_bad_input_is_one_line_and_status_2(rendered_store, tmp_path, cli_error)
 
     assert "is not a door store" in cli_error(main, ["--data", str(tmp_path)])
     assert "must be positive" in cli_error(main, ["--data", str(rendered_store), "--cores", "0"])
+    assert "must be positive" in cli_error(
+        main, ["--data", str(rendered_store), "--step-budget", "0"]
+    )
     assert "expected MODEL=N" in cli_error(main, ["--epochs", "ssnp=0"])
     assert "is not a door store" in cli_error(profile_main, ["--data", str(tmp_path)])
 
