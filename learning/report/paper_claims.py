@@ -96,14 +96,14 @@ def drop(metric: str, start: int, end: int) -> Value:
 def _judge(parts: Sequence[tuple[str, Interval | None, Callable[..., str]]]) -> tuple[str, str]:
     """(measured, verdict) of a claim made at several fractions: each part's label, interval
     and test."""
-    measured, verdicts = [], []
+    measured, judged = [], []
     for label, iv, test in parts:
         if iv is None:
             continue
         verdict = test(iv)
-        verdicts.append(verdict)
+        judged.append((verdict, iv))
         measured.append(f"{label}: {iv} ({verdict})")
-    return "; ".join(measured), combine(verdicts)
+    return "; ".join(measured), combine(judged)
 
 
 def claim_zero_shot_beats_np(g: Grid) -> Claim:

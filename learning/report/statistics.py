@@ -84,13 +84,15 @@ def unresolved(iv: Interval) -> str:
     return f"not resolved with {iv.n} {iv.unit}"
 
 
-def combine(verdicts: Sequence[str]) -> str:
-    """A claim made at several fractions: it fails if it fails at one, holds if it holds at
-    all, and is otherwise not resolved (with the fewest units any part had)."""
-    if not verdicts:
+def combine(judged: Sequence[tuple[str, Interval]]) -> str:
+    """A claim made at several fractions, each part's verdict with its interval: it fails if
+    it fails at one, holds if it holds at all, and is otherwise not resolved (with the fewest
+    units any unresolved part had)."""
+    if not judged:
         return NOT_MEASURED
+    verdicts = [verdict for verdict, _ in judged]
     if FAILS in verdicts:
         return FAILS
     if all(v == HOLDS for v in verdicts):
         return HOLDS
-    return min((v for v in verdicts if v != HOLDS), key=lambda v: int(v.split()[3]))
+    return unresolved(min((iv for v, iv in judged if v != HOLDS), key=lambda iv: iv.n))

@@ -31,8 +31,10 @@ def test_verdicts_hold_fail_or_stay_unresolved():
     assert below(interval([-0.3], "seeds")) == "not resolved with 1 seed"  # no spread: unbounded
     assert within(interval([0.001, -0.002, 0.0], "seeds"), 0.01) == HOLDS
     assert within(interval([0.5, 0.6, 0.55], "seeds"), 0.01) == FAILS
-    assert combine([HOLDS, "not resolved with 3 seeds", "not resolved with 200 doors"]) == (
+    three, doors = interval([-0.3, 0.2, -0.05], "seeds"), interval(np.linspace(-1, 1, 200), "doors")
+    sure = interval([-0.3, -0.2, -0.25], "seeds")
+    assert combine([(HOLDS, sure), (below(three), three), (below(doors), doors)]) == (
         "not resolved with 3 seeds"
     )
-    assert combine([HOLDS, FAILS, "not resolved with 3 seeds"]) == FAILS
-    assert combine([HOLDS, HOLDS]) == HOLDS and combine([]) == "not measured"
+    assert combine([(HOLDS, sure), (FAILS, sure), (below(three), three)]) == FAILS
+    assert combine([(HOLDS, sure), (HOLDS, sure)]) == HOLDS and combine([]) == "not measured"
