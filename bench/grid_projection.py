@@ -63,6 +63,7 @@ with needs_extra(__name__, "learning"):
         filled_in,
         phases,
         prepare,
+        run_step_budget,
     )
 
 
@@ -147,11 +148,13 @@ def run_steps(
     as learning.train counts them (``epochs``: model -> epochs overriding the default; ``base``:
     the other fields, the defaults if None)."""
     base = base or TrainConfig()
-    cfg = filled_in(replace(base, model=spec.model, labeled=spec.labeled, seed=spec.seed,
-                            epochs=epochs.get(spec.model, base.epochs)))  # fmt: skip
+    requested = replace(base, model=spec.model, labeled=spec.labeled, seed=spec.seed,
+                        epochs=epochs.get(spec.model, base.epochs))  # fmt: skip
+    cfg = filled_in(requested)
     labeled = labeled_mask(n_doors, spec.labeled, spec.seed)
     splits = split_doors(labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
-    cfg = cap_labeled_epochs(budget_epochs(cfg, splits), len(splits.labeled))
+    budget = run_step_budget(requested, n_doors)
+    cfg = cap_labeled_epochs(budget_epochs(cfg, splits, budget), len(splits.labeled))
     model = build_model(spec.model, cfg.model_config, feature_dim=4, param_dim=6)
     doors = {
         "all": len(epoch_doors(splits, cfg.run_labeled_repeat)),

@@ -119,7 +119,8 @@ class GridConfig:
     jobs gain on a 2-core CPU: docs/benchmarks.md)."""
     epoch_scale: float | None = None
     """Scale each model's default epochs (and the NS finetuning's) by S, keeping their ratios:
-    the quick-run knob; None: the defaults."""
+    the quick-run knob; None: the defaults. A scaled model trains for its epochs at every
+    fraction, the SSNP too (its default is a step budget: ``ModelInfo.budget_fraction``)."""
     max_test_doors: int | None = None
     """Evaluate on the first N test doors; None: all."""
     adapt_models: tuple[str, ...] | None = None
@@ -172,7 +173,6 @@ DEMO = GridConfig(
     fractions=(0.1, 0.5),
     seeds=(0,),
     images_per_door=(1, 10),
-    epoch_scale=1.0,
     adapt_doors=20,
 )
 """``--demo``: the whole pipeline, every model at its default epochs on 1000 doors

@@ -46,6 +46,14 @@ class ModelInfo:
     the reward loss on the labeled ones, with ``TrainConfig.action_steps`` steps of the action
     model alone after each step (the SSNP's schedule). A model neither ``joint`` nor
     ``pretrains`` trains in one phase on the labeled doors only."""
+    budget_fraction: float | None = None
+    """For a ``joint`` model: its default schedule is a step budget, the optimiser steps that
+    ``epochs`` epochs take at this labeled fraction on the run's store, at every fraction
+    (``TrainConfig.step_budget`` resolved by learning.train; an explicit ``epochs`` or
+    ``step_budget`` overrides it). The SSNP's epoch holds every door plus the labeled ones
+    repeated, so it shrinks as the fraction grows; equal steps keep its published regret at
+    every fraction for two thirds of the 10 % steps (docs/results/ssnp_8_epochs/). None: train
+    for ``epochs`` at every fraction."""
     frontend: bool = False
     """It reads the geometry front-end (learning/frontend/, trained on the renderer's labels:
     simulator knowledge), loaded from ``TrainConfig.frontend`` when training starts."""
@@ -60,7 +68,7 @@ class ModelInfo:
 
 
 REGISTRY: tuple[ModelInfo, ...] = (
-    ModelInfo("ssnp", "SSNP", "C0", epochs=12, joint=True),
+    ModelInfo("ssnp", "SSNP", "C0", epochs=8, joint=True, budget_fraction=0.1),
     ModelInfo("np", "NP", "C1", epochs=200),
     ModelInfo("ns", "NS (finetuned)", "C2", epochs=12, pretrains=True, adapts=False),
     ModelInfo(

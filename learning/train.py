@@ -41,7 +41,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
     from torch import Tensor, nn
     from tqdm import tqdm
 
-    from doors.data.dataset import DoorDataset
+    from doors.data.dataset import DoorDataset, labeled_mask
     from doors.errors import DatasetError
     from learning.config import ModelConfig, TrainConfig, choices, override, special_defaults
     from learning.data import (
@@ -186,7 +186,7 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
     """
     if resume and overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
-    cfg = filled_in(cfg)
+    requested, cfg = cfg, filled_in(cfg)
     out = Path(cfg.run_dir)
     device = resolve_device(cfg.device)
     checkpoint = None
@@ -220,7 +220,8 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
             f"no labeled training doors at --labeled {cfg.labeled} among "
             f"{len(splits.all) + len(splits.val)} doors; label more doors"
         )
-    cfg = cap_labeled_epochs(budget_epochs(cfg, splits), len(splits.labeled))
+    budget = run_step_budget(requested, len(dataset))
+    cfg = cap_labeled_epochs(budget_epochs(cfg, splits, budget), len(splits.labeled))
     readings = frontend_readings(cfg, len(dataset)) if info(cfg.model).frontend else None
     return Plan(cfg, out, device, dataset, splits, checkpoint, readings)
 
@@ -255,14 +256,34 @@ def filled_in(cfg: TrainConfig) -> TrainConfig:
     )
 
 
-def budget_epochs(cfg: TrainConfig, splits: DoorSplits) -> TrainConfig:
-    """``cfg`` with a joint model's ``epochs`` set by its ``step_budget``: the fewest epochs
-    over the run's epoch doors (labeled repeats included) whose steps reach the budget."""
-    if cfg.step_budget is None or not info(cfg.model).joint:
+def run_step_budget(requested: TrainConfig, n_doors: int) -> int | None:
+    """The optimiser steps a joint model's run trains for, from the configuration as requested
+    (before :func:`filled_in`) on a store of ``n_doors`` training doors: its ``step_budget``,
+    or, with neither it nor ``epochs`` set, the model's default budget (the steps of its default
+    epochs at ``ModelInfo.budget_fraction``); None: train for ``epochs``."""
+    model = info(requested.model)
+    if not model.joint or requested.step_budget is not None or requested.epochs is not None:
+        return requested.step_budget if model.joint else None
+    if model.budget_fraction is None:
+        return None
+    reference = dataclasses.replace(requested, labeled=model.budget_fraction)
+    labeled = labeled_mask(n_doors, reference.labeled, reference.seed)
+    splits = split_doors(labeled, reference.val_fraction, reference.seed, reference.max_doors)
+    return model.epochs * steps_per_epoch(splits, reference)
+
+
+def steps_per_epoch(splits: DoorSplits, cfg: TrainConfig) -> int:
+    """Optimiser steps of one joint-model epoch: its doors (labeled repeats included) in
+    batches."""
+    return math.ceil(len(epoch_doors(splits, cfg.run_labeled_repeat)) / cfg.batch_size)
+
+
+def budget_epochs(cfg: TrainConfig, splits: DoorSplits, budget: int | None) -> TrainConfig:
+    """``cfg`` with a joint model's ``epochs`` set by its step budget (:func:`run_step_budget`):
+    the fewest epochs over the run's epoch doors whose steps reach it."""
+    if budget is None:
         return cfg
-    doors = len(epoch_doors(splits, cfg.run_labeled_repeat))
-    steps_per_epoch = math.ceil(doors / cfg.batch_size)
-    return dataclasses.replace(cfg, epochs=max(1, math.ceil(cfg.step_budget / steps_per_epoch)))
+    return dataclasses.replace(cfg, epochs=max(1, math.ceil(budget / steps_per_epoch(splits, cfg))))
 
 
 def cap_labeled_epochs(cfg: TrainConfig, n_labeled: int) -> TrainConfig:

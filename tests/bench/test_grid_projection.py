@@ -54,14 +54,17 @@ def test_bad_input_is_one_line_and_status_2(rendered_store, tmp_path, cli_error)
     assert "is not a door store" in cli_error(profile_main, ["--data", str(tmp_path)])
 
 
-def test_a_step_budget_sets_the_ssnps_epochs_per_fraction():
-    # On the default store: 338, 300 and 238 SSNP steps an epoch at 10, 25 and 50 % labeled.
+def test_the_ssnps_default_step_budget_sets_its_epochs_per_fraction():
+    # On the default store: 338, 300 and 238 SSNP steps an epoch at 10, 25 and 50 % labeled,
+    # so the steps of its default 8 epochs at 10 % (2704) are 8, 10 and 12 epochs.
     budget = TrainConfig(step_budget=2704)
     epochs = {}
     for fraction in (0.1, 0.25, 0.5):
-        default = run_steps(RunSpec("ssnp", fraction, 0, 10), 8000, {})[0].steps
-        budgeted = run_steps(RunSpec("ssnp", fraction, 0, 10), 8000, {}, base=budget)[0].steps
-        epochs[fraction] = budgeted / (default / 12)
+        spec = RunSpec("ssnp", fraction, 0, 10)
+        per_epoch = run_steps(spec, 8000, {"ssnp": 1})[0].steps  # explicit epochs: no budget
+        default = run_steps(spec, 8000, {})[0].steps
+        assert default == run_steps(spec, 8000, {}, base=budget)[0].steps
+        epochs[fraction] = default / per_epoch
     assert epochs == {0.1: 8, 0.25: 10, 0.5: 12}
     ns = run_steps(RunSpec("ns", 0.1, 0, 10), 8000, {}, base=budget)  # not a joint model
     assert ns == run_steps(RunSpec("ns", 0.1, 0, 10), 8000, {})

@@ -20,7 +20,8 @@ from doors.config_flags import field_docs
 from doors.data.dataset import labeled_mask
 from learning.config import ModelConfig, TrainConfig
 from learning.data import epoch_doors
-from learning.train import build_parser, config_from_args, main, prepare, train
+from learning.registry import info
+from learning.train import build_parser, config_from_args, main, prepare, steps_per_epoch, train
 
 
 @pytest.fixture(scope="module")
@@ -346,6 +347,20 @@ def test_a_capped_run_records_its_cut_epochs_and_resumes(store, tmp_path):
     assert saved["labeled_steps"] == 3 and saved["epochs"] < 40
     assert json.loads((run / "summary.json").read_text())["epochs"] == saved["epochs"]
     train(cfg, resume=True, progress=False)  # the same configuration, filled in alike
+
+
+def test_the_ssnps_default_is_the_steps_of_its_epochs_at_10_percent(store, tmp_path):
+    # batches of 1 so that the fixture's doors make epochs of different lengths
+    plans = {
+        k: prepare(tiny_config(store, tmp_path / f"{k}", labeled=k, epochs=None, batch_size=1))
+        for k in (0.1, 0.5)
+    }
+    assert plans[0.1].cfg.epochs == info("ssnp").epochs
+    budget = info("ssnp").epochs * steps_per_epoch(plans[0.1].splits, plans[0.1].cfg)
+    at_half = steps_per_epoch(plans[0.5].splits, plans[0.5].cfg)
+    assert plans[0.5].cfg.epochs == math.ceil(budget / at_half) > info("ssnp").epochs
+    explicit = prepare(tiny_config(store, tmp_path / "e", labeled=0.5, epochs=3, batch_size=1))
+    assert explicit.cfg.epochs == 3  # an explicit --epochs beats the default budget
 
 
 def test_a_step_budget_resolves_the_epochs_and_writes_them_down(store, tmp_path):
