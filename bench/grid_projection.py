@@ -57,13 +57,10 @@ with needs_extra(__name__, "learning"):
         _action_batches,
         _start,
         _step,
-        budget_epochs,
-        cap_labeled_epochs,
         epoch_generator,
-        filled_in,
         phases,
         prepare,
-        run_step_budget,
+        resolved,
     )
 
 
@@ -150,11 +147,9 @@ def run_steps(
     base = base or TrainConfig()
     requested = replace(base, model=spec.model, labeled=spec.labeled, seed=spec.seed,
                         epochs=epochs.get(spec.model, base.epochs))  # fmt: skip
-    cfg = filled_in(requested)
     labeled = labeled_mask(n_doors, spec.labeled, spec.seed)
-    splits = split_doors(labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
-    budget = run_step_budget(requested, n_doors)
-    cfg = cap_labeled_epochs(budget_epochs(cfg, splits, budget), len(splits.labeled))
+    splits = split_doors(labeled, requested.val_fraction, requested.seed, requested.max_doors)
+    cfg = resolved(requested, splits, n_doors)
     model = build_model(spec.model, cfg.model_config, feature_dim=4, param_dim=6)
     doors = {
         "all": len(epoch_doors(splits, cfg.run_labeled_repeat)),

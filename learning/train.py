@@ -220,8 +220,7 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
             f"no labeled training doors at --labeled {cfg.labeled} among "
             f"{len(splits.all) + len(splits.val)} doors; label more doors"
         )
-    budget = run_step_budget(requested, len(dataset))
-    cfg = cap_labeled_epochs(budget_epochs(cfg, splits, budget), len(splits.labeled))
+    cfg = resolved(requested, splits, len(dataset))
     readings = frontend_readings(cfg, len(dataset)) if info(cfg.model).frontend else None
     return Plan(cfg, out, device, dataset, splits, checkpoint, readings)
 
@@ -254,6 +253,15 @@ def filled_in(cfg: TrainConfig) -> TrainConfig:
         labeled_repeat=cfg.run_labeled_repeat,
         labeled_steps=cfg.run_labeled_steps,
     )
+
+
+def resolved(requested: TrainConfig, splits: DoorSplits, n_doors: int) -> TrainConfig:
+    """The configuration as requested with every default written in, those that depend on the
+    run's doors too (its step budget, its step cap; ``splits`` of a store of ``n_doors``
+    training doors): what the run trains at and ``config.json`` records."""
+    cfg = filled_in(requested)
+    budget = run_step_budget(requested, n_doors)
+    return cap_labeled_epochs(budget_epochs(cfg, splits, budget), len(splits.labeled))
 
 
 def run_step_budget(requested: TrainConfig, n_doors: int) -> int | None:

@@ -10,11 +10,13 @@ from pathlib import Path
 
 import pytest
 
+from doors.data.dataset import labeled_mask
 from learning import experiments as ex
 from learning.config import TrainConfig
+from learning.data import split_doors
 from learning.report import load_results, write_report
 from learning.report.adapt import load_adapt_section
-from learning.train import cap_labeled_epochs, filled_in
+from learning.train import resolved
 
 RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 RUNS = RESULTS / "runs"
@@ -39,9 +41,11 @@ def test_each_committed_run_config_is_the_default_but_for_the_grids_fields(run):
     spec = ex.RunSpec(saved.model, saved.labeled, saved.seed, saved.images_per_door)
     assert spec.name == run.name
     grid = {name: getattr(saved, name) for name in ex.GRID_FIELDS}
-    expected = cap_labeled_epochs(
-        filled_in(dataclasses.replace(TrainConfig(), **grid)), summary["n_labeled_doors"]
-    )
+    requested = dataclasses.replace(TrainConfig(), **grid)
+    n_doors = summary["n_train_doors"] + summary["n_val_doors"]
+    labeled = labeled_mask(n_doors, saved.labeled, saved.seed)
+    splits = split_doors(labeled, requested.val_fraction, saved.seed, requested.max_doors)
+    expected = resolved(requested, splits, n_doors)
     assert saved == expected
     assert summary["epochs"] == saved.epochs + (
         saved.finetune_epochs if ex.info(saved.model).pretrains else 0
@@ -88,3 +92,96 @@ def test_the_committed_report_is_what_learning_report_redraws(tmp_path):
     for summary in (redrawn_summary, committed_summary):
         summary["runs"].sort(key=lambda run: run["name"])
     assert redrawn_summary == committed_summary
+
+
+# The numbers README.md and docs/results.md quote from the record, rendered from its files: a
+# quote that drifts from summary.json (a rerun, a hand edit) fails here.
+FRACTIONS = (0.1, 0.25, 0.5)
+
+
+def record() -> dict:
+    return json.loads((RESULTS / "summary.json").read_text())
+
+
+def curve(summary: dict, model: str, labeled: float, metric: str = "regret") -> dict:
+    (found,) = [
+        c
+        for c in summary["curves"]
+        if (c["model"], c["labeled"], c["metric"]) == (model, labeled, metric)
+        and c["images_per_door"] == summary["main_images_per_door"]
+    ]
+    return found
+
+
+def train_time(summary: dict, model: str, labeled: float) -> dict:
+    (found,) = [t for t in summary["train_time"] if (t["model"], t["labeled"]) == (model, labeled)]
+    return found
+
+
+def deployed(summary: dict, model: str, strategy: str = "ucb") -> dict:
+    (found,) = [a for a in summary["adapt"] if a["model"] == model]
+    return found["strategies"][strategy]
+
+
+def per_fraction(summary: dict, model: str, x: int = 0) -> str:
+    """``0.323 / 0.308 / 0.274``: the model's mean regret at x over the three fractions."""
+    return " / ".join(f"{curve(summary, model, k)['mean'][x]:.3f}" for k in FRACTIONS)
+
+
+def seconds(summary: dict, model: str) -> str:
+    return " / ".join(f"{train_time(summary, model, k)['train_seconds']:.0f}" for k in FRACTIONS)
+
+
+def percent(fraction: float) -> str:
+    return f"{100 * fraction:.1f}".removesuffix(".0") + " %"
+
+
+def readme_quotes(s: dict) -> list[str]:
+    ssnp, np_ = (deployed(s, m) for m in ("ssnp", "np"))
+    random = deployed(s, "ssnp", "random")
+    x10 = (curve(s, m, 0.1)["mean"][10] for m in ("ssnp", "np"))
+    return [
+        f"({per_fraction(s, 'ssnp')} at 10 / 25 / 50 % labeled against {per_fraction(s, 'np')};"
+        f" a random candidate scores {s['random_regret']:.3f})",
+        f"NS's ({per_fraction(s, 'ns')})",
+        "(x = 10: {:.3f} against {:.3f} at 10 %)".format(*x10),
+        f"one SSNP run trains {seconds(s, 'ssnp')} s against the NS's {seconds(s, 'ns')} s",
+        f"median {ssnp['interactions_median']:g} (the NP {np_['interactions_median']:g}, random"
+        f" search {random['interactions_median']:g} with {percent(random['solved_fraction'])}"
+        " solved)",
+    ]
+
+
+def table_row(s: dict, model: str, labeled: float) -> str:
+    """The row of docs/results.md's table of the reproduction for ``model`` at ``labeled``."""
+    regret, rmse = curve(s, model, labeled), curve(s, model, labeled, "rmse")
+    cells = [
+        model,
+        percent(labeled),
+        str(regret["n_seeds"]),
+        *(f"{regret['mean'][x]:.3f}" for x in (0, 1, 2, 4, 10)),
+        f"{regret['ci'][0]:.3f}",
+        f"{rmse['mean'][0]:.4f}",
+        f"{rmse['mean'][10]:.4f}",
+        f"{train_time(s, model, labeled)['train_seconds']:.0f}",
+    ]
+    return "| " + " | ".join(cells) + " |"
+
+
+def results_quotes(s: dict) -> list[str]:
+    rows = [table_row(s, model, k) for k in FRACTIONS for model in ex.grid_models()]
+    return rows + [claim["measured"] for claim in s["claims"]]
+
+
+def prose(name: str) -> str:
+    """The document with its line breaks as spaces (a quote may wrap)."""
+    return " ".join((RESULTS.parents[1] / name).read_text().split())
+
+
+@pytest.mark.parametrize(
+    ("document", "quotes"), [("README.md", readme_quotes), ("docs/results.md", results_quotes)]
+)
+def test_the_docs_quote_the_records_numbers(document, quotes):
+    text = prose(document)
+    missing = [quote for quote in quotes(record()) if " ".join(quote.split()) not in text]
+    assert not missing, f"{document} does not quote, as the record gives them: {missing}"
