@@ -22,18 +22,14 @@ from pathlib import Path
 from doors.cli import ArgumentParser, needs_extra, run_cli
 
 with needs_extra(__name__, "learning"):  # the grid's order is learning.experiments'
-    from learning.experiments import RunSpec, plan_grid
+    from learning.experiments import RunSpec, plan_grid, run_seconds
     from learning.registry import models
 
 
-def run_seconds(runs_dir: Path) -> dict[str, float]:
+def grid_seconds(runs_dir: Path) -> dict[str, float]:
     """Each evaluated run's training plus evaluation time [s], by run name."""
-    seconds = {}
-    for metrics_path in sorted(runs_dir.glob("*/metrics.json")):
-        summary = json.loads((metrics_path.parent / "summary.json").read_text())
-        metrics = json.loads(metrics_path.read_text())
-        seconds[metrics_path.parent.name] = summary["train_seconds"] + metrics["eval_seconds"]
-    return seconds
+    runs = sorted(path.parent for path in runs_dir.glob("*/metrics.json"))
+    return {run.name: run_seconds(run) for run in runs}
 
 
 def grid_order(names: Sequence[str]) -> list[str]:
@@ -85,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     if any(c < 1 for c in args.cores):
         parser.error("--cores must be positive")
     runs_dir = Path(args.runs_dir)
-    seconds = run_seconds(runs_dir)
+    seconds = grid_seconds(runs_dir)
     if not seconds:
         parser.error(f"no evaluated runs (metrics.json beside summary.json) under {runs_dir}")
     durations = [seconds[name] for name in grid_order(list(seconds))]

@@ -43,6 +43,8 @@ class Engine(ABC):
 
     in_process = False
     """Whether the items run in this process (progress bars of the work itself can show)."""
+    workers = 1
+    """How many items run at once."""
 
     def __init__(self) -> None:
         self._depth = 0

@@ -407,6 +407,49 @@ def grid_engine(
     )
 
 
+def run_seconds(run_dir: Path) -> float:
+    """An evaluated run's training plus evaluation time [s] (``summary.json``'s
+    ``train_seconds``, ``metrics.json``'s ``eval_seconds``)."""
+    summary = json.loads((run_dir / "summary.json").read_text())
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    return summary["train_seconds"] + metrics["eval_seconds"]
+
+
+def time_left(
+    pending: Sequence[RunSpec], finished: dict[RunSpec, float], workers: int
+) -> float | None:
+    """About how long the ``pending`` runs take on ``workers`` workers [s]: each at the mean
+    time of the ``finished`` runs (spec -> seconds) most like it (the same model, fraction and
+    images per door; else the same model and images; else the same model; else any), the sum
+    shared evenly; None before any run has finished."""
+    if not finished:
+        return None
+    alike: dict[tuple, list[float]] = {}
+    for spec, seconds in finished.items():
+        for key in _likeness(spec):
+            alike.setdefault(key, []).append(seconds)
+
+    def estimate(spec: RunSpec) -> float:
+        times = next(alike[key] for key in _likeness(spec) if key in alike)
+        return sum(times) / len(times)
+
+    return sum(estimate(spec) for spec in pending) / max(1, workers)
+
+
+def _likeness(spec: RunSpec) -> tuple[tuple, ...]:
+    """The keys a run is compared by, the most alike first."""
+    return (
+        (spec.model, spec.labeled, spec.images_per_door),
+        (spec.model, spec.images_per_door),
+        (spec.model,),
+        (),
+    )
+
+
+def _minutes(seconds: float | None) -> str:
+    return "" if seconds is None else f"about {max(1, round(seconds / 60))} min left"
+
+
 def run_grid(
     specs: Sequence[RunSpec],
     data: Path,
@@ -422,16 +465,23 @@ def run_grid(
 
     ``options`` are each model's configuration fields (:func:`train_options`); ``jobs`` runs
     are worked on at once, in as many processes, or on ``engine`` if given. Runs another
-    process holds are left to the end, then waited for. ``steps``: :func:`run_one`'s.
+    process holds are left to the end, then waited for. ``steps``: :func:`run_one`'s. The bar
+    says about how long is left (:func:`time_left`, from the runs finished so far).
     """
     runs_dir.mkdir(parents=True, exist_ok=True)
     engine = engine or grid_engine(jobs)
     steps = steps or RunSteps()  # made here: the workers get these functions, by name
     bar = tqdm(total=len(specs), desc="grid", unit="run", disable=not progress)
+    finished: dict[RunSpec, float] = {}
+    workers = 1 if engine.in_process else engine.workers
+
+    def left() -> str:
+        return _minutes(time_left([s for s in specs if s not in finished], finished, workers))
 
     def serial(work, pending):  # the bar names the run being worked on
         for spec in pending:
-            bar.set_postfix_str(f"{spec.name} ({run_status(runs_dir / spec.name)})")
+            status = run_status(runs_dir / spec.name)
+            bar.set_postfix_str(", ".join(filter(None, [f"{spec.name} ({status})", left()])))
             yield spec, work(spec)
 
     pending = list(specs)
@@ -456,6 +506,9 @@ def run_grid(
                 if result is None:
                     deferred.append(spec)
                 else:
+                    finished[spec] = run_seconds(runs_dir / spec.name)
+                    if not engine.in_process:
+                        bar.set_postfix_str(left(), refresh=False)
                     bar.update()
             pending = deferred
     return [report.RunResult.load(runs_dir / spec.name) for spec in specs]

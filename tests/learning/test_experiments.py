@@ -346,3 +346,28 @@ def test_the_grid_shares_each_seeds_label_free_phases_across_fractions(tmp_path)
             spec = ex.RunSpec(model, fraction, 0, 10)
             cfg = ex.train_config(spec, tmp_path / "doors", runs / spec.name, {})
             assert cfg.phase_cache == (str(runs / "phases") if shared else None), model
+
+
+def test_time_left_prices_each_pending_run_by_the_finished_runs_most_like_it():
+    spec = ex.RunSpec
+    finished = {
+        spec("ssnp", 0.1, 0, 10): 100.0,
+        spec("ssnp", 0.5, 0, 10): 300.0,
+        spec("np", 0.1, 0, 10): 10.0,
+    }
+    assert ex.time_left([spec("ssnp", 0.1, 1, 10)], {}, 2) is None  # nothing to go by yet
+    pending = [
+        spec("ssnp", 0.5, 1, 10),  # the same model, fraction and images: 300
+        spec("ssnp", 0.25, 1, 10),  # the same model and images: 200
+        spec("ssnp", 0.1, 0, 1),  # the same model: 200
+        spec("ns", 0.1, 0, 10),  # any: 410 / 3
+    ]
+    expected = (300 + 200 + 200 + 410 / 3) / 2
+    assert ex.time_left(pending, finished, workers=2) == pytest.approx(expected)
+    assert ex.time_left([], finished, workers=2) == 0
+
+
+def test_the_grids_bar_says_how_long_is_left(store, tmp_path, capsys):
+    fake = FakeTraining()
+    assert fake.main([*grid_argv(store, tmp_path / "r"), "--models", "np", "ns"]) == 0
+    assert "min left" in capsys.readouterr().err
