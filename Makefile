@@ -32,14 +32,14 @@ lint: setup
 test: setup lint
 	$(PY) -m pytest -q
 
-# The whole pipeline on 1000 doors, every model at its default epochs: 4-5 minutes on a
-# 2-core CPU once .venv is built (docs/benchmarks.md).
+# The whole pipeline on 1000 doors, every model at its fixed default epochs: about 3.5 minutes
+# on a 2-core CPU once .venv is built (docs/benchmarks.md).
 demo: setup
 	$(PY) -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo --resume
 	$(PY) -m learning.experiments --demo --jobs $(JOBS)
 
-# The paper's grid, the deployment and the report into reports/paper: 2 h 29 min on the 2-core
-# CPU with the store generated (docs/results/README.md). Each step's start, end, seconds and exit
+# The paper's grid, the deployment and the report into reports/paper: 65 min on the 2-core
+# CPU on 2026-12-24, the store generated from nothing (docs/results/README.md). Each step's start, end, seconds and exit
 # status are appended to REPRODUCE_LOG, the record's timing log.
 REPRODUCE_LOG ?= reports/paper/reproduce_times.log
 timed = start=$$(date -u +%FT%TZ); t0=$$(date +%s); $(1); \

@@ -139,9 +139,9 @@ class TrainConfig:
     """The joint models (the SSNP): train for the fewest epochs whose optimiser steps reach this
     many, in place of ``epochs`` (resolved by learning.train when it knows the run's doors, and
     written into config.json's ``epochs``). None: with ``epochs`` unset, the model's default
-    budget (``ModelInfo.budget_fraction``: for the SSNP the steps of 8 epochs at 10 % labeled,
-    2704 on the default store, which give 8, 10 and 12 epochs at 10, 25 and 50 %); with
-    ``epochs`` set, ``epochs``. Ignored by the other models."""
+    budget (``ModelInfo.budget_fraction`` and ``budget_epochs``: for the SSNP the steps of 8
+    epochs at 10 % labeled, 2704 on the default store, which give 8, 10 and 12 epochs at 10, 25
+    and 50 %); with ``epochs`` set, ``epochs``. Ignored by the other models."""
     labeled_repeat: int | None = None
     """Visits of each labeled door per SSNP epoch; None: round(0.5 / labeled), at least 1
     (so the reward part sees each labeled door about as often as at 50 % labeled)."""

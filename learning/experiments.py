@@ -119,8 +119,10 @@ class GridConfig:
     jobs gain on a 2-core CPU: docs/benchmarks.md)."""
     epoch_scale: float | None = None
     """Scale each model's default epochs (and the NS finetuning's) by S, keeping their ratios:
-    the quick-run knob; None: the defaults. A scaled model trains for its epochs at every
-    fraction, the SSNP too (its default is a step budget: ``ModelInfo.budget_fraction``)."""
+    the quick-run knob; None: the defaults. A scaled model trains for its scaled
+    ``ModelInfo.epochs`` at every fraction, the SSNP too (its default without a scale is a step
+    budget, ``ModelInfo.budget_fraction``). The demo scales by 1: every model at its fixed
+    epochs, the SSNP at 12."""
     max_test_doors: int | None = None
     """Evaluate on the first N test doors; None: all."""
     adapt_models: tuple[str, ...] | None = None
@@ -173,6 +175,7 @@ DEMO = GridConfig(
     fractions=(0.1, 0.5),
     seeds=(0,),
     images_per_door=(1, 10),
+    epoch_scale=1.0,
     adapt_doors=20,
 )
 """``--demo``: the whole pipeline, every model at its default epochs on 1000 doors

@@ -48,12 +48,16 @@ class ModelInfo:
     ``pretrains`` trains in one phase on the labeled doors only."""
     budget_fraction: float | None = None
     """For a ``joint`` model: its default schedule is a step budget, the optimiser steps that
-    ``epochs`` epochs take at this labeled fraction on the run's store, at every fraction
+    ``budget_epochs`` epochs take at this labeled fraction on the run's store, at every fraction
     (``TrainConfig.step_budget`` resolved by learning.train; an explicit ``epochs`` or
     ``step_budget`` overrides it). The SSNP's epoch holds every door plus the labeled ones
-    repeated, so it shrinks as the fraction grows; equal steps keep its published regret at
-    every fraction for two thirds of the 10 % steps (docs/results/ssnp_8_epochs/). None: train
-    for ``epochs`` at every fraction."""
+    repeated, so it shrinks as the fraction grows; on the default store equal steps keep its
+    published regret at every fraction for two thirds of the 10 % steps
+    (docs/results/ssnp_8_epochs/). None: train for ``epochs`` at every fraction."""
+    budget_epochs: int | None = None
+    """The epochs at ``budget_fraction`` that make the step budget. ``epochs`` stays the model's
+    fixed schedule, which ``learning.experiments --epoch-scale`` scales and the demo trains by:
+    on the demo's 1000 doors 8 epochs at 10 % are too few steps (docs/benchmarks.md)."""
     frontend: bool = False
     """It reads the geometry front-end (learning/frontend/, trained on the renderer's labels:
     simulator knowledge), loaded from ``TrainConfig.frontend`` when training starts."""
@@ -68,7 +72,7 @@ class ModelInfo:
 
 
 REGISTRY: tuple[ModelInfo, ...] = (
-    ModelInfo("ssnp", "SSNP", "C0", epochs=8, joint=True, budget_fraction=0.1),
+    ModelInfo("ssnp", "SSNP", "C0", epochs=12, joint=True, budget_fraction=0.1, budget_epochs=8),
     ModelInfo("np", "NP", "C1", epochs=200),
     ModelInfo("ns", "NS (finetuned)", "C2", epochs=12, pretrains=True, adapts=False),
     ModelInfo(

@@ -268,16 +268,16 @@ def run_step_budget(requested: TrainConfig, n_doors: int) -> int | None:
     """The optimiser steps a joint model's run trains for, from the configuration as requested
     (before :func:`filled_in`) on a store of ``n_doors`` training doors: its ``step_budget``,
     or, with neither it nor ``epochs`` set, the model's default budget (the steps of its default
-    epochs at ``ModelInfo.budget_fraction``); None: train for ``epochs``."""
+    ``budget_epochs`` at ``ModelInfo.budget_fraction``); None: train for ``epochs``."""
     model = info(requested.model)
     if not model.joint or requested.step_budget is not None or requested.epochs is not None:
         return requested.step_budget if model.joint else None
-    if model.budget_fraction is None:
+    if model.budget_fraction is None or model.budget_epochs is None:
         return None
     reference = dataclasses.replace(requested, labeled=model.budget_fraction)
     labeled = labeled_mask(n_doors, reference.labeled, reference.seed)
     splits = split_doors(labeled, reference.val_fraction, reference.seed, reference.max_doors)
-    return model.epochs * steps_per_epoch(splits, reference)
+    return model.budget_epochs * steps_per_epoch(splits, reference)
 
 
 def steps_per_epoch(splits: DoorSplits, cfg: TrainConfig) -> int:

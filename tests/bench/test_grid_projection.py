@@ -56,7 +56,7 @@ def test_bad_input_is_one_line_and_status_2(rendered_store, tmp_path, cli_error)
 
 def test_the_ssnps_default_step_budget_sets_its_epochs_per_fraction():
     # On the default store: 338, 300 and 238 SSNP steps an epoch at 10, 25 and 50 % labeled,
-    # so the steps of its default 8 epochs at 10 % (2704) are 8, 10 and 12 epochs.
+    # so the steps of its budget, 8 epochs at 10 % (2704), are 8, 10 and 12 epochs.
     budget = TrainConfig(step_budget=2704)
     epochs = {}
     for fraction in (0.1, 0.25, 0.5):

@@ -195,7 +195,7 @@ def test_demo_fills_in_its_sizes_and_flags_override(store, tmp_path, monkeypatch
     assert len(fake.trained) == (len(MODELS) + 1) * fractions
     assert {cfg.seed for cfg, _ in fake.trained} == {0}
     ssnp = fake.trained[0][0]
-    assert ssnp.epochs is None and ssnp.step_budget is None  # the defaults: its step budget
+    assert ssnp.epochs == round(ex.DEMO.epoch_scale * info("ssnp").epochs)  # fixed, no budget
     monkeypatch.chdir(tmp_path)  # where there is no data/demo
     with pytest.raises(SystemExit):
         ex.main(["--demo"])
@@ -319,6 +319,7 @@ def test_the_demo_is_a_named_configuration_that_flags_override(store, tmp_path):
         "fractions",
         "seeds",
         "images_per_door",
+        "epoch_scale",
         "adapt_doors",
     }
     _, grid = ex.parse_arguments(parser, ["--demo", "--epochs", "2"])

@@ -349,16 +349,17 @@ def test_a_capped_run_records_its_cut_epochs_and_resumes(store, tmp_path):
     train(cfg, resume=True, progress=False)  # the same configuration, filled in alike
 
 
-def test_the_ssnps_default_is_the_steps_of_its_epochs_at_10_percent(store, tmp_path):
+def test_the_ssnps_default_is_the_steps_of_its_budget_epochs_at_10_percent(store, tmp_path):
     # batches of 1 so that the fixture's doors make epochs of different lengths
     plans = {
         k: prepare(tiny_config(store, tmp_path / f"{k}", labeled=k, epochs=None, batch_size=1))
         for k in (0.1, 0.5)
     }
-    assert plans[0.1].cfg.epochs == info("ssnp").epochs
-    budget = info("ssnp").epochs * steps_per_epoch(plans[0.1].splits, plans[0.1].cfg)
+    epochs = info("ssnp").budget_epochs
+    assert plans[0.1].cfg.epochs == epochs
+    budget = epochs * steps_per_epoch(plans[0.1].splits, plans[0.1].cfg)
     at_half = steps_per_epoch(plans[0.5].splits, plans[0.5].cfg)
-    assert plans[0.5].cfg.epochs == math.ceil(budget / at_half) > info("ssnp").epochs
+    assert plans[0.5].cfg.epochs == math.ceil(budget / at_half) > epochs
     explicit = prepare(tiny_config(store, tmp_path / "e", labeled=0.5, epochs=3, batch_size=1))
     assert explicit.cfg.epochs == 3  # an explicit --epochs beats the default budget
 
