@@ -39,8 +39,8 @@ demo: setup
 	$(PY) -m learning.experiments --demo --jobs $(JOBS)
 
 # The paper's grid, the deployment and the report into reports/paper: 65 min on the 2-core
-# CPU on 2026-12-24, the store generated from nothing (docs/results/README.md). Each step's start, end, seconds and exit
-# status are appended to REPRODUCE_LOG, the record's timing log.
+# CPU on 2026-12-24, the store generated from nothing (docs/results/README.md). Each step's
+# start, end, seconds and exit status are appended to REPRODUCE_LOG, the record's timing log.
 REPRODUCE_LOG ?= reports/paper/reproduce_times.log
 timed = start=$$(date -u +%FT%TZ); t0=$$(date +%s); $(1); \
 	status=$$?; echo "$$start $$(date -u +%FT%TZ) $$(( $$(date +%s) - t0 )) s status $$status: $(1)" \

@@ -39,10 +39,9 @@ with needs_extra(__name__, "learning"):
     import torch
 
     from bench.grid_schedule import makespan
-    from doors.data.dataset import labeled_mask
     from doors.data.store import array_shape, open_test_split
     from learning.config import TrainConfig
-    from learning.data import Featurizer, epoch_doors, split_doors
+    from learning.data import Featurizer, epoch_doors
     from learning.experiments import (
         DEFAULT_FRACTIONS,
         DEFAULT_IMAGES_PER_DOOR,
@@ -57,6 +56,7 @@ with needs_extra(__name__, "learning"):
         _action_batches,
         _start,
         _step,
+        door_splits,
         epoch_generator,
         phases,
         prepare,
@@ -147,8 +147,7 @@ def run_steps(
     base = base or TrainConfig()
     requested = replace(base, model=spec.model, labeled=spec.labeled, seed=spec.seed,
                         epochs=epochs.get(spec.model, base.epochs))  # fmt: skip
-    labeled = labeled_mask(n_doors, spec.labeled, spec.seed)
-    splits = split_doors(labeled, requested.val_fraction, requested.seed, requested.max_doors)
+    splits = door_splits(requested, n_doors)
     cfg = resolved(requested, splits, n_doors)
     model = build_model(spec.model, cfg.model_config, feature_dim=4, param_dim=6)
     doors = {

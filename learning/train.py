@@ -264,20 +264,27 @@ def resolved(requested: TrainConfig, splits: DoorSplits, n_doors: int) -> TrainC
     return cap_labeled_epochs(budget_epochs(cfg, splits, budget), len(splits.labeled))
 
 
+def door_splits(cfg: TrainConfig, n_doors: int) -> DoorSplits:
+    """The training-door splits of ``cfg`` on a store of ``n_doors`` training doors, from the
+    fraction and the seed alone (what :func:`prepare` gets from the store's labeled mask)."""
+    labeled = labeled_mask(n_doors, cfg.labeled, cfg.seed)
+    return split_doors(labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
+
+
 def run_step_budget(requested: TrainConfig, n_doors: int) -> int | None:
     """The optimiser steps a joint model's run trains for, from the configuration as requested
     (before :func:`filled_in`) on a store of ``n_doors`` training doors: its ``step_budget``,
     or, with neither it nor ``epochs`` set, the model's default budget (the steps of its default
     ``budget_epochs`` at ``ModelInfo.budget_fraction``); None: train for ``epochs``."""
     model = info(requested.model)
-    if not model.joint or requested.step_budget is not None or requested.epochs is not None:
-        return requested.step_budget if model.joint else None
+    if not model.joint:
+        return None
+    if requested.step_budget is not None or requested.epochs is not None:
+        return requested.step_budget
     if model.budget_fraction is None or model.budget_epochs is None:
         return None
     reference = dataclasses.replace(requested, labeled=model.budget_fraction)
-    labeled = labeled_mask(n_doors, reference.labeled, reference.seed)
-    splits = split_doors(labeled, reference.val_fraction, reference.seed, reference.max_doors)
-    return model.budget_epochs * steps_per_epoch(splits, reference)
+    return model.budget_epochs * steps_per_epoch(door_splits(reference, n_doors), reference)
 
 
 def steps_per_epoch(splits: DoorSplits, cfg: TrainConfig) -> int:

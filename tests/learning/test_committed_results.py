@@ -10,13 +10,11 @@ from pathlib import Path
 
 import pytest
 
-from doors.data.dataset import labeled_mask
 from learning import experiments as ex
 from learning.config import TrainConfig
-from learning.data import split_doors
 from learning.report import load_results, write_report
 from learning.report.adapt import load_adapt_section
-from learning.train import resolved
+from learning.train import door_splits, resolved
 
 RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 RUNS = RESULTS / "runs"
@@ -43,9 +41,7 @@ def test_each_committed_run_config_is_the_default_but_for_the_grids_fields(run):
     grid = {name: getattr(saved, name) for name in ex.GRID_FIELDS}
     requested = dataclasses.replace(TrainConfig(), **grid)
     n_doors = summary["n_train_doors"] + summary["n_val_doors"]
-    labeled = labeled_mask(n_doors, saved.labeled, saved.seed)
-    splits = split_doors(labeled, requested.val_fraction, saved.seed, requested.max_doors)
-    expected = resolved(requested, splits, n_doors)
+    expected = resolved(requested, door_splits(requested, n_doors), n_doors)
     assert saved == expected
     assert summary["epochs"] == saved.epochs + (
         saved.finetune_epochs if ex.info(saved.model).pretrains else 0
