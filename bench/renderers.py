@@ -1,12 +1,15 @@
-"""The store's views rendered by pyrender (the store's own) and by MuJoCo, side by side, and how
-the geometry front-end reads each.
+"""How the geometry front-end reads images it was not trained on: the store's views rendered by
+pyrender (the store's own), by MuJoCo, and the store's views under common corruptions.
 
 ``python -m bench.renderers --data data/doors --frontend runs/frontend_s0 --doors 200 --out DIR``
-writes ``DIR/contact_sheet.png`` (the first ``--sheet`` test doors' first four views, pyrender's
-row above MuJoCo's) and ``DIR/renderers.json``: for each renderer, the front-end's keypoint error
-[px] on the views the labels call visible (median per keypoint) and its error on the handle offset
-and the width (RMSE in units of each one's spread over the training doors), on the first
-``--doors`` test doors. Without ``--frontend`` only the contact sheet is drawn.
+writes ``DIR/contact_sheet.png`` (the first ``--sheet`` test doors' first four views: pyrender's
+row, MuJoCo's, then each corruption's at the middle severity) and ``DIR/renderers.json`` and
+``DIR/renderers.md``: for the store's images, MuJoCo's renders and each corruption of
+:mod:`bench.corruptions` at each of its three severities, the front-end's keypoint error [px] on
+the views the labels call visible (median per keypoint) and its error on the handle offset and
+the width (RMSE in units of each one's spread over the training doors), on the first ``--doors``
+test doors. Without ``--frontend`` only the contact sheet is drawn; ``--corruptions`` names
+fewer corruptions (``none``: no corruption).
 """
 
 from __future__ import annotations
@@ -16,7 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from doors.atomic import save_figure, write_json
+from bench.corruptions import CORRUPTIONS, SEVERITIES, corrupt
+from doors.atomic import save_figure, write_json, write_text
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.errors import DoorError
 from learning.errors import LearningError
@@ -26,7 +30,7 @@ with needs_extra(__name__, "learning"):
     from doors.data.keypoints import KEYPOINTS
     from doors.data.mujoco_render import render_stored_views
     from doors.data.store import open_store, open_test_split, read_config
-    from learning.frontend import GEOMETRY, load_reader
+    from learning.frontend import GEOMETRY, GeometryReader, load_reader
 
 PROG = "python -m bench.renderers"
 READ = ("handle_offset", "width")
@@ -34,11 +38,10 @@ READ = ("handle_offset", "width")
 
 
 def frontend_errors(
-    frontend_dir: str, images: np.ndarray, split: Any, n: int, m: int
+    reader: GeometryReader, images: np.ndarray, split: Any, n: int, m: int
 ) -> dict[str, Any]:
     """The front-end's keypoint error [px] (median per keypoint over the visible labels) and
     geometry error [spread] of ``images`` (n, m, 64, 64, 3) of the first test doors."""
-    reader = load_reader(frontend_dir)
     reading = reader.read(images)
     labels = read_split(split, "keypoints", slice(n))[:, :m]
     seen = read_split(split, "keypoint_visible", slice(n))[:, :m]
@@ -59,27 +62,50 @@ def frontend_errors(
     }
 
 
-def contact_sheet(pyrender: np.ndarray, mujoco: np.ndarray, path: Path) -> None:
-    """Each door's first four views: pyrender's row, then MuJoCo's."""
+def contact_sheet(rows: dict[str, np.ndarray], path: Path) -> None:
+    """Each door's first four views, a row per kind of images (``rows``: name -> (doors, m, H,
+    W, 3), the same doors)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    doors, views = pyrender.shape[0], min(4, pyrender.shape[1])
-    fig, axes = plt.subplots(2 * doors, views, figsize=(1.6 * views, 3.3 * doors))
+    first = next(iter(rows.values()))
+    doors, views, kinds = first.shape[0], min(4, first.shape[1]), len(rows)
+    fig, axes = plt.subplots(
+        kinds * doors, views, figsize=(1.6 * views, 1.65 * kinds * doors), squeeze=False
+    )
     for d in range(doors):
         for v in range(views):
-            for row, (images, name) in enumerate(((pyrender, "pyrender"), (mujoco, "MuJoCo"))):
-                ax = axes[2 * d + row, v]
+            for row, (name, images) in enumerate(rows.items()):
+                ax = axes[kinds * d + row, v]
                 ax.imshow(images[d, v])
                 ax.set_xticks([])
                 ax.set_yticks([])
                 if v == 0:
-                    ax.set_ylabel(f"door {d}\n{name}", fontsize=8)
-    fig.suptitle("The same views: the store's pyrender images and MuJoCo's renders", fontsize=9)
+                    ax.set_ylabel(f"door {d}\n{name}", fontsize=7)
+    fig.suptitle("The same views: the store's, MuJoCo's and corrupted", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def markdown_table(report: dict[str, Any]) -> str:
+    """The report as a table: a row per kind of images."""
+    lines = [
+        f"Front-end `{report['frontend']}` on the first {report['doors']} test doors of "
+        f"`{report['data']}` ({report['views_per_door']} views each); `{report['command']}`.",
+        "",
+        "| images | keypoint median error [px] (" + ", ".join(KEYPOINTS) + ") | "
+        "handle offset error [spread] | width error [spread] |",
+        "|---|---|---|---|",
+    ]
+    for name, errors in report["images"].items():
+        keypoints = ", ".join(f"{v:.2f}" for v in errors["keypoint_median_px"].values())
+        geometry = errors["geometry_error_spread"]
+        lines.append(
+            f"| {name} | {keypoints} | {geometry['handle_offset']:.3f} | {geometry['width']:.3f} |"
+        )
+    return "\n".join(lines) + "\n"
 
 
 def build_parser() -> ArgumentParser:
@@ -88,6 +114,13 @@ def build_parser() -> ArgumentParser:
     parser.add_argument("--frontend", help="a trained front-end directory (learning.frontend)")
     parser.add_argument("--doors", type=int, default=200, help="test doors read by the front-end")
     parser.add_argument("--sheet", type=int, default=6, help="test doors on the contact sheet")
+    parser.add_argument(
+        "--corruptions",
+        nargs="+",
+        default=list(CORRUPTIONS),
+        choices=[*CORRUPTIONS, "none"],
+        help="the corruptions of the store's images to measure (default: all; none: none)",
+    )
     parser.add_argument("--out", default="runs/renderers", help="output directory")
     return parser
 
@@ -99,24 +132,39 @@ def main(argv: list[str] | None = None) -> int:
     for flag in ("doors", "sheet"):
         if getattr(args, flag) < 1:
             parser.fail(f"--{flag} must be at least 1, got {getattr(args, flag)}")
+    corruptions = [name for name in args.corruptions if name != "none"]
     config, split = read_config(open_store(args.data)), open_test_split(args.data)
     n = min(args.doors if args.frontend else args.sheet, config.n_test)
     m = config.images
     stored = read_split(split, "images", slice(n))
-    rendered = render_stored_views(config, "test", n, m, progress=True)
+    images = {"store": stored, "mujoco": render_stored_views(config, "test", n, m, progress=True)}
+    for name in corruptions:
+        for severity in SEVERITIES:
+            images[f"{name} {severity}"] = corrupt(stored, name, severity)
     out = Path(args.out)
-    contact_sheet(stored[: args.sheet], rendered[: args.sheet], out / "contact_sheet.png")
+    sheet = {"pyrender": stored, "MuJoCo": images["mujoco"]}
+    middle = SEVERITIES[len(SEVERITIES) // 2]
+    sheet.update({f"{name} {middle}": images[f"{name} {middle}"] for name in corruptions})
+    contact_sheet({k: v[: args.sheet] for k, v in sheet.items()}, out / "contact_sheet.png")
     if args.frontend:
+        reader = load_reader(args.frontend)
+        command = f"{PROG} --data {args.data} --frontend {args.frontend} --doors {n}"
+        if corruptions != list(CORRUPTIONS):
+            command += f" --corruptions {' '.join(corruptions or ['none'])}"
         report = {
-            "command": f"{PROG} --data {args.data} --frontend {args.frontend} --doors {n}",
+            "command": command,
+            "data": args.data,
+            "frontend": args.frontend,
             "doors": n,
             "views_per_door": m,
-            "pyrender": frontend_errors(args.frontend, stored, split, n, m),
-            "mujoco": frontend_errors(args.frontend, rendered, split, n, m),
+            "images": {
+                name: frontend_errors(reader, views, split, n, m) for name, views in images.items()
+            },
         }
         write_json(out / "renderers.json", report)
-        for name in ("pyrender", "mujoco"):
-            print(name, report[name])
+        table = markdown_table(report)
+        write_text(out / "renderers.md", table)
+        print(table, end="")
     print(f"-> {out}")
     return 0
 

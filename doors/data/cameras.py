@@ -24,12 +24,15 @@ Range = tuple[float, float]
 class Camera:
     """A pinhole camera at ``eye`` looking at ``target`` with ``+z`` up (world frame, metres).
 
-    ``yfov`` is the vertical field of view [rad]; pixels are square.
+    ``yfov`` is the vertical field of view [rad]; pixels are square. ``principal_offset`` moves
+    the principal point from the image's centre by (right, down), in units of the image height (a
+    camera whose intrinsics are slightly off; the varied look draws it, docs/dataset.md).
     """
 
     eye: tuple[float, float, float]
     target: tuple[float, float, float]
     yfov: float
+    principal_offset: tuple[float, float] = (0.0, 0.0)
 
     def pose(self) -> np.ndarray:
         """Camera-to-world transform (4, 4) in OpenGL's convention: the camera looks along its -z,
@@ -63,9 +66,17 @@ class Camera:
         depth = -local[..., 2]
         depth = np.where(depth > 0, depth, np.nan)
         focal = 0.5 * height / math.tan(0.5 * self.yfov)
-        column = 0.5 * width + focal * local[..., 0] / depth
-        row = 0.5 * height - focal * local[..., 1] / depth
+        centre_column, centre_row = self.principal_point(width, height)
+        column = centre_column + focal * local[..., 0] / depth
+        row = centre_row - focal * local[..., 1] / depth
         return np.stack([column, row], axis=-1)
+
+    def principal_point(self, width: int, height: int) -> tuple[float, float]:
+        """The principal point ``(column, row)`` [pixels] in a ``width`` x ``height`` image."""
+        return (
+            0.5 * width + self.principal_offset[0] * height,
+            0.5 * height + self.principal_offset[1] * height,
+        )
 
 
 def preset_scale(preset: str) -> float:

@@ -43,7 +43,8 @@ with needs_extra(__name__, "data"):  # without it, MissingExtra names the data e
     from doors.data.cameras import Camera, sample_views
     from doors.data.integrity import block_digest, complete_blocks, iter_checks
     from doors.data.keypoints import view_keypoints
-    from doors.data.render import DoorRenderer, random_appearance, shared_renderer
+    from doors.data.looks import jitter_camera, random_appearance, varied_appearance
+    from doors.data.render import DoorRenderer, shared_renderer
     from doors.data.store import (
         COMPLETE_ARRAY,
         PARAM_FIELDS,
@@ -68,13 +69,14 @@ def door_streams(seed: int, split: str, index: int) -> dict[str, np.random.Gener
     """
     root = np.random.SeedSequence([int(seed), SPLIT_IDS[split], int(index)])
     # Spawned children are numbered: a stream added at the end leaves the others as they were.
-    params, views, actions, candidates, appearance = root.spawn(5)
+    params, views, actions, candidates, appearance, intrinsics = root.spawn(6)
     return {
         "params": np.random.default_rng(params),
         "views": np.random.default_rng(views),
         "actions": np.random.default_rng(actions),
         "candidates": np.random.default_rng(candidates),
         "appearance": np.random.default_rng(appearance),
+        "intrinsics": np.random.default_rng(intrinsics),
     }
 
 
@@ -91,6 +93,8 @@ def _door_views(config: GenerateConfig, streams: dict[str, np.random.Generator])
     angles, cameras = sample_views(
         streams["views"], params, config.images, config.preset, config.views
     )
+    if config.appearance == "varied":
+        cameras = [jitter_camera(streams["intrinsics"], camera) for camera in cameras]
     return params, angles.astype(np.float32), cameras  # rendered at exactly the stored angles
 
 
@@ -137,7 +141,9 @@ def _generate_door(
     n = config.actions
     keypoints, visible = view_keypoints(params, angles, cameras, config.resolution)
     door: dict[str, Any] = {
-        "images": renderer.render_views(params, angles, cameras, _appearance(config, streams)),
+        "images": renderer.render_views(
+            params, angles, cameras, _appearance(config, streams, params, cameras)
+        ),
         "image_angles": angles,
         "keypoints": keypoints,
         "keypoint_visible": visible,
@@ -158,11 +164,14 @@ def _generate_door(
     return door
 
 
-def _appearance(config: GenerateConfig, streams: dict[str, np.random.Generator]):
-    """The door's look: the fixed one, or its own draw under ``appearance = "randomised"``."""
+def _appearance(config: GenerateConfig, streams: dict[str, np.random.Generator], params, cameras):
+    """The door's look: the fixed one, its own draw under ``appearance = "randomised"``, or one
+    draw per image under ``varied``."""
     if config.appearance == "fixed":
         return None
-    return random_appearance(streams["appearance"])
+    if config.appearance == "randomised":
+        return random_appearance(streams["appearance"])
+    return varied_appearance(streams["appearance"], params, cameras)
 
 
 # Driver ----------------------------------------------------------------------------------------

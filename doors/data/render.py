@@ -31,6 +31,7 @@ from __future__ import annotations
 import io
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
@@ -39,6 +40,19 @@ os.environ.setdefault("LP_NUM_THREADS", "0")
 import numpy as np  # noqa: E402
 
 from doors.data.cameras import Camera  # noqa: E402
+from doors.data.looks import (  # noqa: E402, F401  (the look's names had their home here)
+    BACKGROUND,
+    BAKED_AMBIENT,
+    BAKED_LIGHT_DIRECTION,
+    Appearance,
+    Distractor,
+    Texture,
+    apply_sensor,
+    random_appearance,
+    scene_look,
+    texture_coordinates,
+    texture_image,
+)
 from doors.errors import RenderError, require  # noqa: E402
 from doors.params import DoorParams  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
@@ -48,57 +62,29 @@ trimesh = require("trimesh", "render")
 yourdfpy = require("yourdfpy", "render")
 GL = require("OpenGL.GL", "render")  # PyOpenGL comes with pyrender
 
-BAKED_LIGHT_DIRECTION = np.array([-0.4, -1.0, 0.7]) / np.linalg.norm([-0.4, -1.0, 0.7])
-"""Unit vector towards the light that flat shading bakes into the face colours (world frame of the
-closed door: from the robot's side, above and to the left)."""
-BAKED_AMBIENT = 0.45
-"""Brightness of a face turned away from the baked light; a face facing it has brightness 1."""
-BACKGROUND = (0.3, 0.3, 0.3)
-"""RGB of the background behind the board."""
+
+# Scene -----------------------------------------------------------------------------------------
+LIT_INTENSITY = 3.0
+"""The lit shader's main light: a directional light of this intensity."""
+LIT_AMBIENT = 0.3
+"""The lit shader's ambient light under the fixed look (scaled by the look's ambient level)."""
 
 
 @dataclass(frozen=True)
-class Appearance:
-    """How a door looks apart from its geometry and its materials' colours: the light (its
-    direction, baked into the face colours or lighting the lit shader, and the brightness of
-    faces turned away from it), the background, and a tint multiplying every face colour.
-    The default is the dataset's fixed look; :func:`random_appearance` draws another per door
-    (``GenerateConfig.appearance = "randomised"``), so that what a model learns from the images
-    is the door, not one renderer's lighting and palette."""
+class _Soup:
+    """The faces of one part as a triangle soup in its frame: every triangle its own three
+    vertices, so that each face keeps its own colour."""
 
-    light_direction: tuple[float, float, float] = tuple(BAKED_LIGHT_DIRECTION)  # type: ignore[assignment]
-    """Unit vector towards the light, in the closed door's world frame."""
-    ambient: float = BAKED_AMBIENT
-    """Brightness of a face turned away from the light (flat shading)."""
-    background: tuple[float, float, float] = BACKGROUND
-    tint: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    """RGB gains on every face colour (clipped to 1)."""
+    positions: np.ndarray
+    """(N, 3) float32 [m]."""
+    normals: np.ndarray
+    """(N, 3) float64, each vertex its face's normal."""
+    rgba: np.ndarray
+    """(N, 3 or 4) float32 in [0, 1]: the materials' colours."""
 
 
-def random_appearance(rng: np.random.Generator) -> Appearance:
-    """A look drawn from ``rng``: a light from the robot's side (any azimuth across the door,
-    from level to overhead), ambient 0.25-0.65, a background of any dim colour, and each
-    colour channel of the door scaled by 0.7-1.3."""
-    direction = np.array([rng.uniform(-1.0, 1.0), rng.uniform(-1.0, -0.2), rng.uniform(0.0, 1.0)])
-    direction /= np.linalg.norm(direction)
-    return Appearance(
-        light_direction=tuple(float(v) for v in direction),  # type: ignore[arg-type]
-        ambient=float(rng.uniform(0.25, 0.65)),
-        background=tuple(float(v) for v in rng.uniform(0.05, 0.6, 3)),  # type: ignore[arg-type]
-        tint=tuple(float(v) for v in rng.uniform(0.7, 1.3, 3)),  # type: ignore[arg-type]
-    )
-
-
-# Scene -----------------------------------------------------------------------------------------
-def _triangle_soup(
-    urdf: yourdfpy.URDF, nodes: list[str], frame: str, lit: bool, appearance: Appearance
-):
-    """Positions, colours and (if lit) normals of the faces of ``nodes``, in ``frame``.
-
-    Every triangle gets its own three vertices so that each face keeps its own colour.
-    """
-    light = np.asarray(appearance.light_direction)
-    tint = np.asarray(appearance.tint, dtype=np.float32)
+def _triangle_soup(urdf: yourdfpy.URDF, nodes: list[str], frame: str) -> _Soup:
+    """The faces of ``nodes`` in ``frame``."""
     graph = urdf.scene.graph
     positions, colors, normals = [], [], []
     for node in nodes:
@@ -110,22 +96,44 @@ def _triangle_soup(
         vertices = mesh.vertices @ rotation.T + translation
         face_normals = mesh.face_normals @ rotation.T
         # yourdfpy has painted each face with the visual's URDF material (from DoorParams).
-        rgba = np.asarray(mesh.visual.face_colors, dtype=np.float32) / 255.0
-        if appearance.tint != (1.0, 1.0, 1.0):  # the fixed look stays bit for bit as it was
-            rgba[:, :3] = np.minimum(rgba[:, :3] * tint, 1.0)
-        if not lit:
-            shade = appearance.ambient + (1.0 - appearance.ambient) * np.clip(
-                face_normals @ light, 0.0, None
-            )
-            rgba[:, :3] *= shade[:, None].astype(np.float32)
         positions.append(vertices[mesh.faces].reshape(-1, 3))
-        colors.append(np.repeat(rgba, 3, axis=0))
-        normals.append(np.repeat(face_normals, 3, axis=0))
-    return (
+        colors.append(np.asarray(mesh.visual.face_colors, dtype=np.float32) / 255.0)
+        normals.append(face_normals)
+    return _Soup(
         np.concatenate(positions).astype(np.float32),
-        np.concatenate(colors),
-        np.concatenate(normals).astype(np.float32) if lit else None,
+        np.repeat(np.concatenate(normals), 3, axis=0),
+        np.repeat(np.concatenate(colors), 3, axis=0),
     )
+
+
+def _shaded_colors(soup: _Soup, lit: bool, appearance: Appearance, world_rotation=None):
+    """The soup's vertex colours under ``appearance``: the materials' colours times the tint,
+    and, unless ``lit`` (the lit shader lights them), times the flat shading of every light
+    (their directions in the world frame; ``world_rotation`` turns the soup's normals there)."""
+    rgba = soup.rgba.copy()
+    if appearance.tint != (1.0, 1.0, 1.0):  # the fixed look stays bit for bit as it was
+        rgba[:, :3] = np.minimum(rgba[:, :3] * np.asarray(appearance.tint, dtype=np.float32), 1.0)
+    if not lit:
+        normals = soup.normals if world_rotation is None else soup.normals @ world_rotation.T
+        rgba[:, :3] *= _flat_shade(normals, appearance).astype(np.float32)
+    return rgba
+
+
+def _flat_shade(normals: np.ndarray, appearance: Appearance) -> np.ndarray:
+    """(N, 1 or 3) brightness of faces of ``normals``: the ambient level, plus the rest times the
+    light that each light casts on them."""
+    ambient = appearance.ambient
+    if appearance.light_color == (1.0, 1.0, 1.0) and not appearance.lights:  # the fixed look
+        return (ambient + (1.0 - ambient) * np.clip(normals @ appearance.light_direction, 0, None))[
+            :, None
+        ]
+    light = np.clip(normals @ appearance.light_direction, 0.0, None)[:, None] * np.asarray(
+        appearance.light_color
+    )
+    for extra in appearance.lights:
+        cosine = np.clip(normals @ np.asarray(extra.direction), 0.0, None)[:, None]
+        light = light + extra.intensity * cosine * np.asarray(extra.color)
+    return ambient + (1.0 - ambient) * light
 
 
 def _moving_links(urdf: yourdfpy.URDF) -> set[str]:
@@ -141,19 +149,65 @@ def _moving_links(urdf: yourdfpy.URDF) -> set[str]:
     return moving
 
 
+_UNIT_SHAPES: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+"""Distractor shape -> (vertices, faces) of its trimesh primitive of size 1, made on first use."""
+
+
+def _unit_shape(shape: str) -> tuple[np.ndarray, np.ndarray]:
+    if shape not in _UNIT_SHAPES:
+        mesh = {
+            "box": lambda: trimesh.creation.box((1.0, 1.0, 1.0)),
+            "cylinder": lambda: trimesh.creation.cylinder(0.5, 1.0, sections=12),
+            "sphere": lambda: trimesh.creation.icosphere(1, 0.5),
+        }[shape]()
+        _UNIT_SHAPES[shape] = (np.asarray(mesh.vertices), np.asarray(mesh.faces))
+    return _UNIT_SHAPES[shape]
+
+
+def _extras_soup(params: DoorParams, appearance: Appearance) -> _Soup | None:
+    """The world-frame faces of what is not the door: the backdrop (a wall behind the board,
+    when it is textured) and the distractors."""
+    positions, colors = [], []
+    if appearance.backdrop_texture is not None:
+        size = 8.0 * max(params.board_width, params.board_height)
+        y = params.board_thickness + 0.3 * max(params.board_width, params.board_height)
+        x0, x1, z0, z1 = -size, size, -size, size + params.board_height
+        corners = np.array([[x0, y, z0], [x1, y, z0], [x1, y, z1], [x0, y, z1]])
+        positions.append(corners[[0, 1, 2, 0, 2, 3]])  # facing -y, towards the cameras
+        colors.append(np.ones((6, 3)))
+    for distractor in appearance.distractors:
+        vertices, faces = _unit_shape(distractor.shape)
+        points = vertices * distractor.size + np.asarray(distractor.center)
+        positions.append(points[faces].reshape(-1, 3))
+        colors.append(np.tile(distractor.color, (3 * len(faces), 1)))
+    if not positions:
+        return None
+    soup_positions = np.concatenate(positions)
+    triangles = soup_positions.reshape(-1, 3, 3)
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    rgba = np.concatenate([np.concatenate(colors), np.ones((len(soup_positions), 1))], 1)
+    return _Soup(
+        soup_positions.astype(np.float32),
+        np.repeat(normals, 3, axis=0),
+        rgba.astype(np.float32),
+    )
+
+
 class DoorScene:
     """The pyrender scene of one door, built once and re-posed for every image.
 
     Two meshes: the static part (the ``base`` link) and the moving part (every link downstream of
     the ``hinge``), the latter expressed in the hinge's child frame and posed at each angle by the
-    hinge's URDF origin and axis (as read by yourdfpy).
+    hinge's URDF origin and axis (as read by yourdfpy). :meth:`set_appearance` re-colours them
+    (and adds the backdrop, the distractors and the lights a look asks for) for the next image.
     """
 
     def __init__(self, params: DoorParams, lit: bool = False, appearance: Appearance | None = None):
-        appearance = appearance or Appearance()
         if not isinstance(params, DoorParams):
             raise TypeError(f"DoorScene expects DoorParams, got {type(params).__name__}")
         self.params = params
+        self.renderer_lit = bool(lit)
         self.urdf = yourdfpy.URDF.load(io.StringIO(door_urdf(params)))
         (joint_name,) = self.urdf.actuated_joint_names
         self.joint = self.urdf.joint_map[joint_name]
@@ -167,43 +221,125 @@ class DoorScene:
         for node in graph.nodes_geometry:
             link = graph.transforms.parents[node]
             groups[self.moving_frame if link in moving_links else base].append(node)
-
-        material = pyrender.MetallicRoughnessMaterial(
-            baseColorFactor=(1.0, 1.0, 1.0, 1.0), metallicFactor=0.0, roughnessFactor=1.0
-        )
-        self.scene = pyrender.Scene(
-            bg_color=(*appearance.background, 1.0), ambient_light=(0.3, 0.3, 0.3)
-        )
-        meshes = {}
-        for frame, nodes in groups.items():
-            positions, colors, normals = _triangle_soup(self.urdf, nodes, frame, lit, appearance)
-            primitive = pyrender.Primitive(
-                positions=positions, normals=normals, color_0=colors, material=material
-            )
-            meshes[frame] = pyrender.Mesh([primitive])
-        self.scene.add(meshes[base])
-        self.door_node = self.scene.add(meshes[self.moving_frame])
+        self._base_soup = _triangle_soup(self.urdf, groups[base], base)
+        self._moving_soup = _triangle_soup(self.urdf, groups[self.moving_frame], self.moving_frame)
+        self.scene = pyrender.Scene(ambient_light=(0.3, 0.3, 0.3))
         self.camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=math.radians(45.0)))
+        self._intrinsics_node = None
+        self._look_nodes: list = []
+        self.angle = 0.0
+        self.appearance: Appearance | None = None
+        self.set_appearance(appearance or Appearance())
+
+    @property
+    def lit(self) -> bool:
+        """Whether the current look is drawn with pyrender's lit shader."""
+        return self.renderer_lit or bool(self.appearance and self.appearance.lit)
+
+    def set_appearance(self, appearance: Appearance) -> None:
+        """Draw the next images under ``appearance``: nothing is rebuilt when only its background
+        or its sensor differ from the current one's."""
+        if self.appearance is not None and scene_look(appearance) == scene_look(self.appearance):
+            self.appearance = appearance
+            self.scene.bg_color = np.array([*appearance.background, 1.0])
+            return
+        for node in self._look_nodes:
+            self.scene.remove_node(node)
+        self.appearance = appearance
+        lit = self.lit
+        self.scene.bg_color = np.array([*appearance.background, 1.0])
+        material = {"metallicFactor": appearance.metallic, "roughnessFactor": appearance.roughness}
+        # Flat shading is baked into the leaf as the closed door's light, whatever its angle.
+        base = self._mesh(self._base_soup, lit, appearance, appearance.board_texture, material)
+        self.base_node = self.scene.add(base)
+        self.door_node = self.scene.add(
+            self._mesh(self._moving_soup, lit, appearance, appearance.leaf_texture, material)
+        )
+        self._look_nodes = [self.base_node, self.door_node]
+        extras = _extras_soup(self.params, appearance)
+        if extras is not None:
+            self._look_nodes.append(
+                self.scene.add(
+                    self._mesh(extras, lit, appearance, appearance.backdrop_texture, material)
+                )
+            )
         if lit:
-            light_pose = Camera(appearance.light_direction, (0.0, 0.0, 0.0), 1.0).pose()
-            self.scene.add(pyrender.DirectionalLight(intensity=3.0), pose=light_pose)
-        self.set_angle(0.0)
+            self._look_nodes += self._add_lights(appearance)
+        self.set_angle(self.angle)
+
+    def _mesh(self, soup: _Soup, lit: bool, appearance: Appearance, texture, material):
+        """A pyrender mesh of ``soup`` coloured under ``appearance``, with ``texture`` on it."""
+        colors = _shaded_colors(soup, lit, appearance)
+        factors = {"baseColorFactor": (1.0, 1.0, 1.0, 1.0), "metallicFactor": 0.0}
+        factors["roughnessFactor"] = 1.0
+        texcoords = None
+        if lit:
+            factors.update(material)
+        if texture is not None:
+            factors["baseColorTexture"] = pyrender.Texture(
+                source=texture_image(texture), source_channels="RGB"
+            )
+            texcoords = texture_coordinates(soup.positions, soup.normals, texture)
+        primitive = pyrender.Primitive(
+            positions=soup.positions,
+            normals=soup.normals.astype(np.float32) if lit else None,
+            color_0=colors,
+            texcoord_0=texcoords,
+            material=pyrender.MetallicRoughnessMaterial(**factors),
+        )
+        return pyrender.Mesh([primitive])
+
+    def _add_lights(self, appearance: Appearance) -> list:
+        """The lit shader's lights: the main one (directional) and the others, each directional
+        or, where it has a position, a point light whose light falls off with the square of the
+        distance (as bright as a directional one at the door's centre)."""
+        lights = [(appearance.light_direction, appearance.light_color, 1.0, None)]
+        lights += [(x.direction, x.color, x.intensity, x.position) for x in appearance.lights]
+        centre = np.array([self.params.door_x, 0.0, self.params.door_z + 0.5 * self.params.height])
+        nodes = []
+        for direction, color, intensity, position in lights:
+            if position is None:
+                light = pyrender.DirectionalLight(color=color, intensity=LIT_INTENSITY * intensity)
+                pose = Camera(direction, (0.0, 0.0, 0.0), 1.0).pose()
+            else:
+                distance2 = float(np.sum(np.square(np.subtract(position, centre))))
+                light = pyrender.PointLight(
+                    color=color, intensity=LIT_INTENSITY * intensity * distance2
+                )
+                pose = np.eye(4)
+                pose[:3, 3] = position
+            nodes.append(self.scene.add(light, pose=pose))
+        self.scene.ambient_light = np.full(3, LIT_AMBIENT * appearance.ambient / BAKED_AMBIENT)
+        return nodes
 
     def set_angle(self, angle: float) -> None:
         """Pose the leaf and handle at hinge angle ``angle`` [rad] (0 closed)."""
         # The joint's own forward kinematics, as yourdfpy computes it in update_cfg, without
         # the scene-graph bookkeeping that makes update_cfg ten times slower.
-        rotation = trimesh.transformations.rotation_matrix(float(angle), self.joint.axis)
+        self.angle = float(angle)
+        rotation = trimesh.transformations.rotation_matrix(self.angle, self.joint.axis)
         self.scene.set_pose(self.door_node, self.joint.origin @ rotation)
 
-    def set_camera(self, camera: Camera) -> None:
-        """Look through ``camera``; near and far planes follow its distance to the target."""
+    def set_camera(self, camera: Camera, width: int = 64, height: int = 64) -> None:
+        """Look through ``camera`` (into images of ``width`` x ``height`` pixels, which place its
+        principal point); near and far planes follow its distance to the target."""
         distance = float(np.linalg.norm(np.subtract(camera.eye, camera.target)))
-        node_camera = self.camera_node.camera
-        node_camera.yfov = camera.yfov
-        node_camera.znear = 0.02 * distance
-        node_camera.zfar = 20.0 * distance
-        self.scene.set_pose(self.camera_node, camera.pose())
+        znear, zfar = 0.02 * distance, 20.0 * distance
+        if camera.principal_offset == (0.0, 0.0):
+            node = self.camera_node
+            node.camera.yfov, node.camera.znear, node.camera.zfar = camera.yfov, znear, zfar
+        else:  # pyrender's perspective camera has its principal point at the centre
+            focal = 0.5 * height / math.tan(0.5 * camera.yfov)
+            cx, cy = camera.principal_point(width, height)
+            if self._intrinsics_node is None:
+                self._intrinsics_node = self.scene.add(pyrender.IntrinsicsCamera(1, 1, 0, 0))
+            node = self._intrinsics_node
+            intrinsics = node.camera
+            intrinsics.fx = intrinsics.fy = focal
+            intrinsics.cx, intrinsics.cy = cx, cy
+            intrinsics.znear, intrinsics.zfar = znear, zfar
+        self.scene.main_camera_node = node
+        self.scene.set_pose(node, camera.pose())
 
 
 # Renderer --------------------------------------------------------------------------------------
@@ -283,27 +419,36 @@ class DoorRenderer:
         return DoorScene(params, lit=self.lit, appearance=appearance)
 
     def render(self, scene: DoorScene, angle: float, camera: Camera) -> np.ndarray:
-        """The image (height, width, 3) uint8 of ``scene`` at hinge angle ``angle`` [rad]."""
+        """The image (height, width, 3) uint8 of ``scene`` at hinge angle ``angle`` [rad], under
+        the scene's current appearance (its shader and its sensor)."""
         if self._offscreen is None:
             raise RenderError("this renderer has been closed")
         scene.set_angle(angle)
-        scene.set_camera(camera)
-        color, _ = self._offscreen.render(scene.scene, self.flags)
-        return np.array(color)
+        scene.set_camera(camera, self.width, self.height)
+        flags = pyrender.RenderFlags.NONE if scene.lit else pyrender.RenderFlags.FLAT
+        color, _ = self._offscreen.render(scene.scene, flags)
+        sensor = scene.appearance.sensor if scene.appearance is not None else None
+        return np.array(color) if sensor is None else apply_sensor(color, sensor)
 
     def render_views(
         self,
         params: DoorParams,
         angles,
         cameras: list[Camera],
-        appearance: Appearance | None = None,
+        appearance: Appearance | Sequence[Appearance] | None = None,
     ) -> np.ndarray:
-        """Images (m, height, width, 3) uint8 of one door at ``angles`` seen by ``cameras``."""
+        """Images (m, height, width, 3) uint8 of one door at ``angles`` seen by ``cameras``,
+        under ``appearance``: one for every image, or one per image."""
         if len(angles) != len(cameras):
             raise RenderError(f"{len(angles)} angles but {len(cameras)} cameras")
-        scene = self.scene(params, appearance)
+        looks = list(appearance) if isinstance(appearance, Sequence) else None
+        if looks is not None and len(looks) != len(angles):
+            raise RenderError(f"{len(angles)} angles but {len(looks)} appearances")
+        scene = self.scene(params, looks[0] if looks else appearance)  # type: ignore[arg-type]
         out = np.empty((len(angles), self.height, self.width, 3), dtype=np.uint8)
         for i, (angle, camera) in enumerate(zip(angles, cameras, strict=True)):
+            if looks:
+                scene.set_appearance(looks[i])
             out[i] = self.render(scene, angle, camera)
         return out
 

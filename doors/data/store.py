@@ -64,8 +64,8 @@ DIGEST_ARRAY = "block_digest"
 
 
 SHADINGS = ("flat", "lit")
-APPEARANCES = ("fixed", "randomised")
-"""The renderer's shading modes (doors.data.render)."""
+APPEARANCES = ("fixed", "randomised", "varied")
+"""The looks of a store's images (doors.data.looks)."""
 
 
 @dataclass(frozen=True)
@@ -99,8 +99,11 @@ class GenerateConfig:
     """``flat`` (baked light) or ``lit`` (pyrender's lit shader), see doors.data.render."""
     appearance: str = "fixed"
     """``fixed``: every door in the same light, colours and background (the paper's dataset);
-    ``randomised``: each door's own, drawn by ``doors.data.render.random_appearance`` from the
-    door's stream (domain randomisation, docs/dataset.md)."""
+    ``randomised``: each door's own, drawn by ``doors.data.looks.random_appearance`` from the
+    door's stream; ``varied``: each image's own, drawn by ``doors.data.looks.varied_appearance``
+    (textures, lights, shaders, backgrounds from black to white, distractors, sensor effects),
+    through a camera whose intrinsics are slightly off (``doors.data.looks.jitter_camera``; the
+    keypoint labels follow it). Domain randomisation: docs/dataset.md."""
 
     def __post_init__(self) -> None:
         for name, low in (

@@ -145,6 +145,27 @@ def test_randomised_appearance_changes_the_images_only(rendered_config):
     )
 
 
+def test_varied_appearance_changes_the_images_and_moves_the_keypoints_with_the_camera(
+    rendered_config,
+):
+    from doors.data.keypoints import view_keypoints
+
+    varied = GenerateConfig(**{**rendered_config.to_dict(), "appearance": "varied"})
+    fixed, a = generate_block(rendered_config, "train", 0, 3), generate_block(varied, "train", 0, 3)
+    for name in ("params/json", "actions", "rewards", "image_angles"):
+        np.testing.assert_array_equal(a[name], fixed[name], err_msg=name)
+    # each image its own look: the background differs from image to image, not only per door
+    corners = {tuple(image[0, 0]) for door in a["images"] for image in door}
+    assert len(corners) == a["images"].shape[0] * a["images"].shape[1]
+    # the labels are the jittered camera's: off the fixed ones by at most the jitter's few pixels
+    shift = np.abs(a["keypoints"] - fixed["keypoints"])
+    assert 0.0 < np.median(shift) < 0.15 * rendered_config.resolution
+    params, angles, cameras = gen._door_views(varied, gen.door_streams(7, "train", 1))
+    keypoints, _ = view_keypoints(params, angles, cameras, rendered_config.resolution)
+    np.testing.assert_allclose(a["keypoints"][1], keypoints, atol=1e-4)
+    np.testing.assert_array_equal(generate_block(varied, "train", 1, 2)["images"], a["images"][1:2])
+
+
 def test_more_images_leave_the_doors_and_actions_unchanged(rendered_config):
     more = GenerateConfig(**{**rendered_config.to_dict(), "images": 3})
     a, b = generate_block(rendered_config, "train", 0, 2), generate_block(more, "train", 0, 2)

@@ -3,6 +3,7 @@
 import math
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pyrender
@@ -10,6 +11,7 @@ import pytest
 
 from doors import DoorKinematics, DoorParams
 from doors.data.cameras import Camera, ViewDistribution, preset_scale, sample_views
+from doors.data.looks import Distractor, Sensor, Texture, apply_sensor
 from doors.data.render import (
     BAKED_AMBIENT,
     Appearance,
@@ -100,6 +102,23 @@ def test_projection_agrees_with_pyrenders_projection_matrix():
     np.testing.assert_allclose(camera.project(points, width, height), expected, atol=1e-9)
 
 
+def test_a_principal_offset_shifts_the_rendered_image_as_it_shifts_the_projection():
+    """A camera whose principal point is 10 px right and 5 px up of the centre draws the image
+    of the centred camera moved by those pixels: the renderer and ``Camera.project`` agree."""
+    params = door(6)
+    (angle,), (camera,) = sample_views(np.random.default_rng(4), params, 1)
+    shifted = Camera(camera.eye, camera.target, camera.yfov, principal_offset=(0.1, -0.05))
+    with DoorRenderer(100, 100) as r:
+        scene = r.scene(params)
+        centred, moved = r.render(scene, angle, camera), r.render(scene, angle, shifted)
+    target = np.asarray(camera.target)
+    offset = shifted.project(target, 100, 100) - camera.project(target, 100, 100)
+    np.testing.assert_allclose(offset, (10.0, -5.0), atol=1e-9)
+    overlap_moved, overlap_centred = moved[:-5, 10:], centred[5:, :-10]
+    assert (overlap_moved != overlap_centred).any(-1).mean() < 0.01
+    assert (moved != centred).any(-1).mean() > 0.05  # and it did move
+
+
 def test_camera_pose_is_a_right_handed_look_at():
     camera = Camera(eye=(0.1, -0.3, 0.2), target=(0.0, 0.0, 0.05), yfov=0.9)
     pose = camera.pose()
@@ -152,6 +171,31 @@ def test_an_appearance_sets_the_background_light_and_tint(renderer):
     assert all(math.isclose(np.linalg.norm(d.light_direction), 1.0) for d in draws)
     assert all(d.light_direction[1] < 0 and 0.7 <= min(d.tint) <= max(d.tint) <= 1.3 for d in draws)
     assert random_appearance(np.random.default_rng(3)) == draws[0]
+
+
+def test_the_varied_look_draws_textures_distractors_shaders_and_the_sensor(renderer):
+    params = door(7)
+    angles, cameras = sample_views(np.random.default_rng(5), params, 1)
+    fixed = renderer.render_views(params, angles, cameras)[0]
+    plain = Appearance(background=(0.0, 0.0, 0.0))
+    black = renderer.render_views(params, angles, cameras, plain)[0]
+    wall = Texture("checker", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), period=0.05)
+    walled = renderer.render_views(params, angles, cameras, replace(plain, backdrop_texture=wall))[
+        0
+    ]
+    background = (black == 0).all(-1)
+    assert background.mean() > 0.05 and walled[background].std() > 60  # the wall's checker
+    leaf = Texture("stripes", (0.2, 0.2, 0.2), (1.0, 1.0, 1.0), period=0.02)
+    striped = renderer.render_views(params, angles, cameras, replace(plain, leaf_texture=leaf))[0]
+    assert (striped != black).any(-1).mean() > 0.02 and background[(striped == black).all(-1)].any()
+    box = Distractor("box", center=(0.0, -0.05, params.door_z - 0.1), size=0.08, color=(1, 0, 0))
+    with_box = renderer.render_views(params, angles, cameras, replace(plain, distractors=(box,)))[0]
+    assert (with_box != black).any(-1).mean() > 0.002
+    lit = renderer.render_views(params, angles, cameras, Appearance(lit=True))[0]
+    assert (lit != fixed).any(-1).mean() > 0.05  # the lit shader, under a flat renderer
+    sensor = Sensor(exposure=1.3, gamma=0.8, noise=0.02, seed=1)
+    recorded = renderer.render_views(params, angles, cameras, Appearance(sensor=sensor))[0]
+    np.testing.assert_array_equal(recorded, apply_sensor(fixed, sensor))
 
 
 def test_image_shape_dtype_and_lit_shading():
