@@ -15,7 +15,9 @@ Two parts, each with 1 and 2 worker processes (``--workers``):
    of the same block, in one process (their ratio is what the digests add to generation).
 3. **The whole generator** (``doors.data.generation.generate``: sampling, rendering, rewards of the
    actions and candidates, compression, zarr writes) for ``--n`` + ``--n-test`` doors, with the
-   time extrapolated linearly to the default 8000 + 200 doors when fewer are run.
+   time extrapolated linearly to the default 8000 + 200 doors when fewer are run; with
+   ``--appearances fixed,varied`` once per look, one after the other with the same workers, and
+   each look's time as a ratio to the first's.
 
 Wall-clock rates depend on what else runs on the machine; the CPU-time rates (the workers' own
 CPU seconds) do not, and are printed beside them. Also writes a side-by-side picture of both
@@ -35,6 +37,7 @@ import platform  # noqa: E402
 import shutil  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -46,7 +49,7 @@ from doors.urdf import door_urdf  # noqa: E402
 with needs_extra(__name__, "data"):
     from doors.data.cameras import sample_views
     from doors.data.generation import door_streams, generate
-    from doors.data.store import GenerateConfig
+    from doors.data.store import APPEARANCES, GenerateConfig
 
 FULL_DOORS = GenerateConfig().n + GenerateConfig().n_test
 
@@ -245,12 +248,22 @@ def build_parser() -> ArgumentParser:
     parser.add_argument("--n-test", type=int, default=200, help="test doors, generator part")
     parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
     parser.add_argument("--skip-generator", action="store_true")
+    parser.add_argument(
+        "--appearances",
+        default="fixed",
+        help="comma-separated looks (GenerateConfig.appearance) of the generator part, each "
+        "timed with the same workers; the first is the ratios' reference",
+    )
     parser.add_argument("--picture", default="docs/render_comparison.png")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    unknown = [a for a in args.appearances.split(",") if a not in APPEARANCES]
+    if unknown:
+        parser.error(f"--appearances: unknown {unknown}; choose from {', '.join(APPEARANCES)}")
     config = GenerateConfig(n=args.n, n_test=args.n_test)
     counts = [int(w) for w in args.workers.split(",")]
     print(
@@ -270,7 +283,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{100 * digest / block:.2f} %"
     )
     if not args.skip_generator:
-        print_generator(config, counts)
+        print_generator(config, counts, args.appearances.split(","))
         print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
     return 0
 
@@ -306,9 +319,10 @@ def print_rendering(config: GenerateConfig, n_doors: int, counts: list[int]) -> 
             )
 
 
-def print_generator(config: GenerateConfig, counts: list[int]) -> None:
-    """The table of :func:`bench_generator` with each worker count, extrapolated to the
-    default dataset."""
+def print_generator(config: GenerateConfig, counts: list[int], appearances: list[str]) -> None:
+    """The table of :func:`bench_generator` with each worker count and look, extrapolated to
+    the default dataset; each look's time also as a ratio to the first look's, with the same
+    workers (wall-clock and CPU time)."""
     n = config.n + config.n_test
     print()
     print(
@@ -317,15 +331,20 @@ def print_generator(config: GenerateConfig, counts: list[int]) -> None:
     )
     print()
     print(
-        "| workers | wall [s] | doors/s | images/s | doors per CPU-second | 8000 + 200 doors [s] |"
+        "| appearance | workers | wall [s] | doors/s | images/s | doors per CPU-second | "
+        f"8000 + 200 doors [s] | wall / {appearances[0]} | CPU / {appearances[0]} |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for workers in counts:
-        wall, cpu = bench_generator(config, workers)
-        print(
-            f"| {workers} | {wall:.1f} | {n / wall:.1f} | {n * config.images / wall:.0f} | "
-            f"{n / cpu:.1f} | {wall * FULL_DOORS / n:.0f} |"
-        )
+        first: tuple[float, float] | None = None
+        for appearance in appearances:
+            wall, cpu = bench_generator(replace(config, appearance=appearance), workers)
+            first = first or (wall, cpu)
+            print(
+                f"| {appearance} | {workers} | {wall:.1f} | {n / wall:.1f} | "
+                f"{n * config.images / wall:.0f} | {n / cpu:.1f} | {wall * FULL_DOORS / n:.0f} | "
+                f"{wall / first[0]:.2f} | {cpu / first[1]:.2f} |"
+            )
 
 
 if __name__ == "__main__":

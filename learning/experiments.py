@@ -104,7 +104,8 @@ class GridConfig:
     models: tuple[str, ...] | None = None
     """Models of the main grid; None: the registry's grid (learning.registry.grid_models). The
     -geo models need a 64 px store; the grid trains their geometry front-end once per seed,
-    into RUNS/frontend_s{seed}."""
+    into RUNS/frontend_s{seed}, on DATA's doors in the varied look, which it generates beside
+    DATA as DATA_varied (``frontend_store``)."""
     fractions: tuple[float, ...] = DEFAULT_FRACTIONS
     """Labeled fractions of the training doors."""
     seeds: tuple[int, ...] = DEFAULT_SEEDS
@@ -272,9 +273,36 @@ def frontend_dir(runs_dir: Path, seed: int) -> Path:
     return runs_dir / f"frontend_s{seed}"
 
 
+def frontend_store(data: Path) -> Path:
+    """The store the grid's geometry front-ends train on: ``data``'s doors in the varied look
+    (``--appearance varied``, docs/dataset.md), beside it as ``{data}_varied``. The -geo models
+    train on ``data`` itself, reading their geometry through a front-end that has seen many
+    looks; the paper's models never see this store."""
+    return data.with_name(f"{data.name}_varied")
+
+
+def prepare_frontend_store(data: Path, progress: bool) -> Path:
+    """Generate (or complete, or find complete) :func:`frontend_store` of ``data``: ``data``'s
+    generator configuration with the varied look. Raises DatasetError for an unreadable
+    ``data`` or a store there of other doors."""
+    from doors.data.generation import generate
+    from doors.data.store import open_store, read_config
+
+    config = read_config(open_store(data))
+    varied = replace(config, appearance="varied")
+    path = frontend_store(data)
+    if path.exists() and not read_config(open_store(path)).same_doors(varied):
+        raise DatasetError(f"{path} holds other doors than {data}: move it away")
+    if progress:
+        print(f"the front-ends' store: {path} ({data}'s doors in the varied look)")
+    generate(path, varied, resume=path.exists(), progress=progress)
+    return path
+
+
 def train_frontend(data: Path, seed: int, out: Path, progress: bool) -> None:
-    """Train (or finish, or find complete) the geometry front-end of ``seed`` on ``data`` in
-    ``out`` (``learning.frontend`` at its defaults)."""
+    """Train (or finish, or find complete) the geometry front-end of ``seed`` on the store
+    ``data`` (the grid passes :func:`frontend_store`) in ``out`` (``learning.frontend`` at its
+    defaults)."""
     from learning.frontend.train import FrontEndConfig
     from learning.frontend.train import train_frontend as train
 
@@ -307,8 +335,12 @@ class RunSteps:
 
     train_run: Callable[[TrainConfig, bool, bool], None] = train_run
     """``train_run(cfg, resume, progress)``: train one run in this process."""
+    prepare_frontend_store: Callable[[Path, bool], Path] = prepare_frontend_store
+    """``prepare_frontend_store(data, progress)``: make sure the front-ends' store exists,
+    before any run (:func:`frontend_store`)."""
     train_frontend: Callable[[Path, int, Path, bool], None] = train_frontend
-    """``train_frontend(data, seed, out, progress)``: make sure the seed's front-end exists."""
+    """``train_frontend(store, seed, out, progress)``: make sure the seed's front-end exists,
+    trained on ``store``."""
     evaluate_run: Callable[..., dict[str, Any]] = evaluate.evaluate_run
     """``evaluate_run(run_dir, data, config: EvaluateConfig) -> metrics``."""
     plot_curves: Callable[[dict[str, Any], Path], None] = evaluate.plot_curves
@@ -371,7 +403,9 @@ def run_one(
             cfg = train_config(spec, data, run_dir, options.get(spec.model, {}))
             if info(spec.model).frontend:  # trained once per seed, whichever run needs it first
                 with run_lock(runs_dir, f"frontend_s{spec.seed}", wait=True):
-                    steps.train_frontend(data, spec.seed, Path(cfg.run_frontend), not quiet)
+                    steps.train_frontend(
+                        frontend_store(data), spec.seed, Path(cfg.run_frontend), not quiet
+                    )
             try:
                 steps.train_run(cfg, status == "interrupted", not quiet)
             except LearningError as exc:  # a DatasetError (a damaged store) goes up as it is
@@ -768,6 +802,8 @@ def run_experiment(
     when a run fails.
     """
     check_runs_dir(plan.runs_dir, {"data": str(plan.data), "train_options": plan.options})
+    if any(info(spec.model).frontend for spec in plan.specs):
+        (steps or RunSteps()).prepare_frontend_store(plan.data, True)
     with engine:  # one pool or Ray session for the runs and the adaptive deployments
         results = run_grid(
             plan.specs,

@@ -68,12 +68,17 @@ def iter_batches(
     images_per_door: int,
     batch_doors: int,
     param_names: tuple[str, ...] = (),
+    images: np.ndarray | None = None,
 ) -> Iterator[DoorBatch]:
-    """:func:`read_doors` of the first ``n_doors`` test doors, ``batch_doors`` at a time."""
+    """:func:`read_doors` of the first ``n_doors`` test doors, ``batch_doors`` at a time; with
+    ``images`` (n_doors, m, H, W, 3), those doors' images shown instead of the stored ones
+    (another renderer's of the same views)."""
     for start in range(0, n_doors, batch_doors):
-        yield read_doors(
-            split, slice(start, min(start + batch_doors, n_doors)), images_per_door, param_names
-        )
+        doors = slice(start, min(start + batch_doors, n_doors))
+        batch = read_doors(split, doors, images_per_door, param_names)
+        if images is not None:
+            batch = dataclasses.replace(batch, images=images[doors, :images_per_door])
+        yield batch
 
 
 def _door_params(texts: np.ndarray) -> tuple[DoorParams, ...]:

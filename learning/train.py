@@ -42,6 +42,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
     from tqdm import tqdm
 
     from doors.data.dataset import DoorDataset, labeled_mask
+    from doors.data.store import open_store, read_config
     from doors.errors import DatasetError
     from learning.config import ModelConfig, TrainConfig, choices, override, special_defaults
     from learning.data import (
@@ -225,6 +226,12 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
     return Plan(cfg, out, device, dataset, splits, checkpoint, readings)
 
 
+def same_doors(store: str | Path, other: str | Path) -> bool:
+    """Whether two stores hold the same doors, views, actions and rewards, in any look
+    (``GenerateConfig.same_doors``)."""
+    return read_config(open_store(store)).same_doors(read_config(open_store(other)))
+
+
 def frontend_readings(cfg: TrainConfig, n_doors: int) -> Tensor:
     """The standardised geometry (n_doors, G) that the front-end of ``cfg`` read off every
     training door of the store, checked to be of this store; raises ConfigError."""
@@ -240,6 +247,14 @@ def frontend_readings(cfg: TrainConfig, n_doors: int) -> Tensor:
         raise ConfigError(
             f"the front-end in {directory} read {readings.shape[0]} training doors, the store "
             f"{cfg.data} has {n_doors}: train a front-end on this store"
+        )
+    # Its readings are of its own store's images: of this store's doors in another look (the
+    # varied one, by default), or of other doors altogether.
+    trained_on = json.loads((directory / "config.json").read_text())["data"]
+    if Path(trained_on).exists() and not same_doors(trained_on, cfg.data):
+        raise ConfigError(
+            f"the front-end in {directory} was trained on {trained_on}, whose doors are not those "
+            f"of {cfg.data}: train it on this store or on its varied look"
         )
     return torch.from_numpy(readings)
 

@@ -74,6 +74,14 @@ class MujocoRenderer:
         for _, angles, cameras in views:
             if len(angles) != len(cameras):
                 raise RenderError(f"{len(angles)} angles but {len(cameras)} cameras")
+            # MuJoCo's free camera has its principal point at the centre (a varied store's
+            # cameras need not): refuse rather than draw views its labels do not describe.
+            shifted = [c.principal_offset for c in cameras if c.principal_offset != (0.0, 0.0)]
+            if shifted:
+                raise RenderError(
+                    "MuJoCo renders centred principal points only; a camera has principal_offset "
+                    f"{shifted[0]}"
+                )
         require("mujoco", "physics")  # named here, in this process, if missing
         context = multiprocessing.get_context("spawn")
         with concurrent.futures.ProcessPoolExecutor(1, mp_context=context) as child:

@@ -66,6 +66,8 @@ DIGEST_ARRAY = "block_digest"
 SHADINGS = ("flat", "lit")
 APPEARANCES = ("fixed", "randomised", "varied")
 """The looks of a store's images (doors.data.looks)."""
+LOOK_FIELDS = ("shading", "appearance")
+"""The GenerateConfig fields that change a store's images only (``GenerateConfig.same_doors``)."""
 
 
 @dataclass(frozen=True)
@@ -132,6 +134,12 @@ class GenerateConfig:
 
     def n_doors(self, split: str) -> int:
         return self.n if split == "train" else self.n_test
+
+    def same_doors(self, other: GenerateConfig) -> bool:
+        """Whether a store of ``other`` holds this one's doors, hinge angles, camera poses, actions
+        and rewards: every field equal but the look's (:data:`LOOK_FIELDS`)."""
+        mine, theirs = self.to_dict(), other.to_dict()
+        return all(mine[k] == theirs[k] for k in mine if k not in LOOK_FIELDS)
 
     def n_blocks(self, split: str) -> int:
         return -(-self.n_doors(split) // self.block_size)

@@ -52,8 +52,12 @@ _CHUNK_DOORS = 100  # doors read from the store (and encoded) at a time
 class FrontEndConfig:
     """Training of the geometry front-end (learning/frontend/train.py)."""
 
-    data: str = "data/doors"
-    """The door store (64 px images, schema with keypoints)."""
+    data: str = "data/doors_varied"
+    """The door store (64 px images, schema with keypoints): by default the default store's
+    doors in the varied look (``python -m doors.generate --appearance varied --out
+    data/doors_varied``), so that the front-end reads other renderers and cameras than the one
+    it was trained on (docs/results/renderers_varied/); the -geo models train on data/doors
+    through it."""
     seed: int = 0
     """Initial weights and the order of the views; the front-end of seed s serves the -geo
     models of seed s."""

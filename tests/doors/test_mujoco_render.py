@@ -40,3 +40,7 @@ def test_a_bad_size_or_view_count_is_a_render_error():
     params, angles, cameras = door_views(GenerateConfig(n=2, n_test=1), "train", 0)
     with pytest.raises(RenderError, match="angles but"):
         MujocoRenderer(8, 8).render_views(params, angles[:2], cameras[:1])
+    varied = GenerateConfig(n=2, n_test=1, appearance="varied")
+    params, angles, cameras = door_views(varied, "train", 0)  # cameras with jittered intrinsics
+    with pytest.raises(RenderError, match="centred principal points only"):
+        MujocoRenderer(8, 8).render_views(params, angles, cameras)

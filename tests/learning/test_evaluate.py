@@ -140,11 +140,42 @@ def test_every_evaluate_config_field_is_a_flag_that_sets_it():
             "4",
             "--batch-size",
             "5",
+            "--renderer",
+            "mujoco",
         ]
     )
     config = ev.config_from_args(parser, args)
-    assert config == ev.EvaluateConfig(images_per_door=2, max_context=3, max_doors=4, batch_size=5)
+    assert config == ev.EvaluateConfig(
+        images_per_door=2, max_context=3, max_doors=4, batch_size=5, renderer="mujoco"
+    )
     assert ev.config_from_args(parser, parser.parse_args(["--run", "r"])) == ev.DEFAULTS
+
+
+def test_the_mujoco_renderer_shows_the_model_mujocos_renders_of_the_views(store, monkeypatch):
+    """The stub reads a door's identity off its first pixel: shown other images (here, the
+    stored ones in reverse door order, standing in for MuJoCo's), the perfect stub errs."""
+    import doors.data.mujoco_render as mujoco_render
+    from doors.data.store import GenerateConfig
+
+    path, params = store
+    split = open_test_split(path)
+    asked = []
+
+    def renders(config, which, n_doors, m, progress=False):
+        asked.append((config, which, n_doors, m))
+        return np.asarray(split["images"])[:n_doors, :m][::-1]
+
+    monkeypatch.setattr(mujoco_render, "render_stored_views", renders)
+    config = ev.EvaluateConfig(renderer="mujoco", max_doors=6)
+    seen = ev.evaluate(StubModel(params, "perfect"), split, config, rendered_by=GenerateConfig())
+    assert asked == [(GenerateConfig(), "test", 6, 3)]
+    assert seen["renderer"] == "mujoco" and seen["regret"][0] > 0.05
+    own = ev.evaluate(StubModel(params, "perfect"), split, ev.EvaluateConfig(max_doors=6))
+    assert own["renderer"] == "pyrender" and np.allclose(own["regret"], 0.0)
+    with pytest.raises(EvaluationError, match="generator configuration"):
+        ev.evaluate(StubModel(params, "perfect"), split, config)
+    with pytest.raises(learning.ConfigError, match="renderer must be one of"):
+        ev.EvaluateConfig(renderer="blender")
 
 
 def test_open_run_checks_the_run_and_the_images_the_store_holds(store, tmp_path, monkeypatch):

@@ -5,15 +5,18 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import shutil
 import threading
 from functools import partial
 from pathlib import Path
 
 import pytest
+import zarr
 from _tiny_store import write_store as write_tiny_store
 from learning_fakes import fake_metrics, fake_summary, write_store
 
 from doors.config_flags import field_docs
+from doors.errors import DatasetError
 from learning import experiments as ex
 from learning.config import DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
 from learning.errors import TrainingError
@@ -32,8 +35,11 @@ class FakeTraining:
         self.reported: list[int] = []  # the number of runs of each report
         self.fail = fail
         self.frontends: list[tuple[int, Path]] = []  # (seed, directory) of each front-end step
+        self.frontend_stores: list[Path] = []  # the stores front-ends are asked to train on
+        self.prepared: list[Path] = []  # the data whose front-end store was prepared
         self.steps = ex.RunSteps(
             train_run=self.train,
+            prepare_frontend_store=lambda data, progress: self.prepared.append(data),
             train_frontend=self.train_frontend,
             evaluate_run=self.evaluate,
             plot_curves=lambda metrics, path: None,
@@ -41,6 +47,7 @@ class FakeTraining:
 
     def train_frontend(self, data, seed, out, progress):
         self.frontends.append((seed, Path(out)))
+        self.frontend_stores.append(Path(data))
         Path(out).mkdir(parents=True, exist_ok=True)
 
     def train(self, cfg, resume, progress):
@@ -173,6 +180,9 @@ def test_the_geo_models_read_one_front_end_per_seed_made_before_their_runs(store
     # Asked before each geo run (the step finds a finished front-end and returns at once).
     assert [seed for seed, _ in fake.frontends] == [cfg.seed for cfg in geo]
     assert {out for _, out in fake.frontends} == {runs / "frontend_s0", runs / "frontend_s1"}
+    # on the store's doors in the varied look, prepared once before the runs
+    assert fake.prepared == [Path(store)]
+    assert set(fake.frontend_stores) == {Path(f"{store}_varied")}
 
 
 def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp_path):
@@ -372,3 +382,21 @@ def test_the_grids_bar_says_how_long_is_left(store, tmp_path, capsys):
     fake = FakeTraining()
     assert fake.main([*grid_argv(store, tmp_path / "r"), "--models", "np", "ns"]) == 0
     assert "min left" in capsys.readouterr().err
+
+
+def test_the_front_ends_store_is_the_varied_look_of_the_grids_doors(rendered_store, tmp_path):
+    from doors.data.store import open_store, read_config
+
+    data = tmp_path / "doors"
+    shutil.copytree(rendered_store, data)
+    path = ex.prepare_frontend_store(data, progress=False)
+    assert path == tmp_path / "doors_varied" == ex.frontend_store(data)
+    fixed, varied = read_config(open_store(data)), read_config(open_store(path))
+    assert varied.appearance == "varied" and fixed.same_doors(varied) and fixed != varied
+    written = (path / "zarr.json").stat().st_mtime_ns
+    assert ex.prepare_frontend_store(data, progress=False) == path  # complete: found as it is
+    assert (path / "zarr.json").stat().st_mtime_ns == written
+    root = zarr.open_group(str(path), mode="r+")
+    root.attrs["config"] = {**root.attrs["config"], "seed": 99}  # now of other doors
+    with pytest.raises(DatasetError, match="other doors"):
+        ex.prepare_frontend_store(data, progress=False)
