@@ -103,9 +103,9 @@ class GridConfig:
     """Where the runs live; None: OUT/runs."""
     models: tuple[str, ...] | None = None
     """Models of the main grid; None: the registry's grid (learning.registry.grid_models). The
-    -geo models need a 64 px store; the grid trains their geometry front-end once per seed,
-    into RUNS/frontend_s{seed}, on DATA's doors in the varied look, which it generates beside
-    DATA as DATA_varied (``frontend_store``)."""
+    -geo models need a 64 px store; they and their geometry front-end (trained once per seed,
+    into RUNS/frontend_s{seed}) train on DATA's doors in the varied look, which the grid
+    generates beside DATA as DATA_varied (``frontend_store``), and are evaluated on DATA."""
     fractions: tuple[float, ...] = DEFAULT_FRACTIONS
     """Labeled fractions of the training doors."""
     seeds: tuple[int, ...] = DEFAULT_SEEDS
@@ -246,16 +246,16 @@ def run_status(run_dir: Path) -> str:
 def train_config(spec: RunSpec, data: Path, run_dir: Path, values: dict[str, Any]) -> TrainConfig:
     """The configuration of one run: the grid's fields, then the model's options ``values``
     (config field -> value, as :func:`train_options` gives them)."""
+    reads_frontend = info(spec.model).frontend
     grid = TrainConfig(
         model=spec.model,
-        data=str(data),
+        # the -geo models learn from the varied look, their front-end's; all are evaluated on data
+        data=str(frontend_store(data) if reads_frontend else data),
         labeled=spec.labeled,
         seed=spec.seed,
         out=str(run_dir),
         images_per_door=spec.images_per_door,
-        frontend=str(frontend_dir(run_dir.parent, spec.seed))
-        if info(spec.model).frontend
-        else None,
+        frontend=str(frontend_dir(run_dir.parent, spec.seed)) if reads_frontend else None,
         # one pretraining per seed, whatever the fraction (learning.phase_cache)
         phase_cache=str(phase_cache_dir(run_dir.parent)) if info(spec.model).pretrains else None,
     )
@@ -274,10 +274,10 @@ def frontend_dir(runs_dir: Path, seed: int) -> Path:
 
 
 def frontend_store(data: Path) -> Path:
-    """The store the grid's geometry front-ends train on: ``data``'s doors in the varied look
-    (``--appearance varied``, docs/dataset.md), beside it as ``{data}_varied``. The -geo models
-    train on ``data`` itself, reading their geometry through a front-end that has seen many
-    looks; the paper's models never see this store."""
+    """The store the grid's geometry front-ends and -geo models train on: ``data``'s doors in
+    the varied look (``--appearance varied``, docs/dataset.md), beside it as ``{data}_varied``.
+    They are evaluated and deployed on ``data``'s test doors, as every model; the paper's models
+    never see this store."""
     return data.with_name(f"{data.name}_varied")
 
 
@@ -403,9 +403,8 @@ def run_one(
             cfg = train_config(spec, data, run_dir, options.get(spec.model, {}))
             if info(spec.model).frontend:  # trained once per seed, whichever run needs it first
                 with run_lock(runs_dir, f"frontend_s{spec.seed}", wait=True):
-                    steps.train_frontend(
-                        frontend_store(data), spec.seed, Path(cfg.run_frontend), not quiet
-                    )
+                    frontend = Path(cfg.run_frontend)
+                    steps.train_frontend(Path(cfg.data), spec.seed, frontend, not quiet)
             try:
                 steps.train_run(cfg, status == "interrupted", not quiet)
             except LearningError as exc:  # a DatasetError (a damaged store) goes up as it is

@@ -52,6 +52,17 @@ def read_geometry(frontend: FrontEnd, images: Tensor) -> Tensor:
     return frontend.standard_geometry(images)
 
 
+class _HoldsFrontEnd:
+    """A model holding a front-end of the width its weights say (``FrontEnd.for_state``), so
+    that a checkpoint of any front-end loads."""
+
+    frontend: FrontEnd
+
+    def load_state_dict(self, state_dict: Any, *args: Any, **kwargs: Any) -> Any:
+        self.frontend = FrontEnd.for_state(state_dict, "frontend.").requires_grad_(False)
+        return super().load_state_dict(state_dict, *args, **kwargs)  # type: ignore[misc]
+
+
 class _ImagesAndGeometry:
     """What ``ssnp-geo`` and ``ns-geo`` add to their base model: the door's context is the
     base model's image code c with the front-end's g beside it."""
@@ -65,7 +76,7 @@ class _ImagesAndGeometry:
         return torch.cat([super().context(batch.images), _geometry(self.frontend, batch)], -1)
 
 
-class SSNPGeo(_ImagesAndGeometry, SSNP):
+class SSNPGeo(_HoldsFrontEnd, _ImagesAndGeometry, SSNP):
     """``ssnp-geo``: the SSNP whose action model reads (c, g)."""
 
     name = "ssnp-geo"
@@ -78,7 +89,7 @@ class SSNPGeo(_ImagesAndGeometry, SSNP):
         return torch.cat([c, _geometry(self.frontend, batch)], -1)
 
 
-class NSGeo(_ImagesAndGeometry, NSBaseline):
+class NSGeo(_HoldsFrontEnd, _ImagesAndGeometry, NSBaseline):
     """``ns-geo``: the NS baseline whose reward MLP reads (c, g)."""
 
     name = "ns-geo"
@@ -88,7 +99,7 @@ class NSGeo(_ImagesAndGeometry, NSBaseline):
         self.frontend = FrontEnd().requires_grad_(False)
 
 
-class ProbeGeo(RewardModel):
+class ProbeGeo(_HoldsFrontEnd, RewardModel):
     """``probe-geo``: the oracle's action model on the front-end's geometry g."""
 
     name = "probe-geo"

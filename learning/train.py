@@ -383,7 +383,7 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
     if ckpt is None:
         _start_run_dir(out, cfg)
         if plan.readings is not None:  # the trained front-end, frozen inside the model
-            model.frontend.load_state_dict(load_frontend(cfg.run_frontend).state_dict())
+            model.frontend = load_frontend(cfg.run_frontend).to(device)
         model.reward_scale.fit(torch.from_numpy(dataset.rewards(plan.splits.labeled)).to(device))
         if param_names:  # the reference models: the training doors' parameter spread
             # every training door's: the spread does not depend on the labeled fraction

@@ -58,7 +58,7 @@ def rendered_store_64(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture(scope="session")
 def trained_frontend(rendered_store_64, tmp_path_factory: pytest.TempPathFactory):
-    """``(config, directory)`` of a geometry front-end trained briefly on
+    """``(config, directory)`` of a geometry front-end, 8 channels wide, trained briefly on
     ``rendered_store_64`` (2 keypoint epochs, 3 head epochs); tests only read it."""
     from learning.frontend.train import FrontEndConfig, train_frontend
 
@@ -68,6 +68,7 @@ def trained_frontend(rendered_store_64, tmp_path_factory: pytest.TempPathFactory
     cfg = FrontEndConfig(
         data=str(rendered_store_64),
         out=str(out),
+        channels=8,  # narrower than the default: the models read the width off the weights
         keypoint_epochs=2,
         head_epochs=3,
         batch_views=8,

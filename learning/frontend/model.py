@@ -13,12 +13,14 @@ Two blocks, trained one after the other (learning/frontend/train.py) on the rend
   over the door's standardised geometry (:data:`GEOMETRY`): a per-view MLP, then the mean and the
   maximum over the views, then an MLP (Deep Sets; Zaheer et al., 2017).
 
-The architecture is fixed here (:data:`CHANNELS`, :data:`HIDDEN`): a trained front-end's
-weights load into it without a configuration of their own.
+The architecture is fixed here but for the keypoint net's width (``channels``, default
+:data:`CHANNELS`; ``FrontEndConfig.channels``), which :meth:`FrontEnd.for_state` reads back off
+a trained front-end's weights: they load without a configuration of their own.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import torch
@@ -31,7 +33,10 @@ IMAGE_SIZE = 64
 """The side of the images the front-end reads [pixels] (the store's default resolution)."""
 GRID = 32
 """The side of the heatmaps (one cell is 2 x 2 image pixels)."""
-CHANNELS = 16
+CHANNELS = 32
+"""The keypoint net's default width (feature channels). 16 read the fixed look to about a pixel;
+the varied look underfits at 16 (a training L1 of 6.7 px after 8 epochs against 2.2 on the fixed
+look, docs/results/renderers_varied/)."""
 HIDDEN = 128
 DILATIONS = (1, 2, 4, 8)
 GEOMETRY = (
@@ -49,9 +54,13 @@ GEOMETRY = (
 """The door parameters the head reads (the store's ``params/<field>``; ``hinge_side`` 0 left, 1
 right): what a view shows. Damping, friction, densities, thicknesses and the handle's length,
 standoff and radius leave no trace a 64 px view can resolve, so the head is not asked for them."""
-VIEW_FEATURES = 5 * len(KEYPOINTS) + CHANNELS
-"""Per view: each keypoint's (column, row) in [-1, 1] and its heatmap's spread (in grid cells /
-GRID), its visibility probability, and the channel means of the last feature map."""
+
+
+def view_features(channels: int) -> int:
+    """The size of a view's descriptor: each keypoint's (column, row) in [-1, 1] and its
+    heatmap's spread (in grid cells / GRID), its visibility probability, and the ``channels``
+    channel means of the last feature map."""
+    return 5 * len(KEYPOINTS) + channels
 
 
 def as_float_images(images: Tensor) -> Tensor:
@@ -70,10 +79,11 @@ class ViewReadings:
     visible_logit: Tensor
     """(N, K) logit of each keypoint being visible (doors.data.keypoints' rule)."""
     features: Tensor
-    """(N, CHANNELS) the mean of the last feature map."""
+    """(N, channels) the mean of the last feature map."""
 
     def descriptor(self) -> Tensor:
-        """(N, VIEW_FEATURES): the head's input for each view, every entry of order 1."""
+        """(N, view_features(channels)): the head's input for each view, every entry of
+        order 1."""
         coords = self.pixels / (0.5 * IMAGE_SIZE) - 1.0
         spread = self.spread / GRID
         visible = torch.sigmoid(self.visible_logit)
@@ -83,22 +93,22 @@ class ViewReadings:
 class KeypointNet(nn.Module):
     """Views uint8 (N, 64, 64, 3) -> :class:`ViewReadings` (see the module docstring)."""
 
-    def __init__(self) -> None:
+    def __init__(self, channels: int = CHANNELS) -> None:
         super().__init__()
         layers: list[nn.Module] = [
-            nn.Conv2d(5, CHANNELS, 5, stride=2, padding=2),
-            nn.BatchNorm2d(CHANNELS),
+            nn.Conv2d(5, channels, 5, stride=2, padding=2),
+            nn.BatchNorm2d(channels),
             nn.SiLU(),
         ]
         for d in DILATIONS:
             layers += [
-                nn.Conv2d(CHANNELS, CHANNELS, 3, padding=d, dilation=d),
-                nn.BatchNorm2d(CHANNELS),
+                nn.Conv2d(channels, channels, 3, padding=d, dilation=d),
+                nn.BatchNorm2d(channels),
                 nn.SiLU(),
             ]
         self.body = nn.Sequential(*layers)
-        self.heatmaps = nn.Conv2d(CHANNELS, len(KEYPOINTS), 1)
-        self.visibility = nn.Linear(CHANNELS, len(KEYPOINTS))
+        self.heatmaps = nn.Conv2d(channels, len(KEYPOINTS), 1)
+        self.visibility = nn.Linear(channels, len(KEYPOINTS))
 
     def forward(self, images: Tensor) -> ViewReadings:
         features = self.body(coordinate_channels(as_float_images(images)))
@@ -123,12 +133,12 @@ def soft_argmax(logits: Tensor, image_size: int) -> tuple[Tensor, Tensor]:
 
 
 class GeometryHead(nn.Module):
-    """A set of view descriptors (B, m, VIEW_FEATURES) -> Normal over standardised geometry
+    """A set of view descriptors (B, m, ``features``) -> Normal over standardised geometry
     (B, len(GEOMETRY)): its loc and scale."""
 
-    def __init__(self) -> None:
+    def __init__(self, features: int = view_features(CHANNELS)) -> None:
         super().__init__()
-        self.per_view = nn.Sequential(mlp([VIEW_FEATURES, HIDDEN, HIDDEN]), nn.SiLU())
+        self.per_view = nn.Sequential(mlp([features, HIDDEN, HIDDEN]), nn.SiLU())
         self.out = mlp([2 * HIDDEN, HIDDEN, HIDDEN, 2 * len(GEOMETRY)])
 
     def forward(self, views: Tensor, mask: Tensor | None = None) -> tuple[Tensor, Tensor]:
@@ -152,15 +162,22 @@ class FrontEnd(nn.Module):
     inputs); the models built on it call :meth:`standard_geometry` on tensors.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, channels: int = CHANNELS) -> None:
         super().__init__()
-        self.keypoints = KeypointNet()
-        self.head = GeometryHead()
+        self.keypoints = KeypointNet(channels)
+        self.head = GeometryHead(view_features(channels))
         self.scale = Standardiser(len(GEOMETRY))
+
+    @classmethod
+    def for_state(cls, state: Mapping[str, Tensor], prefix: str = "") -> FrontEnd:
+        """An untrained front-end of the width whose weights ``state`` holds (under
+        ``prefix``), for ``load_state_dict(state)`` to fill."""
+        return cls(int(state[f"{prefix}keypoints.body.0.weight"].shape[0]))
 
     def view_descriptors(self, images: Tensor, chunk: int = 512) -> tuple[ViewReadings, Tensor]:
         """Views uint8 (B, m, 64, 64, 3) -> their readings (flattened over B x m) and
-        descriptors (B, m, VIEW_FEATURES); the views go through the net ``chunk`` at a time."""
+        descriptors (B, m, view_features(channels)); the views go through the net ``chunk`` at
+        a time."""
         batch, m = images.shape[:2]
         flat = images.reshape(batch * m, *images.shape[2:])
         parts = [self.keypoints(flat[i : i + chunk]) for i in range(0, len(flat), chunk)]

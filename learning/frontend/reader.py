@@ -40,8 +40,9 @@ def load_frontend(path: str | os.PathLike) -> FrontEnd:
             f"{path} holds no trained front-end (frontend.pt); train one with "
             f"python -m learning.frontend --out {path}"
         )
-    frontend = FrontEnd()
-    frontend.load_state_dict(torch.load(file, map_location="cpu", weights_only=False)["model"])
+    state = torch.load(file, map_location="cpu", weights_only=False)["model"]
+    frontend = FrontEnd.for_state(state)
+    frontend.load_state_dict(state)
     return frontend.eval().requires_grad_(False)
 
 

@@ -39,7 +39,7 @@ from doors.data.keypoints import KEYPOINTS
 from doors.data.store import open_store
 from doors.errors import DatasetError
 from learning.errors import ConfigError, RunDirError
-from learning.frontend.model import GEOMETRY, IMAGE_SIZE, FrontEnd
+from learning.frontend.model import CHANNELS, GEOMETRY, IMAGE_SIZE, FrontEnd
 
 FILES = ("config.json", "metrics.jsonl", "partial.pt", "frontend.pt", "train_geometry.npy")
 REPORT_FILES = ("report.json", "report.md")
@@ -63,7 +63,9 @@ class FrontEndConfig:
     models of seed s."""
     out: str | None = None
     """The front-end directory; None: ``runs/frontend_s{seed}``."""
-    keypoint_doors: int = 2000
+    channels: int = CHANNELS
+    """The keypoint net's width (feature channels; learning.frontend.model.CHANNELS)."""
+    keypoint_doors: int = 4000
     """Training doors whose views train the keypoint net (the first ones of the store)."""
     keypoint_epochs: int = 8
     """Epochs of the keypoint stage over those views."""
@@ -82,6 +84,7 @@ class FrontEndConfig:
 
     def __post_init__(self) -> None:
         for name in (
+            "channels",
             "keypoint_doors",
             "keypoint_epochs",
             "head_epochs",
@@ -375,7 +378,7 @@ def train_frontend(
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
-    frontend = FrontEnd()
+    frontend = FrontEnd(cfg.channels)
     trained = (out / "frontend.pt").is_file()
     if trained:
         frontend.load_state_dict(torch.load(out / "frontend.pt", weights_only=False)["model"])

@@ -183,6 +183,8 @@ def test_the_geo_models_read_one_front_end_per_seed_made_before_their_runs(store
     # on the store's doors in the varied look, prepared once before the runs
     assert fake.prepared == [Path(store)]
     assert set(fake.frontend_stores) == {Path(f"{store}_varied")}
+    assert {cfg.data for cfg in geo} == {f"{store}_varied"}  # and so do the -geo runs
+    assert {cfg.data for cfg, _ in fake.trained if cfg.model == "ssnp"} == {str(store)}
 
 
 def test_epoch_scale_keeps_the_models_ratios_and_options_pass_through(store, tmp_path):

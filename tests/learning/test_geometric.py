@@ -100,3 +100,29 @@ def test_a_front_end_of_another_store_is_refused(rendered_store_64, trained_fron
     np.save(other / "train_geometry.npy", readings[:-1])
     with pytest.raises(ConfigError, match="on this store"):
         _run(rendered_store_64, tmp_path / "run", "ns-geo", other)
+
+
+def test_a_front_end_of_other_doors_is_refused_and_one_of_the_same_doors_in_another_look_is_not(
+    rendered_store_64, trained_frontend, tmp_path
+):
+    import shutil
+
+    import zarr
+
+    _, frontend_dir = trained_frontend
+    other = tmp_path / "fe"
+    shutil.copytree(frontend_dir, other)
+    config = json.loads((other / "config.json").read_text())
+    for name, changes in (("varied", {"appearance": "varied"}), ("reseeded", {"seed": 12})):
+        store = tmp_path / name  # a copy of the store whose generator config says otherwise
+        shutil.copytree(rendered_store_64, store)
+        root = zarr.open_group(str(store), mode="r+")
+        root.attrs["config"] = {**root.attrs["config"], **changes}
+        (other / "config.json").write_text(json.dumps({**config, "data": str(store)}))
+        run = tmp_path / f"run_{name}"
+        if name == "varied":  # the same doors in another look: what the -geo models train on
+            _run(rendered_store_64, run, "probe-geo", other)
+            assert (run / "summary.json").is_file()
+        else:
+            with pytest.raises(ConfigError, match="whose doors are not those"):
+                _run(rendered_store_64, run, "probe-geo", other)
