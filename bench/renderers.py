@@ -86,7 +86,7 @@ def contact_sheet(rows: dict[str, np.ndarray], path: Path) -> None:
                     ax.set_ylabel(f"door {d}\n{name}", fontsize=7)
     fig.suptitle("The same views: the store's, MuJoCo's and corrupted", fontsize=9)
     fig.tight_layout()
-    save_figure(fig, path)
+    save_figure(fig, path, dpi=60)  # noisy corrupted views compress badly: a smaller file
 
 
 def markdown_table(report: dict[str, Any]) -> str:
