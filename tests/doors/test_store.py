@@ -101,3 +101,19 @@ def test_readers_load_no_renderer(module):
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout.strip()
     assert loaded == "[]"
+
+
+def test_same_doors_ignores_the_look_and_nothing_else():
+    from dataclasses import fields, replace
+
+    from doors.data.store import LOOK_FIELDS, GenerateConfig
+
+    base = GenerateConfig(n=10, n_test=2)
+    for look in (replace(base, appearance="varied"), replace(base, shading="lit")):
+        assert base.same_doors(look) and look.same_doors(base)
+    changed = {"n": 11, "n_test": 3, "images": 3, "actions": 4, "candidates": 5, "seed": 1}
+    changed |= {"resolution": 32, "preset": "cabinet", "block_size": 5}
+    for name, value in changed.items():
+        assert not base.same_doors(replace(base, **{name: value})), name
+    # every field is either a look field or one that decides the doors
+    assert {f.name for f in fields(GenerateConfig)} == {*LOOK_FIELDS, *changed, "views"}
