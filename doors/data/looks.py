@@ -169,8 +169,8 @@ def varied_appearance(
 
     and each image draws its own background (any colour of any brightness, black to white) and
     sensor: blur up to 1.2 px half of the time, exposure 0.6-1.5, gamma 0.7-1.5, noise up to 6 %
-    of full scale. (Re-drawing the scene's look per image would cost three times the fixed
-    look's generation time: docs/benchmarks.md.)
+    of full scale. (The scene's look is drawn per door because re-building the scene for each
+    image would cost more than rendering it; the varied store's cost: docs/benchmarks.md.)
     """
     size = max(params.board_width, params.board_height)
     backdrop = _texture(rng, size, vivid=True) if rng.uniform() < 1 / 3 else None

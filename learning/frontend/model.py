@@ -36,7 +36,7 @@ GRID = 32
 CHANNELS = 32
 """The keypoint net's default width (feature channels). 16 read the fixed look to about a pixel;
 the varied look underfits at 16 (a training L1 of 6.7 px after 8 epochs against 2.2 on the fixed
-look, docs/results/renderers_varied/)."""
+look, docs/results/renderers_varied/tries/)."""
 HIDDEN = 128
 DILATIONS = (1, 2, 4, 8)
 GEOMETRY = (

@@ -65,8 +65,10 @@ class FrontEndConfig:
     """The front-end directory; None: ``runs/frontend_s{seed}``."""
     channels: int = CHANNELS
     """The keypoint net's width (feature channels; learning.frontend.model.CHANNELS)."""
-    keypoint_doors: int = 4000
-    """Training doors whose views train the keypoint net (the first ones of the store)."""
+    keypoint_doors: int = 8000
+    """Training doors whose views train the keypoint net (the first ones of the store): all of
+    the default store's (2000 on the fixed look before issue 41; the varied look reads MuJoCo's
+    renders better with each doubling, docs/results/renderers_varied/)."""
     keypoint_epochs: int = 8
     """Epochs of the keypoint stage over those views."""
     head_epochs: int = 60
