@@ -38,7 +38,6 @@ from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.config_flags import add_flags, flag_message, given_values
 from doors.errors import DatasetError
-from learning.adapt.config import RENDERERS
 from learning.errors import ConfigError, EvaluationError, LearningError
 from learning.metrics import ci95, regret, rmse
 from learning.registry import info, models
@@ -49,6 +48,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.evalua
 
     from doors.data.integrity import read_split
     from doors.data.store import GenerateConfig, array_shape, open_store, read_config
+    from learning.adapt.config import RENDERERS
     from learning.driver import images_per_door, open_run
     from learning.test_doors import DoorBatch, iter_batches, n_test_doors
 
