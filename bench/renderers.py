@@ -85,7 +85,7 @@ def contact_sheet(rows: dict[str, np.ndarray], path: Path) -> None:
                 if v == 0:
                     ax.set_ylabel(f"door {d}\n{name}", fontsize=7)
     fig.suptitle("The same views: the store's, MuJoCo's and corrupted", fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.35 / fig.get_figheight()))  # room for the title
     save_figure(fig, path, dpi=60)  # noisy corrupted views compress badly: a smaller file
 
 
