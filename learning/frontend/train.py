@@ -56,8 +56,8 @@ class FrontEndConfig:
     """The door store (64 px images, schema with keypoints): by default the default store's
     doors in the varied look (``python -m doors.generate --appearance varied --out
     data/doors_varied``), so that the front-end reads other renderers and cameras than the one
-    it was trained on (docs/results/renderers_varied/); the -geo models train on data/doors
-    through it."""
+    it was trained on (docs/results/renderers_varied/); the -geo models learn from the same
+    store and are evaluated on data/doors."""
     seed: int = 0
     """Initial weights and the order of the views; the front-end of seed s serves the -geo
     models of seed s."""
@@ -111,6 +111,12 @@ class FrontEndConfig:
 
 # Reading the store --------------------------------------------------------------------------------
 def _open(path: str):
+    if path == FrontEndConfig.data and not Path(path).exists():  # the default, not made yet
+        raise DatasetError(
+            f"{path} does not exist: the front-end's default store is the default store's doors "
+            f"in the varied look; generate it with python -m doors.generate --appearance varied "
+            f"--out {path} (or pass --data)"
+        )
     root = open_store(path)
     resolution = root["train/images"].shape[2]
     if resolution != IMAGE_SIZE:

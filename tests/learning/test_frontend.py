@@ -160,3 +160,12 @@ def test_a_32_px_store_is_refused_naming_the_resolution(rendered_store, tmp_path
     err = cli_error(main, ["--data", str(rendered_store), "--out", str(tmp_path / "fe")])
     assert "64 px" in err and "--resolution 64" in err
     assert not (tmp_path / "fe").exists()
+
+
+def test_the_default_store_missing_says_how_to_make_it(tmp_path, monkeypatch, cli_error):
+    from learning.frontend.__main__ import main
+
+    monkeypatch.chdir(tmp_path)  # no data/doors_varied here
+    err = cli_error(main, ["--out", str(tmp_path / "fe")])
+    assert "python -m doors.generate --appearance varied --out data/doors_varied" in err
+    assert not (tmp_path / "fe").exists()
