@@ -68,6 +68,18 @@ LIT_INTENSITY = 3.0
 """The lit shader's main light: a directional light of this intensity."""
 LIT_AMBIENT = 0.3
 """The lit shader's ambient light under the fixed look (scaled by the look's ambient level)."""
+CHANNELS = ("rgb", "depth", "segmentation")
+"""What :meth:`DoorRenderer.render_channels` can give of a view: the image (H, W, 3) uint8, the
+depth (H, W) float32 [m] along the camera's axis (0 where nothing is drawn), and the
+segmentation (H, W) uint8 into :data:`SEGMENTATION_CLASSES`."""
+SEGMENTATION_CLASSES = ("background", "board", "leaf", "handle")
+"""The segmentation's labels, by index: the board is the ``base`` link's visuals (the frame and
+the hinge barrel), the handle the ``handle`` link's, the leaf every other moving link's; the
+backdrop and the distractors of a varied look are background."""
+_SEGMENTATION_COLORS = np.array([[0, 0, 0], [255, 0, 0], [0, 255, 0], [0, 0, 255]], np.uint8)
+"""The colour each label is drawn in; a pixel takes the label of the nearest colour (edges are
+blended by the framebuffer's 4x multisampling)."""
+_HANDLE_LINK = "handle"
 
 
 @dataclass(frozen=True)
@@ -223,6 +235,9 @@ class DoorScene:
             groups[self.moving_frame if link in moving_links else base].append(node)
         self._base_soup = _triangle_soup(self.urdf, groups[base], base)
         self._moving_soup = _triangle_soup(self.urdf, groups[self.moving_frame], self.moving_frame)
+        self._groups = groups
+        self._segmentation_nodes: dict | None = None  # label -> node, made on first request
+        self._extras_node = None
         self.scene = pyrender.Scene(ambient_light=(0.3, 0.3, 0.3))
         self.camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=math.radians(45.0)))
         self._intrinsics_node = None
@@ -257,12 +272,12 @@ class DoorScene:
         )
         self._look_nodes = [self.base_node, self.door_node]
         extras = _extras_soup(self.params, appearance)
+        self._extras_node = None
         if extras is not None:
-            self._look_nodes.append(
-                self.scene.add(
-                    self._mesh(extras, lit, appearance, appearance.backdrop_texture, material)
-                )
+            self._extras_node = self.scene.add(
+                self._mesh(extras, lit, appearance, appearance.backdrop_texture, material)
             )
+            self._look_nodes.append(self._extras_node)
         if lit:
             self._look_nodes += self._add_lights(appearance)
         self.set_angle(self.angle)
@@ -318,7 +333,39 @@ class DoorScene:
         # the scene-graph bookkeeping that makes update_cfg ten times slower.
         self.angle = float(angle)
         rotation = trimesh.transformations.rotation_matrix(self.angle, self.joint.axis)
-        self.scene.set_pose(self.door_node, self.joint.origin @ rotation)
+        pose = self.joint.origin @ rotation
+        self.scene.set_pose(self.door_node, pose)
+        for label, node in (self._segmentation_nodes or {}).items():
+            if label != "board":
+                self.scene.set_pose(node, pose)
+
+    def segmentation_map(self) -> dict:
+        """The nodes of the segmentation pass -> their label's colour: a mesh per label, kept
+        invisible to the image passes, and the look's backdrop and distractors as
+        background (so that they hide what they hide)."""
+        if self._segmentation_nodes is None:
+            base, moving = self.urdf.base_link, self.moving_frame
+            parents = self.urdf.scene.graph.transforms.parents
+            handle = [n for n in self._groups[moving] if parents[n] == _HANDLE_LINK]
+            leaf = [n for n in self._groups[moving] if n not in handle]
+            soups = {
+                "board": _triangle_soup(self.urdf, self._groups[base], base),
+                "leaf": _triangle_soup(self.urdf, leaf, moving),
+                "handle": _triangle_soup(self.urdf, handle, moving),
+            }
+            self._segmentation_nodes = {}
+            for label, soup in soups.items():
+                mesh = pyrender.Mesh([pyrender.Primitive(positions=soup.positions)])
+                mesh.is_visible = False
+                self._segmentation_nodes[label] = self.scene.add(mesh)
+            self.set_angle(self.angle)
+        colors = {
+            node: _SEGMENTATION_COLORS[SEGMENTATION_CLASSES.index(label)]
+            for label, node in self._segmentation_nodes.items()
+        }
+        if self._extras_node is not None:
+            colors[self._extras_node] = _SEGMENTATION_COLORS[0]
+        return colors
 
     def set_camera(self, camera: Camera, width: int = 64, height: int = 64) -> None:
         """Look through ``camera`` (into images of ``width`` x ``height`` pixels, which place its
@@ -429,6 +476,44 @@ class DoorRenderer:
         color, _ = self._offscreen.render(scene.scene, flags)
         sensor = scene.appearance.sensor if scene.appearance is not None else None
         return np.array(color) if sensor is None else apply_sensor(color, sensor)
+
+    def render_channels(
+        self, scene: DoorScene, angle: float, camera: Camera, channels: Sequence[str] = ("rgb",)
+    ) -> dict[str, np.ndarray]:
+        """The ``channels`` (names of :data:`CHANNELS`) of one view of ``scene``: channel ->
+        array. The image is :meth:`render`'s, bit for bit; depth and segmentation take a pass
+        each."""
+        unknown = [c for c in channels if c not in CHANNELS]
+        if unknown:
+            raise RenderError(f"unknown channels {unknown}; choose from {', '.join(CHANNELS)}")
+        if self._offscreen is None:
+            raise RenderError("this renderer has been closed")
+        out: dict[str, np.ndarray] = {}
+        if "rgb" in channels:
+            out["rgb"] = self.render(scene, angle, camera)
+        else:
+            scene.set_angle(angle)
+            scene.set_camera(camera, self.width, self.height)
+        if "depth" in channels:  # pyrender linearises the depth buffer: metres, 0 for nothing
+            depth = self._offscreen.render(scene.scene, pyrender.RenderFlags.DEPTH_ONLY)
+            out["depth"] = np.asarray(depth, dtype=np.float32)
+        if "segmentation" in channels:
+            colors = scene.segmentation_map()
+            hidden = [node for node in colors if not node.mesh.is_visible]
+            for node in hidden:
+                node.mesh.is_visible = True
+            try:
+                color, _ = self._offscreen.render(
+                    scene.scene, pyrender.RenderFlags.SEG, seg_node_map=colors
+                )
+            finally:
+                for node in hidden:
+                    node.mesh.is_visible = False
+            distance = np.abs(
+                np.asarray(color, np.int16)[..., None, :] - _SEGMENTATION_COLORS.astype(np.int16)
+            ).sum(-1)
+            out["segmentation"] = distance.argmin(-1).astype(np.uint8)
+        return out
 
     def render_views(
         self,

@@ -14,11 +14,14 @@ from doors.data.cameras import Camera, ViewDistribution, preset_scale, sample_vi
 from doors.data.looks import Distractor, Sensor, Texture, apply_sensor
 from doors.data.render import (
     BAKED_AMBIENT,
+    CHANNELS,
+    SEGMENTATION_CLASSES,
     Appearance,
     DoorRenderer,
     random_appearance,
     shared_renderer,
 )
+from doors.errors import RenderError
 
 
 @pytest.fixture(scope="module")
@@ -196,6 +199,51 @@ def test_the_varied_look_draws_textures_distractors_shaders_and_the_sensor(rende
     sensor = Sensor(exposure=1.3, gamma=0.8, noise=0.02, seed=1)
     recorded = renderer.render_views(params, angles, cameras, Appearance(sensor=sensor))[0]
     np.testing.assert_array_equal(recorded, apply_sensor(fixed, sensor))
+
+
+def test_depth_and_segmentation_on_request_show_the_door_pinocchio_places(renderer):
+    """At the grasp point's pixel the segmentation says handle and the depth is the grasp
+    point's distance along the camera's axis less the bar's radius; the image is unchanged."""
+    params = door(3)
+    kinematics = DoorKinematics(params)
+    angles, cameras = sample_views(np.random.default_rng(1), params, 4)
+    scene = renderer.scene(params)
+    handle = SEGMENTATION_CLASSES.index("handle")
+    for angle, camera in zip(angles, cameras, strict=True):
+        image = renderer.render(scene, angle, camera)
+        views = renderer.render_channels(scene, angle, camera, CHANNELS)
+        np.testing.assert_array_equal(views["rgb"], image)
+        np.testing.assert_array_equal(renderer.render(scene, angle, camera), image)  # still
+        depth, labels = views["depth"], views["segmentation"]
+        assert depth.dtype == np.float32 and labels.dtype == np.uint8
+        assert depth.shape == labels.shape == image.shape[:2]
+        grasp = kinematics.handle_position(angle)
+        column, row = (int(v) for v in camera.project(grasp, 256, 256))
+        along = -(np.linalg.inv(camera.pose()) @ np.r_[grasp, 1.0])[2]
+        assert labels[row, column] == handle
+        assert depth[row, column] == pytest.approx(along - params.handle_radius, abs=1.5e-3)
+        assert set(np.unique(labels)) == {0, 1, 2, 3}
+        # nothing drawn: background label and zero depth, and only there (but for edges)
+        assert ((labels == 0) != (depth == 0)).mean() < 0.01
+    only_depth = renderer.render_channels(scene, angles[0], cameras[0], ("depth",))
+    assert set(only_depth) == {"depth"}
+    with pytest.raises(RenderError, match="unknown channels"):
+        renderer.render_channels(scene, angles[0], cameras[0], ("normals",))
+
+
+def test_the_varied_looks_extras_are_background_in_the_segmentation(renderer):
+    params = door(8)
+    angles, cameras = sample_views(np.random.default_rng(2), params, 1)
+    plain = renderer.scene(params)
+    bare = renderer.render_channels(plain, angles[0], cameras[0], ("segmentation",))
+    wall = Texture("checker", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), period=0.05)
+    board_front = (0.0, -0.1, 0.5 * params.board_height)  # in front of the board's middle
+    box = Distractor("box", center=board_front, size=0.1, color=(1.0, 0.0, 0.0))
+    scene = renderer.scene(params, Appearance(backdrop_texture=wall, distractors=(box,)))
+    views = renderer.render_channels(scene, angles[0], cameras[0], CHANNELS)
+    hidden = (bare["segmentation"] != 0) & (views["segmentation"] == 0)
+    assert hidden.mean() > 0.01  # the box hides part of the door, and is background
+    assert (views["depth"] > 0).mean() > 0.99  # the backdrop fills the view
 
 
 def test_image_shape_dtype_and_lit_shading():
