@@ -18,6 +18,7 @@ from doors.errors import DoorError, InvalidConfig, UnknownPreset
 from doors.params import PRESETS
 
 with needs_extra(__name__, "data"):  # without it, python -m doors.generate says so in one line
+    from doors.data.channels import CHANNELS
     from doors.data.generation import generate
     from doors.data.store import APPEARANCES, SHADINGS, GenerateConfig, open_store, read_config
 
@@ -35,7 +36,12 @@ def build_parser() -> ArgumentParser:
     add_flags(
         parser,
         GenerateConfig(),
-        choices={"shading": SHADINGS, "appearance": APPEARANCES, "preset": tuple(PRESETS)},
+        choices={
+            "shading": SHADINGS,
+            "appearance": APPEARANCES,
+            "preset": tuple(PRESETS),
+            "channels": CHANNELS,
+        },
     )
     parser.add_argument(
         "--workers",

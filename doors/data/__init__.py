@@ -5,6 +5,7 @@ The layer above the door library (``doors.params``, ``doors.urdf``, ...) and pla
 
 - ``cameras``: where a door's images are taken from (pure numpy);
 - ``looks``: how they look apart from the geometry, and the random looks (pure numpy);
+- ``channels``: what a view gives besides its image (depth, segmentation; constants);
 - ``render``: off-screen images of a door's URDF (pyrender, EGL);
 - ``store``: the store's format (schema, configuration; creating, opening, writing, reading);
 - ``integrity``: block digests, verification, decode errors;

@@ -140,10 +140,12 @@ def _generate_door(
     rewards = rewards.astype(np.float32)
     n = config.actions
     keypoints, visible = view_keypoints(params, angles, cameras, config.resolution)
+    views = renderer.render_view_channels(
+        params, angles, cameras, _appearance(config, streams, params, cameras), config.channels
+    )
     door: dict[str, Any] = {
-        "images": renderer.render_views(
-            params, angles, cameras, _appearance(config, streams, params, cameras)
-        ),
+        "images": views.pop("rgb"),
+        **views,  # depth and segmentation, where the store asks for them
         "image_angles": angles,
         "keypoints": keypoints,
         "keypoint_visible": visible,

@@ -40,6 +40,7 @@ os.environ.setdefault("LP_NUM_THREADS", "0")
 import numpy as np  # noqa: E402
 
 from doors.data.cameras import Camera  # noqa: E402
+from doors.data.channels import CHANNELS, SEGMENTATION_CLASSES  # noqa: E402
 from doors.data.looks import (  # noqa: E402, F401  (the look's names had their home here)
     BACKGROUND,
     BAKED_AMBIENT,
@@ -68,14 +69,6 @@ LIT_INTENSITY = 3.0
 """The lit shader's main light: a directional light of this intensity."""
 LIT_AMBIENT = 0.3
 """The lit shader's ambient light under the fixed look (scaled by the look's ambient level)."""
-CHANNELS = ("rgb", "depth", "segmentation")
-"""What :meth:`DoorRenderer.render_channels` can give of a view: the image (H, W, 3) uint8, the
-depth (H, W) float32 [m] along the camera's axis (0 where nothing is drawn), and the
-segmentation (H, W) uint8 into :data:`SEGMENTATION_CLASSES`."""
-SEGMENTATION_CLASSES = ("background", "board", "leaf", "handle")
-"""The segmentation's labels, by index: the board is the ``base`` link's visuals (the frame and
-the hinge barrel), the handle the ``handle`` link's, the leaf every other moving link's; the
-backdrop and the distractors of a varied look are background."""
 _SEGMENTATION_COLORS = np.array([[0, 0, 0], [255, 0, 0], [0, 255, 0], [0, 0, 255]], np.uint8)
 """The colour each label is drawn in; a pixel takes the label of the nearest colour (edges are
 blended by the framebuffer's 4x multisampling)."""
@@ -524,18 +517,30 @@ class DoorRenderer:
     ) -> np.ndarray:
         """Images (m, height, width, 3) uint8 of one door at ``angles`` seen by ``cameras``,
         under ``appearance``: one for every image, or one per image."""
+        return self.render_view_channels(params, angles, cameras, appearance)["rgb"]
+
+    def render_view_channels(
+        self,
+        params: DoorParams,
+        angles,
+        cameras: list[Camera],
+        appearance: Appearance | Sequence[Appearance] | None = None,
+        channels: Sequence[str] = ("rgb",),
+    ) -> dict[str, np.ndarray]:
+        """:meth:`render_channels` of every view of one door (as :meth:`render_views`):
+        channel -> the views' arrays stacked, (m, ...)."""
         if len(angles) != len(cameras):
             raise RenderError(f"{len(angles)} angles but {len(cameras)} cameras")
         looks = list(appearance) if isinstance(appearance, Sequence) else None
         if looks is not None and len(looks) != len(angles):
             raise RenderError(f"{len(angles)} angles but {len(looks)} appearances")
         scene = self.scene(params, looks[0] if looks else appearance)  # type: ignore[arg-type]
-        out = np.empty((len(angles), self.height, self.width, 3), dtype=np.uint8)
+        views = []
         for i, (angle, camera) in enumerate(zip(angles, cameras, strict=True)):
             if looks:
                 scene.set_appearance(looks[i])
-            out[i] = self.render(scene, angle, camera)
-        return out
+            views.append(self.render_channels(scene, angle, camera, channels))
+        return {name: np.stack([view[name] for view in views]) for name in views[0]}
 
     def close(self) -> None:
         """Free the GL context (idempotent)."""

@@ -32,6 +32,7 @@ from zarr.codecs import BloscCodec, BloscShuffle
 
 from doors import __version__
 from doors.data.cameras import ViewDistribution
+from doors.data.channels import CHANNELS
 from doors.data.keypoints import KEYPOINTS
 from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPreset
 from doors.params import PRESETS, DoorParams
@@ -66,8 +67,9 @@ DIGEST_ARRAY = "block_digest"
 SHADINGS = ("flat", "lit")
 APPEARANCES = ("fixed", "randomised", "varied")
 """The looks of a store's images (doors.data.looks)."""
-LOOK_FIELDS = ("shading", "appearance")
-"""The GenerateConfig fields that change a store's images only (``GenerateConfig.same_doors``)."""
+LOOK_FIELDS = ("shading", "appearance", "channels")
+"""The GenerateConfig fields that change what a store shows of its views, not its doors
+(``GenerateConfig.same_doors``)."""
 
 
 @dataclass(frozen=True)
@@ -106,6 +108,11 @@ class GenerateConfig:
     (textures, lights, shaders, backgrounds from black to white, distractors, sensor effects),
     through a camera whose intrinsics are slightly off (``doors.data.looks.jitter_camera``; the
     keypoint labels follow it). Domain randomisation: docs/dataset.md."""
+    channels: tuple[str, ...] = ("rgb",)
+    """What the store holds of each view (``doors.data.channels.CHANNELS``): ``rgb`` (the
+    ``images``, always), and on request ``depth`` [m] and ``segmentation`` (arrays of those
+    names). A store of images only does not record the field, so its attributes are those of a
+    store written before it existed."""
 
     def __post_init__(self) -> None:
         for name, low in (
@@ -129,6 +136,15 @@ class GenerateConfig:
             raise InvalidConfig(
                 "appearance", f"must be one of {', '.join(APPEARANCES)}, got {self.appearance!r}"
             )
+        channels = tuple(self.channels)
+        unknown = [c for c in channels if c not in CHANNELS]
+        if unknown or "rgb" not in channels or len(set(channels)) != len(channels):
+            raise InvalidConfig(
+                "channels",
+                f"must be rgb and any of {', '.join(CHANNELS[1:])}, each once; got {channels!r}",
+            )
+        # one spelling per set of channels: rgb first, then the others in CHANNELS' order
+        object.__setattr__(self, "channels", tuple(c for c in CHANNELS if c in channels))
         if isinstance(self.views, dict):  # from a stored config
             object.__setattr__(self, "views", ViewDistribution(**_tuples(self.views)))
 
@@ -150,8 +166,12 @@ class GenerateConfig:
         return start, min(start + self.block_size, self.n_doors(split))
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-safe (tuples as lists), as stored in the root attributes."""
-        return json.loads(json.dumps(dataclasses.asdict(self)))
+        """JSON-safe (tuples as lists), as stored in the root attributes (without ``channels``
+        when it is images only: see that field)."""
+        data = json.loads(json.dumps(dataclasses.asdict(self)))
+        if self.channels == ("rgb",):
+            del data["channels"]
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> GenerateConfig:
@@ -179,6 +199,10 @@ def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int
         "optimal_reward": ((), np.float32),
         "params/json": ((), str),
     }
+    if "depth" in config.channels:
+        specs["depth"] = ((m, res, res), np.float32)
+    if "segmentation" in config.channels:
+        specs["segmentation"] = ((m, res, res), np.uint8)
     for name in PARAM_FIELDS:
         specs[f"params/{name}"] = ((3,) if name.endswith("_color") else (), np.float64)
     if split == "test":
@@ -324,11 +348,8 @@ def prepare_store(
         root = open_store(path, mode="r+")
         stored = read_config(root)
         if stored != config:
-            diff = {
-                k: (v, config.to_dict()[k])
-                for k, v in stored.to_dict().items()
-                if config.to_dict()[k] != v
-            }
+            mine, asked = dataclasses.asdict(stored), dataclasses.asdict(config)
+            diff = {k: (v, asked[k]) for k, v in mine.items() if asked[k] != v}
             changes = ", ".join(f"{k}: stored {a!r}, asked {b!r}" for k, (a, b) in diff.items())
             raise GenerateError(f"cannot resume {path}: its config differs ({changes})")
         for stale in path.rglob("*.partial"):  # left by a write that was killed midway

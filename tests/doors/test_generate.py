@@ -18,8 +18,9 @@ import doors.data.generation as gen
 import planning
 from doors import DoorParams, __version__
 from doors.data.generation import generate, generate_block
+from doors.data.keypoints import KEYPOINTS
 from doors.data.store import PARAM_FIELDS, SCHEMA_VERSION, GenerateConfig, array_specs, read_config
-from doors.errors import GenerateError
+from doors.errors import GenerateError, InvalidConfig
 from doors.generate import main
 
 
@@ -164,6 +165,36 @@ def test_varied_appearance_changes_the_images_and_moves_the_keypoints_with_the_c
     keypoints, _ = view_keypoints(params, angles, cameras, rendered_config.resolution)
     np.testing.assert_allclose(a["keypoints"][1], keypoints, atol=1e-4)
     np.testing.assert_array_equal(generate_block(varied, "train", 1, 2)["images"], a["images"][1:2])
+
+
+def test_depth_and_segmentation_on_request_leave_everything_else_unchanged(
+    rendered_config, rendered_store
+):
+    from doors.data.channels import SEGMENTATION_CLASSES
+
+    both = GenerateConfig(
+        **{**rendered_config.to_dict(), "channels": ("segmentation", "rgb", "depth")}
+    )
+    assert both.channels == ("rgb", "depth", "segmentation")  # one spelling
+    assert "channels" not in rendered_config.to_dict()  # an images-only store records none
+    assert GenerateConfig.from_dict(both.to_dict()) == both and rendered_config.same_doors(both)
+    rgb, more = generate_block(rendered_config, "train", 0, 3), generate_block(both, "train", 0, 3)
+    assert set(more) == set(rgb) | {"depth", "segmentation"}
+    for name, value in rgb.items():
+        np.testing.assert_array_equal(more[name], value, err_msg=name)
+    m, res = rendered_config.images, rendered_config.resolution
+    assert more["depth"].shape == (3, m, res, res) and more["depth"].dtype == np.float32
+    assert more["segmentation"].shape == (3, m, res, res) and more["segmentation"].dtype == np.uint8
+    # where the labels see the handle, the segmentation mostly says handle, at a plausible depth
+    handle, column = SEGMENTATION_CLASSES.index("handle"), KEYPOINTS.index("handle")
+    seen = more["keypoint_visible"][..., column]
+    pixels = np.clip(np.floor(more["keypoints"][..., column, :]).astype(int), 0, res - 1)
+    doors, views = np.nonzero(seen)
+    labels = more["segmentation"][doors, views, pixels[seen][:, 1], pixels[seen][:, 0]]
+    assert (labels == handle).mean() > 0.7
+    assert more["depth"][more["depth"] > 0].min() > 0.05 and more["depth"].max() < 2.0
+    with pytest.raises(InvalidConfig, match="channels"):
+        GenerateConfig(channels=("depth",))
 
 
 def test_more_images_leave_the_doors_and_actions_unchanged(rendered_config):
