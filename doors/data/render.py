@@ -111,16 +111,15 @@ def _triangle_soup(urdf: yourdfpy.URDF, nodes: list[str], frame: str) -> _Soup:
     )
 
 
-def _shaded_colors(soup: _Soup, lit: bool, appearance: Appearance, world_rotation=None):
+def _shaded_colors(soup: _Soup, lit: bool, appearance: Appearance) -> np.ndarray:
     """The soup's vertex colours under ``appearance``: the materials' colours times the tint,
     and, unless ``lit`` (the lit shader lights them), times the flat shading of every light
-    (their directions in the world frame; ``world_rotation`` turns the soup's normals there)."""
+    (the soup's normals taken as world-frame ones: the closed door's)."""
     rgba = soup.rgba.copy()
     if appearance.tint != (1.0, 1.0, 1.0):  # the fixed look stays bit for bit as it was
         rgba[:, :3] = np.minimum(rgba[:, :3] * np.asarray(appearance.tint, dtype=np.float32), 1.0)
     if not lit:
-        normals = soup.normals if world_rotation is None else soup.normals @ world_rotation.T
-        rgba[:, :3] *= _flat_shade(normals, appearance).astype(np.float32)
+        rgba[:, :3] *= _flat_shade(soup.normals, appearance).astype(np.float32)
     return rgba
 
 
@@ -230,7 +229,8 @@ class DoorScene:
         self._moving_soup = _triangle_soup(self.urdf, groups[self.moving_frame], self.moving_frame)
         self._groups = groups
         self._segmentation_nodes: dict | None = None  # label -> node, made on first request
-        self._extras_node = None
+        self._extras: _Soup | None = None  # the look's backdrop and distractors
+        self._extras_mask = None  # their invisible mesh of the segmentation pass, and its look
         self.scene = pyrender.Scene(ambient_light=(0.3, 0.3, 0.3))
         self.camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=math.radians(45.0)))
         self._intrinsics_node = None
@@ -258,44 +258,39 @@ class DoorScene:
         self.scene.bg_color = np.array([*appearance.background, 1.0])
         material = {"metallicFactor": appearance.metallic, "roughnessFactor": appearance.roughness}
         # Flat shading is baked into the leaf as the closed door's light, whatever its angle.
-        base = self._mesh(self._base_soup, lit, appearance, appearance.board_texture, material)
-        self.base_node = self.scene.add(base)
-        self.door_node = self.scene.add(
-            self._mesh(self._moving_soup, lit, appearance, appearance.leaf_texture, material)
-        )
+        static = [self._primitive(self._base_soup, lit, appearance.board_texture, material)]
+        self._extras = _extras_soup(self.params, appearance)
+        if self._extras is not None:
+            # In the board's mesh, drawn after it: a mesh of its own, posed as the board, would
+            # be drawn before or after it in the order of pyrender's set of nodes, and the
+            # pixels where a distractor meets the board would differ from process to process.
+            static.append(self._primitive(self._extras, lit, appearance.backdrop_texture, material))
+        self.base_node = self.scene.add(pyrender.Mesh(static))
+        moving = self._primitive(self._moving_soup, lit, appearance.leaf_texture, material)
+        self.door_node = self.scene.add(pyrender.Mesh([moving]))
         self._look_nodes = [self.base_node, self.door_node]
-        extras = _extras_soup(self.params, appearance)
-        self._extras_node = None
-        if extras is not None:
-            self._extras_node = self.scene.add(
-                self._mesh(extras, lit, appearance, appearance.backdrop_texture, material)
-            )
-            self._look_nodes.append(self._extras_node)
         if lit:
             self._look_nodes += self._add_lights(appearance)
         self.set_angle(self.angle)
 
-    def _mesh(self, soup: _Soup, lit: bool, appearance: Appearance, texture, material):
-        """A pyrender mesh of ``soup`` coloured under ``appearance``, with ``texture`` on it."""
-        colors = _shaded_colors(soup, lit, appearance)
-        factors = {"baseColorFactor": (1.0, 1.0, 1.0, 1.0), "metallicFactor": 0.0}
-        factors["roughnessFactor"] = 1.0
+    def _primitive(self, soup: _Soup, lit: bool, texture, material) -> pyrender.Primitive:
+        """A pyrender primitive of ``soup`` coloured under the scene's look, ``texture`` on it."""
+        colors = _shaded_colors(soup, lit, self.appearance)
+        factors: dict = {"baseColorFactor": (1.0, 1.0, 1.0, 1.0)}
+        factors.update(material if lit else {"metallicFactor": 0.0, "roughnessFactor": 1.0})
         texcoords = None
-        if lit:
-            factors.update(material)
         if texture is not None:
             factors["baseColorTexture"] = pyrender.Texture(
                 source=texture_image(texture), source_channels="RGB"
             )
             texcoords = texture_coordinates(soup.positions, soup.normals, texture)
-        primitive = pyrender.Primitive(
+        return pyrender.Primitive(
             positions=soup.positions,
             normals=soup.normals.astype(np.float32) if lit else None,
             color_0=colors,
             texcoord_0=texcoords,
             material=pyrender.MetallicRoughnessMaterial(**factors),
         )
-        return pyrender.Mesh([primitive])
 
     def _add_lights(self, appearance: Appearance) -> list:
         """The lit shader's lights: the main one (directional) and the others, each directional
@@ -337,28 +332,38 @@ class DoorScene:
         invisible to the image passes, and the look's backdrop and distractors as
         background (so that they hide what they hide)."""
         if self._segmentation_nodes is None:
-            base, moving = self.urdf.base_link, self.moving_frame
+            moving = self.moving_frame
             parents = self.urdf.scene.graph.transforms.parents
             handle = [n for n in self._groups[moving] if parents[n] == _HANDLE_LINK]
             leaf = [n for n in self._groups[moving] if n not in handle]
             soups = {
-                "board": _triangle_soup(self.urdf, self._groups[base], base),
+                "board": self._base_soup,
                 "leaf": _triangle_soup(self.urdf, leaf, moving),
                 "handle": _triangle_soup(self.urdf, handle, moving),
             }
-            self._segmentation_nodes = {}
-            for label, soup in soups.items():
-                mesh = pyrender.Mesh([pyrender.Primitive(positions=soup.positions)])
-                mesh.is_visible = False
-                self._segmentation_nodes[label] = self.scene.add(mesh)
+            self._segmentation_nodes = {
+                label: self._mask_node(soup) for label, soup in soups.items()
+            }
             self.set_angle(self.angle)
         colors = {
             node: _SEGMENTATION_COLORS[SEGMENTATION_CLASSES.index(label)]
             for label, node in self._segmentation_nodes.items()
         }
-        if self._extras_node is not None:
-            colors[self._extras_node] = _SEGMENTATION_COLORS[0]
+        look = scene_look(self.appearance)
+        if self._extras_mask is not None and self._extras_mask[1] != look:
+            self.scene.remove_node(self._extras_mask[0])
+            self._extras_mask = None
+        if self._extras is not None:
+            if self._extras_mask is None:
+                self._extras_mask = (self._mask_node(self._extras), look)
+            colors[self._extras_mask[0]] = _SEGMENTATION_COLORS[0]
         return colors
+
+    def _mask_node(self, soup: _Soup):
+        """A node of ``soup``'s faces for the segmentation pass, invisible to the others."""
+        mesh = pyrender.Mesh([pyrender.Primitive(positions=soup.positions)])
+        mesh.is_visible = False
+        return self.scene.add(mesh)
 
     def set_camera(self, camera: Camera, width: int = 64, height: int = 64) -> None:
         """Look through ``camera`` (into images of ``width`` x ``height`` pixels, which place its
@@ -383,6 +388,11 @@ class DoorScene:
 
 
 # Renderer --------------------------------------------------------------------------------------
+def _shader_flags(lit: bool):
+    """pyrender's flags for the lit shader, or for flat shading (the light baked in)."""
+    return pyrender.RenderFlags.NONE if lit else pyrender.RenderFlags.FLAT
+
+
 class _ColorOnlyRenderer(pyrender.Renderer):
     """pyrender's renderer, reading back only the colour buffer (no depth blit, read or unproject).
 
@@ -444,7 +454,7 @@ class DoorRenderer:
         if int(width) != width or int(height) != height or width < 1 or height < 1:
             raise RenderError(f"image size must be positive integers, got {width}x{height}")
         self.width, self.height, self.lit = int(width), int(height), bool(lit)
-        self.flags = pyrender.RenderFlags.NONE if lit else pyrender.RenderFlags.FLAT
+        self.flags = _shader_flags(self.lit)
         try:
             self._offscreen = _OffscreenRenderer(self.width, self.height)
         except Exception as error:  # EGL/GL failures come as many unrelated exception types
@@ -465,8 +475,7 @@ class DoorRenderer:
             raise RenderError("this renderer has been closed")
         scene.set_angle(angle)
         scene.set_camera(camera, self.width, self.height)
-        flags = pyrender.RenderFlags.NONE if scene.lit else pyrender.RenderFlags.FLAT
-        color, _ = self._offscreen.render(scene.scene, flags)
+        color, _ = self._offscreen.render(scene.scene, _shader_flags(scene.lit))
         sensor = scene.appearance.sensor if scene.appearance is not None else None
         return np.array(color) if sensor is None else apply_sensor(color, sensor)
 

@@ -18,6 +18,7 @@ from doors.data.render import (
     SEGMENTATION_CLASSES,
     Appearance,
     DoorRenderer,
+    DoorScene,
     random_appearance,
     shared_renderer,
 )
@@ -244,6 +245,21 @@ def test_the_varied_looks_extras_are_background_in_the_segmentation(renderer):
     hidden = (bare["segmentation"] != 0) & (views["segmentation"] == 0)
     assert hidden.mean() > 0.01  # the box hides part of the door, and is background
     assert (views["depth"] > 0).mean() > 0.99  # the backdrop fills the view
+
+
+def test_a_looks_extras_are_drawn_in_the_boards_mesh_after_it():
+    """Two meshes posed alike are drawn in the order of pyrender's set of nodes, which changes
+    from process to process; where a distractor meets the board the pixels would follow it."""
+    params = door(8)
+    box = Distractor(
+        "box", center=(0.0, -0.05, 0.5 * params.board_height), size=0.1, color=(1, 0, 0)
+    )
+    wall = Texture("stripes", (0.0, 0.0, 0.0), (1.0, 1.0, 1.0), period=0.05)
+    scene = DoorScene(params, appearance=Appearance(backdrop_texture=wall, distractors=(box,)))
+    visible = [node for node in scene.scene.mesh_nodes if node.mesh.is_visible]
+    assert set(visible) == {scene.base_node, scene.door_node}
+    board, extras = scene.base_node.mesh.primitives
+    assert len(extras.positions) == 6 + 36  # the backdrop's two triangles, the box's twelve
 
 
 def test_image_shape_dtype_and_lit_shading():
