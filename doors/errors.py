@@ -39,6 +39,18 @@ class UnknownPreset(InvalidDoorParams):
         super().__init__("preset", f"unknown preset {name!r} (known: {', '.join(known)})")
 
 
+class InvalidSliderParams(InvalidDoorParams):
+    """A slider parameter (:class:`doors.SliderParams`) is missing, out of range or inconsistent:
+    an ``InvalidDoorParams``, so code that catches a bad door's parameters catches a slider's."""
+
+
+class UnknownMechanism(InvalidDoorParams):
+    """The mechanism kind is not one of :data:`doors.MECHANISMS`."""
+
+    def __init__(self, name: object, known: tuple[str, ...]):
+        super().__init__("mechanism", f"unknown mechanism {name!r} (known: {', '.join(known)})")
+
+
 class URDFGenerationError(DoorError):
     """The URDF template could not be found or rendered."""
 

@@ -1,4 +1,5 @@
-"""DoorParams -> MJCF text, compiled by MuJoCo from the door's URDF (needs the ``physics`` extra).
+"""DoorParams (or SliderParams) -> MJCF text, compiled by MuJoCo from the URDF (the ``physics``
+extra).
 
 MuJoCo's own URDF importer does the conversion (``mujoco.MjSpec.from_string``), with two of its
 URDF defaults changed so that the MJCF keeps the door's structure:
@@ -21,8 +22,9 @@ from contextlib import contextmanager
 from types import ModuleType
 
 from doors.errors import URDFGenerationError, require
+from doors.mechanism import Mechanism
 from doors.params import DoorParams
-from doors.urdf import door_urdf
+from doors.urdf import door_urdf, mechanism_urdf
 
 FULL_PRECISION = 17
 """Significant digits that round-trip every float64."""
@@ -53,14 +55,24 @@ def _xml_precision(mujoco: ModuleType, digits: int) -> Iterator[None]:
         set_(previous)
 
 
-def door_mjcf(params: DoorParams, name: str = "door") -> str:
-    """The MJCF text of the door described by ``params``, as MuJoCo compiles its URDF."""
+def _mjcf(urdf: str) -> str:
     mujoco = require("mujoco", "physics")
-    spec = mujoco.MjSpec.from_string(door_urdf(params, name))
+    spec = mujoco.MjSpec.from_string(urdf)
     spec.compiler.fusestatic = False
     try:
         spec.compile()
     except ValueError as error:
-        raise URDFGenerationError(f"MuJoCo could not compile the door: {error}") from error
+        raise URDFGenerationError(f"MuJoCo could not compile the URDF: {error}") from error
     with _xml_precision(mujoco, FULL_PRECISION):
         return spec.to_xml()
+
+
+def door_mjcf(params: DoorParams, name: str = "door") -> str:
+    """The MJCF text of the door described by ``params``, as MuJoCo compiles its URDF."""
+    return _mjcf(door_urdf(params, name))
+
+
+def mechanism_mjcf(params: Mechanism, name: str | None = None) -> str:
+    """The MJCF text of a door or a slider (``name`` defaults to its kind), as MuJoCo compiles
+    its URDF. A slider's ``slide`` keeps its name, limits, ``damping`` and ``frictionloss``."""
+    return _mjcf(mechanism_urdf(params, name))

@@ -12,7 +12,7 @@ import colorsys
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar, Self
 
 import numpy as np
 
@@ -22,8 +22,57 @@ Color = tuple[float, float, float]
 Range = tuple[float, float]
 
 
+class ParamsRecord:
+    """JSON conversions shared by the frozen parameter dataclasses (:class:`DoorParams`,
+    :class:`doors.slider.SliderParams`). ``error`` is the class raised for a bad field."""
+
+    error: ClassVar[type[InvalidDoorParams]] = InvalidDoorParams
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-safe dict (colours as lists) that :meth:`from_dict` turns back into it."""
+        return {
+            f.name: list(value) if isinstance(value, tuple) else value
+            for f in dataclasses.fields(self)  # type: ignore[arg-type]
+            for value in [getattr(self, f.name)]
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Self:
+        """Build from :meth:`to_dict` output, or a hand-written dict of the same keys.
+
+        An unknown key, or a missing one of a field without a default, raises :attr:`error`
+        (an InvalidDoorParams) naming it. The fields with a default may be left out and then
+        take it: ``density`` (600), ``handle_density`` (1200), ``damping`` (0), ``friction``
+        (0), ``door_color`` (0.8, 0.6, 0.4) (a slider's ``slider_color`` (0.8, 0.6, 0.4)),
+        ``handle_color`` (0.1, 0.1, 0.1), ``frame_color`` (0.9, 0.9, 0.9).
+        """
+        if not isinstance(data, dict):
+            raise cls.error("params", f"expected a JSON object, got {type(data).__name__}")
+        fields = dataclasses.fields(cls)  # type: ignore[arg-type]
+        names = {f.name for f in fields}
+        for key in data:
+            if key not in names:
+                raise cls.error(str(key), "unknown parameter")
+        required = [
+            f.name
+            for f in fields
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+        ]
+        for name in required:
+            if name not in data:
+                raise cls.error(name, "missing")
+        values: dict[str, Any] = {
+            key: tuple(value) if isinstance(value, list) else value for key, value in data.items()
+        }
+        return cls(**values)
+
+    def replace(self, **changes: Any) -> Self:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)  # type: ignore[type-var]
+
+
 @dataclass(frozen=True)
-class DoorParams:
+class DoorParams(ParamsRecord):
     """Kinematic, geometric, inertial and visual parameters of one revolute door.
 
     All lengths in metres, angles in radians, densities in kg/m³, colours RGB in [0, 1].
@@ -112,47 +161,6 @@ class DoorParams:
         posts = 2 * self.handle_radius**2 * self.handle_post_length
         return self.handle_density * (bar + posts)
 
-    # Conversions -------------------------------------------------------------------------------
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-safe dict (colours as lists) that :meth:`from_dict` turns back into this door."""
-        return {
-            f.name: list(value) if isinstance(value, tuple) else value
-            for f in dataclasses.fields(self)
-            for value in [getattr(self, f.name)]
-        }
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> DoorParams:
-        """Build from :meth:`to_dict` output, or a hand-written dict of the same keys.
-
-        An unknown key, or a missing one of a field without a default, raises InvalidDoorParams.
-        The fields with a default may be left out and then take it: ``density`` (600),
-        ``handle_density`` (1200), ``damping`` (0), ``friction`` (0), ``door_color``
-        (0.8, 0.6, 0.4), ``handle_color`` (0.1, 0.1, 0.1), ``frame_color`` (0.9, 0.9, 0.9).
-        """
-        if not isinstance(data, dict):
-            raise InvalidDoorParams("params", f"expected a JSON object, got {type(data).__name__}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        for key in data:
-            if key not in names:
-                raise InvalidDoorParams(str(key), "unknown parameter")
-        required = [
-            f.name
-            for f in dataclasses.fields(cls)
-            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
-        ]
-        for name in required:
-            if name not in data:
-                raise InvalidDoorParams(name, "missing")
-        values: dict[str, Any] = {
-            key: tuple(value) if isinstance(value, list) else value for key, value in data.items()
-        }
-        return cls(**values)
-
-    def replace(self, **changes: Any) -> DoorParams:
-        """A copy with some fields changed (validated again)."""
-        return dataclasses.replace(self, **changes)
-
     @classmethod
     def sample(cls, rng: np.random.Generator, preset: str = "busybox") -> DoorParams:
         """Draw a door from a preset's distribution (see :data:`PRESETS`)."""
@@ -181,31 +189,45 @@ _ANY_SIGN = ("door_x",)
 _COLORS = ("door_color", "handle_color", "frame_color")
 
 
-def _as_float(name: str, value: Any) -> float:
+def _as_float(error: type[InvalidDoorParams], name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidDoorParams(name, f"must be a number, got {value!r}")
+        raise error(name, f"must be a number, got {value!r}")
     value = float(value)
     if not math.isfinite(value):
-        raise InvalidDoorParams(name, f"must be finite, got {value}")
+        raise error(name, f"must be finite, got {value}")
     return value
 
 
-def _validate(p: DoorParams) -> None:
-    for name in _POSITIVE + _NON_NEGATIVE + _ANY_SIGN:
-        value = _as_float(name, getattr(p, name))
-        object.__setattr__(p, name, value)  # normalise ints and numpy scalars to float
-        if name in _POSITIVE and value <= 0:
-            raise InvalidDoorParams(name, f"must be positive, got {value}")
-        if name in _NON_NEGATIVE and value < 0:
-            raise InvalidDoorParams(name, f"must be non-negative, got {value}")
-    for name in _COLORS:
-        color = getattr(p, name)
+def check_fields(
+    record: ParamsRecord,
+    positive: tuple[str, ...],
+    non_negative: tuple[str, ...],
+    any_sign: tuple[str, ...],
+    colors: tuple[str, ...],
+) -> None:
+    """Normalise a record's numbers to float and its colours to RGB tuples, raising its
+    :attr:`~ParamsRecord.error` for a non-number, a non-finite value, a sign out of range or a
+    colour outside [0, 1]. Called from ``__post_init__`` of a frozen dataclass."""
+    error = record.error
+    for name in positive + non_negative + any_sign:
+        value = _as_float(error, name, getattr(record, name))
+        object.__setattr__(record, name, value)  # normalise ints and numpy scalars to float
+        if name in positive and value <= 0:
+            raise error(name, f"must be positive, got {value}")
+        if name in non_negative and value < 0:
+            raise error(name, f"must be non-negative, got {value}")
+    for name in colors:
+        color = getattr(record, name)
         if not isinstance(color, (tuple, list)) or len(color) != 3:
-            raise InvalidDoorParams(name, f"must be three RGB values, got {color!r}")
-        channels = tuple(_as_float(name, c) for c in color)
+            raise error(name, f"must be three RGB values, got {color!r}")
+        channels = tuple(_as_float(error, name, c) for c in color)
         if any(c < 0 or c > 1 for c in channels):
-            raise InvalidDoorParams(name, f"RGB values must lie in [0, 1], got {channels}")
-        object.__setattr__(p, name, channels)
+            raise error(name, f"RGB values must lie in [0, 1], got {channels}")
+        object.__setattr__(record, name, channels)
+
+
+def _validate(p: DoorParams) -> None:
+    check_fields(p, _POSITIVE, _NON_NEGATIVE, _ANY_SIGN, _COLORS)
     if p.hinge_side not in ("left", "right"):
         raise InvalidDoorParams("hinge_side", f"must be 'left' or 'right', got {p.hinge_side!r}")
     if p.opening_limit > math.pi:
@@ -278,7 +300,7 @@ class Preset:
             handle_height = float(rng.uniform(low, max(low, high)))
         left, right, bottom, top = (uniform(self.board_margin) for _ in range(4))
         board_width = width + left + right
-        door_color, handle_color, frame_color = _sample_colors(rng)
+        door_color, handle_color, frame_color = sample_colors(rng)
         return DoorParams(
             width=width,
             height=height,
@@ -305,7 +327,7 @@ class Preset:
         )
 
 
-def _sample_colors(rng: np.random.Generator) -> tuple[Color, Color, Color]:
+def sample_colors(rng: np.random.Generator) -> tuple[Color, Color, Color]:
     """Door, handle and frame colours, far enough apart in RGB that images tell them apart."""
     hue = rng.random()
     door = colorsys.hsv_to_rgb(hue, rng.uniform(0.3, 0.8), rng.uniform(0.55, 0.9))

@@ -1,12 +1,14 @@
-"""DoorParams -> URDF text, rendered from the Jinja2 templates in ``urdf_templates/``.
+"""DoorParams and SliderParams -> URDF text, rendered from the Jinja2 templates in
+``urdf_templates/``.
 
 The templates live in the repository's ``urdf_templates/`` folder; the wheel carries them as the
 package data ``doors/urdf_templates/`` (pyproject.toml maps the folder there), and
 :func:`template_folder` is the one place that knows both.
 
 The URDF uses primitives only (boxes and cylinders), so it loads anywhere with no mesh paths:
-Pinocchio, yourdfpy, PyBullet, MuJoCo's URDF importer, ROS tools. Names are stable (``base``,
-``hinge``, ``door``, ``handle_mount``, ``handle``; see ``docs/conventions.md``).
+Pinocchio, yourdfpy, PyBullet, MuJoCo's URDF importer, ROS tools. Names are stable (a door's
+``base``, ``hinge``, ``door``, ``handle_mount``, ``handle``; a slider's ``base``, ``slide``,
+``handle``; see ``docs/conventions.md``).
 
 The command line (``python -m doors.urdf``) is in ``doors/urdf/__main__.py``.
 """
@@ -29,7 +31,9 @@ import numpy as np
 
 from doors.atomic import write_text
 from doors.errors import DoorError, InvalidName, URDFGenerationError
+from doors.mechanism import Mechanism, mechanism_class, mechanism_kind
 from doors.params import DoorParams
+from doors.slider import SliderParams
 
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable  # Python 3.11+; annotations only
@@ -37,10 +41,15 @@ if TYPE_CHECKING:
 TEMPLATE_FOLDER = "urdf_templates"
 """The templates' folder: beside ``doors/`` in a checkout, inside it in an installed wheel."""
 DOOR_TEMPLATE = "door.urdf.j2"
+SLIDER_TEMPLATE = "slider.urdf.j2"
 HINGE_EFFORT = (
     100.0  # [N·m] generous: the limit is for simulators, the door is driven by the gripper
 )
 HINGE_VELOCITY = 10.0  # [rad/s]
+SLIDE_EFFORT = 100.0  # [N] as generous: the slider too is driven by the gripper
+SLIDE_VELOCITY = 10.0  # [m/s]
+TRACK_DEPTH_FRACTION = 0.25
+"""The track (drawn only) stands off the board by this fraction of the carriage's thickness."""
 
 
 @dataclass(frozen=True)
@@ -69,11 +78,13 @@ def box_inertial(
 
 
 def cylinder_inertial(
-    mass: float, radius: float, length: float, center: Sequence[float]
+    mass: float, radius: float, length: float, center: Sequence[float], axis: int = 2
 ) -> Inertial:
-    """Solid cylinder with its axis along ``z``, centred at ``center``."""
-    side = mass / 12 * (3 * radius**2 + length**2)
-    return Inertial(mass, (center[0], center[1], center[2]), side, side, mass * radius**2 / 2)
+    """Solid cylinder centred at ``center`` with its axis along ``x``, ``y`` or ``z``
+    (``axis`` 0, 1 or 2)."""
+    moments = [mass / 12 * (3 * radius**2 + length**2)] * 3
+    moments[axis] = mass * radius**2 / 2
+    return Inertial(mass, (center[0], center[1], center[2]), *moments)
 
 
 def combine(parts: list[Inertial]) -> Inertial:
@@ -184,6 +195,63 @@ def template_context(params: DoorParams, name: str = "door") -> dict:
     }
 
 
+def slider_template_context(params: SliderParams, name: str = "slider") -> dict:
+    """Every number the slider's template needs, computed from the parameters (SI units).
+
+    The handle link's frame is the joint's: the grasp point at rest, its ``x`` along the slide
+    and its ``y`` the world's (the frame is the world's turned by ``-axis_angle`` about ``y``).
+    """
+    p = params
+    board_size = (p.board_width, p.board_thickness, p.board_height)
+    board_center = (0.0, p.board_thickness / 2, p.board_height / 2)
+    board = box_inertial(p.density * math.prod(board_size), board_size, board_center)
+    turn = _vec((0.0, -p.axis_angle, 0.0))
+    track_depth = TRACK_DEPTH_FRACTION * p.carriage_thickness
+    carriage_size = (p.carriage_length, p.carriage_thickness, p.carriage_width)
+    carriage_center = (0.0, p.handle_standoff - p.carriage_thickness / 2, 0.0)
+    knob_center = (0.0, (p.handle_standoff - p.handle_radius - p.carriage_thickness) / 2, 0.0)
+    handle = combine(
+        [
+            box_inertial(p.carriage_mass, carriage_size, carriage_center),
+            cylinder_inertial(p.handle_mass, p.handle_radius, p.knob_length, knob_center, axis=1),
+        ]
+    )
+    return {
+        "name": name,
+        "frame_rgba": _rgba(p.frame_color),
+        "slider_rgba": _rgba(p.slider_color),
+        "handle_rgba": _rgba(p.handle_color),
+        "board": {
+            "size": _vec(board_size),
+            "center": _vec(board_center),
+            **_inertial_fields(board),
+        },
+        "track": {
+            "center": _vec((p.track_x, -track_depth / 2, p.track_z)),
+            "rpy": turn,
+            "size": _vec((p.travel + p.carriage_length, track_depth, 0.4 * p.carriage_width)),
+        },
+        "slide": {
+            "origin": _vec(p.rest_point),
+            "rpy": turn,
+            "lower": f"{p.lower:.12g}",
+            "upper": f"{p.upper:.12g}",
+            "effort": f"{SLIDE_EFFORT:.12g}",
+            "velocity": f"{SLIDE_VELOCITY:.12g}",
+            "damping": f"{p.damping:.12g}",
+            "friction": f"{p.friction:.12g}",
+        },
+        "carriage": {"size": _vec(carriage_size), "center": _vec(carriage_center)},
+        "knob": {
+            "center": _vec(knob_center),
+            "rpy": _vec((math.pi / 2, 0.0, 0.0)),  # URDF cylinders lie along z: turn it onto y
+            "radius": f"{p.handle_radius:.12g}",
+            "length": f"{p.knob_length:.12g}",
+        },
+        "handle": _inertial_fields(handle),
+    }
+
+
 def template_folder() -> Traversable:
     """The folder of the URDF templates: the package data ``doors/urdf_templates/`` of an
     installed wheel, else the repository's ``urdf_templates/`` beside ``doors/`` (a checkout, or
@@ -220,6 +288,13 @@ def is_xml_name(name: object) -> bool:
     return isinstance(name, str) and XML_NAME.fullmatch(name) is not None
 
 
+def _render(template: str, context: dict) -> str:
+    try:
+        return _template(template).render(**context)
+    except jinja2.TemplateError as error:
+        raise URDFGenerationError(f"could not render {template}: {error}") from error
+
+
 def door_urdf(params: DoorParams, name: str = "door") -> str:
     """The URDF text of the door described by ``params``, its robot called ``name`` (an XML
     name, else :class:`doors.errors.InvalidName`)."""
@@ -227,24 +302,43 @@ def door_urdf(params: DoorParams, name: str = "door") -> str:
         raise TypeError(f"door_urdf expects DoorParams, got {type(params).__name__}")
     if not is_xml_name(name):
         raise InvalidName(name)
-    try:
-        return _template(DOOR_TEMPLATE).render(**template_context(params, name))
-    except jinja2.TemplateError as error:
-        raise URDFGenerationError(f"could not render {DOOR_TEMPLATE}: {error}") from error
+    return _render(DOOR_TEMPLATE, template_context(params, name))
 
 
-def write_urdf(params: DoorParams, path: str | os.PathLike, name: str = "door") -> Path:
-    """Write the door's URDF to ``path`` atomically and return the path."""
-    write_text(path, door_urdf(params, name))
+def slider_urdf(params: SliderParams, name: str = "slider") -> str:
+    """The URDF text of the slider described by ``params``, its robot called ``name`` (an XML
+    name, else :class:`doors.errors.InvalidName`)."""
+    if not isinstance(params, SliderParams):
+        raise TypeError(f"slider_urdf expects SliderParams, got {type(params).__name__}")
+    if not is_xml_name(name):
+        raise InvalidName(name)
+    return _render(SLIDER_TEMPLATE, slider_template_context(params, name))
+
+
+def mechanism_urdf(params: Mechanism, name: str | None = None) -> str:
+    """The URDF text of a door or a slider; ``name`` defaults to its kind (``door``, ``slider``)."""
+    kind = mechanism_kind(params)
+    name = kind if name is None else name
+    if isinstance(params, SliderParams):
+        return slider_urdf(params, name)
+    return door_urdf(params, name)
+
+
+def write_urdf(params: Mechanism, path: str | os.PathLike, name: str | None = None) -> Path:
+    """Write the URDF of a door (or a slider) to ``path`` atomically and return the path;
+    ``name`` defaults to the kind."""
+    write_text(path, mechanism_urdf(params, name))
     return Path(path)
 
 
-def load_params_file(path: str | os.PathLike) -> DoorParams:
-    """Read a JSON parameter file written by ``--print-params`` or ``DoorParams.to_dict``."""
+def load_params_file(path: str | os.PathLike, kind: str = "door") -> Mechanism:
+    """Read a JSON parameter file written by ``--print-params`` or ``to_dict``, as the
+    parameters of a ``kind`` (``door`` or ``slider``)."""
+    cls = mechanism_class(kind)
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as error:
         raise DoorError(f"cannot read parameter file {path}: {error.strerror}") from error
     except json.JSONDecodeError as error:
         raise DoorError(f"parameter file {path} is not valid JSON: {error}") from error
-    return DoorParams.from_dict(data)
+    return cls.from_dict(data)

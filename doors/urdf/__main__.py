@@ -1,13 +1,15 @@
-"""``python -m doors.urdf``: write the URDF (or MJCF) of a sampled or given door.
+"""``python -m doors.urdf``: write the URDF (or MJCF) of a sampled or given door or slider.
 
 python -m doors.urdf --preset busybox --seed 3 -o door.urdf
+python -m doors.urdf --mechanism slider --seed 3 -o slider.urdf   # a prismatic slider
 python -m doors.urdf --seed 3 --format mjcf -o door.xml   # MuJoCo's MJCF (the physics extra)
 python -m doors.urdf --params params.json            # a door from a JSON parameter file
 python -m doors.urdf --seed 3 --print-params         # the sampled parameters as JSON
 
 Without ``-o`` (or with ``-o -``) the file goes to stdout. Bad input is one line on stderr and
 exit status 2: a negative seed, a name that is not an XML name, ``--params`` with ``--preset`` or
-``--seed`` (which only choose a sampled door), ``-o`` into a folder that does not exist.
+``--seed`` (which only choose a sampled door), ``-o`` into a folder that does not exist, an
+unknown ``--mechanism``.
 """
 
 from __future__ import annotations
@@ -21,11 +23,12 @@ import numpy as np
 from doors.atomic import write_text
 from doors.cli import ArgumentParser, random_seed, run_cli
 from doors.errors import DoorError
-from doors.mjcf import door_mjcf
-from doors.params import PRESETS, DoorParams
-from doors.urdf import door_urdf, load_params_file
+from doors.mechanism import MECHANISM_PRESETS, MECHANISMS, sample_mechanism
+from doors.mjcf import mechanism_mjcf
+from doors.urdf import load_params_file, mechanism_urdf
 
-FORMATS = {"urdf": door_urdf, "mjcf": door_mjcf}
+FORMATS = {"urdf": mechanism_urdf, "mjcf": mechanism_mjcf}
+DEFAULT_MECHANISM = "door"
 DEFAULT_PRESET = "busybox"
 DEFAULT_SEED = 0
 STDOUT = "-"
@@ -35,18 +38,28 @@ STDOUT = "-"
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m doors.urdf",
-        description="Generate the URDF (or MJCF) of a procedural door: sampled from a preset and "
-        "a seed, or read from a JSON parameter file. Writes to stdout unless -o is given.",
+        description="Generate the URDF (or MJCF) of a procedural door or slider: sampled from a "
+        "preset and a seed, or read from a JSON parameter file. Writes to stdout unless -o is "
+        "given.",
     )
     parser.add_argument(
-        "--preset", help=f"one of {', '.join(PRESETS)} ({DEFAULT_PRESET} if not given)"
+        "--mechanism",
+        choices=MECHANISMS,
+        default=DEFAULT_MECHANISM,
+        help="door (revolute, the default) or slider (prismatic)",
+    )
+    presets = sorted({name for names in MECHANISM_PRESETS.values() for name in names})
+    parser.add_argument(
+        "--preset", help=f"one of {', '.join(presets)} ({DEFAULT_PRESET} if not given)"
     )
     parser.add_argument(
         "--seed",
         type=random_seed,
         help=f"random seed of the door, a non-negative integer ({DEFAULT_SEED} if not given)",
     )
-    parser.add_argument("--params", metavar="JSON", help="build this door instead of sampling one")
+    parser.add_argument(
+        "--params", metavar="JSON", help="build this door (or slider) instead of sampling one"
+    )
     parser.add_argument(
         "-o",
         "--output",
@@ -56,11 +69,11 @@ def build_parser() -> ArgumentParser:
     parser.add_argument(
         "--print-params",
         action="store_true",
-        help="print the door's parameters as JSON on stdout (the URDF or MJCF then goes "
-        "only to -o, if given)",
+        help="print the parameters as JSON on stdout (the URDF or MJCF then goes only to -o, "
+        "if given)",
     )
     parser.add_argument(
-        "--name", default="door", help="the URDF robot (MJCF model) name, an XML name"
+        "--name", help="the URDF robot (MJCF model) name, an XML name (default: the mechanism)"
     )
     parser.add_argument(
         "--format",
@@ -83,10 +96,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.fail(f"cannot write {args.output}: folder {Path(args.output).parent} does not exist")
     try:
         if args.params is not None:
-            params = load_params_file(args.params)
+            params = load_params_file(args.params, args.mechanism)
         else:
             rng = np.random.default_rng(DEFAULT_SEED if args.seed is None else args.seed)
-            params = DoorParams.sample(rng, args.preset or DEFAULT_PRESET)
+            params = sample_mechanism(args.mechanism, rng, args.preset or DEFAULT_PRESET)
         text = FORMATS[args.format](params, args.name)
         if to_file:
             write_text(args.output, text)

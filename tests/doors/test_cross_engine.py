@@ -401,3 +401,129 @@ def test_the_mjcf_keeps_the_names_and_loads_with_no_other_file():
     assert geoms == {"board", "leaf", "bar", "post_0", "post_1"}  # the visual-only barrel is gone
     assert model.njnt == 1 and model.joint(0).name == "hinge" and model.jnt_limited[0]
     assert ET.fromstring(text).find(".//joint[@name='hinge']").get("frictionloss") is not None
+
+
+# Sliders ---------------------------------------------------------------------------------------
+SLIDERS_PER_PRESET = 30
+TRAVEL_FRACTIONS = np.linspace(0.0, 1.0, 9)
+"""Where along the travel the slider's handle is compared: both limits and seven points between."""
+
+
+def slider_travel(params: doors.SliderParams) -> np.ndarray:
+    return params.lower + TRAVEL_FRACTIONS * params.travel
+
+
+def slider_handle_positions(params: doors.SliderParams, client: int, path: Path) -> dict:
+    """The grasp point over the travel (9, 3) [m], as each engine computes it from the file."""
+    text = doors.slider_urdf(params)
+    q = slider_travel(params)
+    positions = {"pinocchio": doors.SliderKinematics(params).handle_position(q)}
+    robot = yourdfpy.URDF.load(
+        io.StringIO(text), load_meshes=False, build_collision_scene_graph=False
+    )
+    scene = []
+    for value in q:
+        robot.update_cfg({"slide": value})
+        scene.append(robot.get_transform("handle")[:3, 3])
+    positions["yourdfpy"] = np.array(scene)
+    path.write_text(text)
+    body = p.loadURDF(str(path), useFixedBase=True, physicsClientId=client)
+    try:
+        infos = [
+            p.getJointInfo(body, j, physicsClientId=client)
+            for j in range(p.getNumJoints(body, physicsClientId=client))
+        ]
+        slide = next(info[0] for info in infos if info[1] == b"slide")
+        handle = next(info[0] for info in infos if info[12] == b"handle")
+        bullet_positions = []
+        for value in q:
+            p.resetJointState(body, slide, value, physicsClientId=client)
+            state = p.getLinkState(body, handle, computeForwardKinematics=1, physicsClientId=client)
+            bullet_positions.append(state[4])
+    finally:
+        p.removeBody(body, physicsClientId=client)
+    positions["pybullet"] = np.array(bullet_positions)
+    # The handle is a moving link, so even MuJoCo's fusing URDF import keeps it as a body.
+    for engine, source in (("mujoco urdf", text), ("mujoco mjcf", doors.mechanism_mjcf(params))):
+        model = mujoco.MjModel.from_xml_string(source)
+        data = mujoco.MjData(model)
+        address = model.joint("slide").qposadr[0]
+        rows = []
+        for value in q:
+            data.qpos[address] = value
+            mujoco.mj_kinematics(model, data)
+            rows.append(np.array(data.body("handle").xpos))
+        positions[engine] = np.array(rows)
+    return positions
+
+
+@pytest.mark.parametrize("preset", sorted(doors.SLIDER_PRESETS))
+def test_sliders_handle_agrees_in_every_engine_over_the_whole_travel(preset, bullet, tmp_path):
+    rng = np.random.default_rng(17)
+    worst = {}
+    for index in range(SLIDERS_PER_PRESET):
+        params = doors.SliderParams.sample(rng, preset)
+        positions = slider_handle_positions(params, bullet, tmp_path / f"slider_{index}.urdf")
+        reference = positions["pinocchio"]
+        closed_form = params.rest_point + slider_travel(params)[:, None] * params.axis
+        positions["closed form"] = closed_form
+        for engine, rows in positions.items():
+            worst[engine] = max(worst.get(engine, 0.0), float(np.max(np.abs(rows - reference))))
+    assert set(worst) == {
+        "pinocchio",
+        "yourdfpy",
+        "pybullet",
+        "mujoco urdf",
+        "mujoco mjcf",
+        "closed form",
+    }
+    assert all(error <= HANDLE_METRES for error in worst.values()), worst
+
+
+def test_the_sliders_joint_means_the_same_in_every_engine(bullet, tmp_path):
+    """Limits, axis, damping and friction of ``slide``, and the moving link's mass, as the URDF
+    states them."""
+    params = doors.SliderParams.sample(np.random.default_rng(4), "cabinet").replace(
+        damping=0.7, friction=0.2
+    )
+    text = doors.slider_urdf(params)
+    want = (params.lower, params.upper, 0.7, 0.2)
+    mass = params.carriage_mass + params.handle_mass
+    kinematics = doors.SliderKinematics(params)
+    model = kinematics.model
+    assert (*kinematics.q_limits, model.damping[0], model.friction[0]) == pytest.approx(
+        want, rel=1e-9, abs=1e-12
+    )
+    assert model.inertias[kinematics.joint_id].mass == pytest.approx(mass, rel=1e-9)
+    np.testing.assert_allclose(kinematics.slide_axis, params.axis, atol=1e-9)
+    joint = yourdfpy.URDF.load(
+        io.StringIO(text), build_scene_graph=False, load_meshes=False
+    ).joint_map["slide"]
+    assert joint.type == "prismatic"
+    assert (
+        joint.limit.lower,
+        joint.limit.upper,
+        float(joint.dynamics.damping),
+        float(joint.dynamics.friction),
+    ) == pytest.approx(want, rel=1e-9, abs=1e-12)
+    path = tmp_path / "slider.urdf"
+    path.write_text(text)
+    body = p.loadURDF(
+        str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=bullet
+    )
+    try:
+        info = p.getJointInfo(body, 0, physicsClientId=bullet)
+        assert info[1] == b"slide" and info[2] == p.JOINT_PRISMATIC
+        assert (info[8], info[9], info[6], info[7]) == pytest.approx(want, rel=1e-9, abs=1e-12)
+        assert p.getDynamicsInfo(body, 0, physicsClientId=bullet)[0] == pytest.approx(
+            mass, rel=1e-9
+        )
+    finally:
+        p.removeBody(body, physicsClientId=bullet)
+    compiled = mujoco.MjModel.from_xml_string(doors.mechanism_mjcf(params))
+    slide = compiled.joint("slide")
+    dof = slide.dofadr[0]
+    assert slide.type[0] == mujoco.mjtJoint.mjJNT_SLIDE
+    got = (*slide.range, compiled.dof_damping[dof], compiled.dof_frictionloss[dof])
+    assert got == pytest.approx(want, rel=1e-9, abs=1e-12)
+    assert compiled.body("handle").mass[0] == pytest.approx(mass, rel=1e-9)
