@@ -33,7 +33,8 @@ class InvalidDoorParams(DoorError, ValueError):
 
 
 class UnknownPreset(InvalidDoorParams):
-    """The preset name is not one of :data:`doors.PRESETS`."""
+    """The preset name is not one of :data:`doors.PRESETS` (of :data:`doors.SLIDER_PRESETS`,
+    for a slider)."""
 
     def __init__(self, name: str, known: tuple[str, ...]):
         super().__init__("preset", f"unknown preset {name!r} (known: {', '.join(known)})")

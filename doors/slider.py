@@ -128,14 +128,14 @@ class SliderParams(ParamsRecord):
         return self.density * self.carriage_length * self.carriage_width * self.carriage_thickness
 
     @property
-    def handle_mass(self) -> float:
+    def knob_mass(self) -> float:
         """Mass of the knob [kg]."""
         return self.handle_density * math.pi * self.handle_radius**2 * self.knob_length
 
     @property
-    def moving_mass(self) -> float:
-        """Mass of everything the slide carries: carriage and knob [kg]."""
-        return self.carriage_mass + self.handle_mass
+    def handle_mass(self) -> float:
+        """Mass of the ``handle`` link, everything the slide carries: carriage and knob [kg]."""
+        return self.carriage_mass + self.knob_mass
 
     def swept_half_extents(self) -> tuple[float, float]:
         """Half extents along ``x`` and ``z`` of the area the carriage sweeps over the board [m],

@@ -119,7 +119,7 @@ class Featurizer:
 
     def __init__(self, preset: str):
         self.space = ActionSpace(preset=preset)
-        self.dim = ActionSpace.feature_dim
+        self.dim = self.space.feature_dim
 
     def __call__(self, actions: np.ndarray | Tensor, device: torch.device | str = "cpu") -> Tensor:
         if isinstance(actions, Tensor):

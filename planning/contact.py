@@ -1,4 +1,5 @@
-"""The analytic quasi-static slip/jam contact model: how far the door follows the gripper.
+"""The analytic quasi-static slip/jam contact model: how far a door (or a slider) follows the
+gripper.
 
 The grasp is a compliant hook: it transmits pulls, and the door is dragged, never pushed
 backwards. Along the sampled gripper path ``x_0 .. x_{T-1}`` (``x_0`` = the grasp point):
@@ -20,7 +21,11 @@ cosine for a jam, of the unclamped angle for the limit), so the final angle, and
 continuous function of the action rather than one that jumps by whole control steps.
 
 The door's grasp point moves on a circle about the hinge; :class:`HandleCircle` gives it in closed
-form from :class:`doors.DoorKinematics` (tests hold it against Pinocchio).
+form from :class:`doors.DoorKinematics` (tests hold it against Pinocchio). A slider's moves on a
+straight track, :class:`HandleTrack` (from :class:`doors.SliderKinematics`), with the same four
+events: the handle follows the gripper's coordinate along the track (both ways: the knob is
+held), slips past the grasp tolerance, jams when a step leaves the friction cone about the track
+(either way), and stops at either end.
 """
 
 from __future__ import annotations
@@ -128,6 +133,39 @@ class HandleCircle:
         q = np.asarray(q, dtype=np.float64)[..., None]
         return self.radius * (np.cos(q) * self.e2 - np.sin(q) * self.e1)
 
+    @property
+    def origin(self) -> np.ndarray:
+        """(3,) the origin of :attr:`frame`: the circle's centre [m]."""
+        return self.centre
+
+    def displacement(self, q: np.ndarray) -> np.ndarray:
+        """Distance of the grasp point at ``q`` from where it is when the door is closed [m]."""
+        return np.linalg.norm(self.position(q) - self.position(self.lower), axis=-1)
+
+    def contact(self, u: np.ndarray, w: np.ndarray, z: np.ndarray, model: ContactModel) -> Contact:
+        """The model on gripper paths given in the circle's frame: coordinates along ``e1``,
+        ``e2`` and ``axis`` from its centre, each (N, T) [m]."""
+        n, steps = u.shape
+        demanded = np.arctan2(w, u)
+        demanded[:, 0] = self.lower  # the door starts closed
+        demanded = np.maximum.accumulate(demanded, axis=1)
+        q = np.clip(demanded, self.lower, self.upper)
+        cos_q, sin_q = np.cos(q), np.sin(q)
+        separation = np.sqrt((u - self.radius * cos_q) ** 2 + (w - self.radius * sin_q) ** 2 + z**2)
+        # Direction cosine of step k (sample k-1 -> k) with the feasible direction at q_{k-1}.
+        du, dw = np.diff(u, axis=1), np.diff(w, axis=1)
+        length = np.sqrt(du**2 + dw**2 + np.diff(z, axis=1) ** 2)
+        moving = length > _MIN_STEP
+        along = -sin_q[:, :-1] * du + cos_q[:, :-1] * dw
+        cosine = np.ones((n, steps))
+        np.divide(along, length, out=cosine[:, 1:], where=moving)
+        tests = (
+            (separation > model.grasp_tolerance, separation, model.grasp_tolerance),
+            (cosine < model.jam_cosine, cosine, model.jam_cosine),
+            (demanded > self.upper + _LIMIT_SLACK, demanded, self.upper),
+        )
+        return _first_event(tests, q, self.upper)
+
 
 @dataclass(frozen=True)
 class Contact:
@@ -144,38 +182,112 @@ class Contact:
     ``inf`` when completed."""
 
 
-def simulate(circle: HandleCircle, gripper: np.ndarray, model: ContactModel) -> Contact:
+@dataclass(frozen=True)
+class HandleTrack:
+    """The grasp point's straight track along a slider, in closed form.
+
+    ``position(q) = rest + q axis`` for ``q`` in ``[lower, upper]`` [m]; ``across`` and
+    ``normal`` complete the frame (``normal`` towards the robot).
+    """
+
+    rest: np.ndarray
+    """(3,) the grasp point at rest (q = 0) [m]."""
+    axis: np.ndarray
+    """(3,) unit direction of +q."""
+    across: np.ndarray
+    """(3,) unit ``normal x axis``, in the board's plane."""
+    normal: np.ndarray
+    """(3,) unit normal of the board towards the robot."""
+    lower: float
+    """Lower joint limit [m]."""
+    upper: float
+    """Upper joint limit [m]."""
+
+    @classmethod
+    def from_kinematics(cls, kinematics: doors.SliderKinematics) -> HandleTrack:
+        """Read the slide and the grasp point at rest off a slider's Pinocchio model."""
+        axis = kinematics.slide_axis / np.linalg.norm(kinematics.slide_axis)
+        normal = np.array([0.0, -1.0, 0.0])
+        lower, upper = kinematics.q_limits
+        return cls(kinematics.rest_point, axis, np.cross(normal, axis), normal, lower, upper)
+
+    @property
+    def origin(self) -> np.ndarray:
+        """(3,) the origin of :attr:`frame`: the grasp point at rest [m]."""
+        return self.rest
+
+    @property
+    def frame(self) -> np.ndarray:
+        """(3, 3) rows ``axis, across, normal``: world vectors to track coordinates."""
+        return np.stack([self.axis, self.across, self.normal])
+
+    def position(self, q: np.ndarray | float) -> np.ndarray:
+        """Grasp point at ``q``, shape ``q.shape + (3,)`` [m]."""
+        return self.rest + np.asarray(q, dtype=np.float64)[..., None] * self.axis
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """d position / dq, shape ``q.shape + (3,)``: the axis everywhere."""
+        return np.broadcast_to(self.axis, np.shape(q) + (3,)).copy()
+
+    def displacement(self, q: np.ndarray) -> np.ndarray:
+        """Distance of the grasp point at ``q`` from where it rests [m]."""
+        return np.linalg.norm(self.position(q) - self.rest, axis=-1)
+
+    def contact(
+        self, s: np.ndarray, t: np.ndarray, y: np.ndarray, model: ContactModel
+    ) -> Contact:
+        """The model on gripper paths given in the track's frame: coordinates along ``axis``,
+        ``across`` and ``normal`` from the rest point, each (N, T) [m].
+
+        The knob is held both ways, so the handle follows the gripper's coordinate along the
+        axis, ``q_k = clip(s_k, lower, upper)``; a step jams when its direction makes an angle
+        with the axis (either way) wider than the friction cone's; the limit is either end.
+        """
+        n, steps = s.shape
+        demanded = s.copy()
+        demanded[:, 0] = 0.0  # the handle starts at rest
+        q = np.clip(demanded, self.lower, self.upper)
+        separation = np.sqrt((s - q) ** 2 + t**2 + y**2)
+        ds = np.diff(s, axis=1)
+        length = np.sqrt(ds**2 + np.diff(t, axis=1) ** 2 + np.diff(y, axis=1) ** 2)
+        cosine = np.ones((n, steps))
+        np.divide(np.abs(ds), length, out=cosine[:, 1:], where=length > _MIN_STEP)
+        excess = np.maximum(demanded - self.upper, self.lower - demanded)
+        beyond = excess > _LIMIT_SLACK
+        k = np.argmax(beyond, axis=1)
+        limit_stop = np.where(demanded[np.arange(n), k] > self.upper, self.upper, self.lower)
+        tests = (
+            (separation > model.grasp_tolerance, separation, model.grasp_tolerance),
+            (cosine < model.jam_cosine, cosine, model.jam_cosine),
+            (beyond, excess, 0.0),
+        )
+        return _first_event(tests, q, limit_stop)
+
+
+Handle = HandleCircle | HandleTrack
+"""The grasp point's path of either mechanism: a door's circle or a slider's track."""
+
+
+def simulate(handle: Handle, gripper: np.ndarray, model: ContactModel) -> Contact:
     """Run the model on gripper paths (N, T, 3) [m] (world frame) that start at the grasp point."""
-    local = (gripper - circle.centre) @ circle.frame.T
-    return simulate_local(circle, local[..., 0], local[..., 1], local[..., 2], model)
+    local = (gripper - handle.origin) @ handle.frame.T
+    return handle.contact(local[..., 0], local[..., 1], local[..., 2], model)
 
 
-def simulate_local(
-    circle: HandleCircle, u: np.ndarray, w: np.ndarray, z: np.ndarray, model: ContactModel
+def _first_event(
+    tests: tuple[tuple[np.ndarray, np.ndarray, float], ...],
+    q: np.ndarray,
+    limit_stop: np.ndarray | float,
 ) -> Contact:
-    """:func:`simulate` on gripper paths given in the circle's frame: coordinates along ``e1``,
-    ``e2`` and ``axis`` from its centre, each (N, T) [m]."""
-    n, steps = u.shape
-    demanded = np.arctan2(w, u)
-    demanded[:, 0] = circle.lower  # the door starts closed
-    demanded = np.maximum.accumulate(demanded, axis=1)
-    q = np.clip(demanded, circle.lower, circle.upper)
-    cos_q, sin_q = np.cos(q), np.sin(q)
-    separation = np.sqrt((u - circle.radius * cos_q) ** 2 + (w - circle.radius * sin_q) ** 2 + z**2)
-    # Direction cosine of step k (sample k-1 -> k) with the feasible direction at q_{k-1}.
-    du, dw = np.diff(u, axis=1), np.diff(w, axis=1)
-    length = np.sqrt(du**2 + dw**2 + np.diff(z, axis=1) ** 2)
-    moving = length > _MIN_STEP
-    along = -sin_q[:, :-1] * du + cos_q[:, :-1] * dw
-    cosine = np.ones((n, steps))
-    np.divide(along, length, out=cosine[:, 1:], where=moving)
+    """The first of the slip, jam and limit events along each path, located inside its step.
 
+    ``tests`` holds, per event, (flags (N, T), the value tested (N, T), its threshold); the
+    event is where the value crosses the threshold, by linear interpolation in the step where
+    the flag is first raised. ``q`` (N, T) is the joint coordinate the handle would follow,
+    ``limit_stop`` where a limit event leaves it.
+    """
+    n, steps = q.shape
     kinds = (SLIPPED, JAMMED, LIMIT)
-    tests = (
-        (separation > model.grasp_tolerance, separation, model.grasp_tolerance),
-        (cosine < model.jam_cosine, cosine, model.jam_cosine),
-        (demanded > circle.upper + _LIMIT_SLACK, demanded, circle.upper),
-    )
     rows = np.arange(n)
     events, stops = np.full((n, 3), np.inf), np.empty((n, 3))
     for column, (flags, value, threshold) in enumerate(tests):
@@ -188,7 +300,7 @@ def simulate_local(
         fraction = np.clip((threshold - before) / change, 0.0, 1.0)
         events[hit, column] = (k - 1 + fraction)[hit]
         stops[:, column] = q[rows, k - 1] + fraction * (q[rows, k] - q[rows, k - 1])
-    stops[:, 2] = circle.upper  # q itself is clipped there, so interpolating it would undershoot
+    stops[:, 2] = limit_stop  # q itself is clipped there, so interpolating it would undershoot
     first = np.argmin(events, axis=1)
     event = events[rows, first]
     happened = np.isfinite(event)

@@ -2,7 +2,8 @@
 
 Learning needs informative labels: if almost every random action earned nothing, a reward model
 would learn nothing from them. ``reward_ratios`` measures, per preset, the reward of random
-actions (``ActionSpace.sample``) relative to each door's optimal action.
+actions (``ActionSpace.sample``, of the mechanism's own primitive) relative to each door's (or
+slider's) optimal action.
 """
 
 from __future__ import annotations
@@ -10,21 +11,25 @@ from __future__ import annotations
 import numpy as np
 
 import doors
-from planning.actions import ActionSpace, optimal_action
+from doors.mechanism import sample_mechanism
+from planning.actions import MECHANISM_PRIMITIVES, ActionSpace, optimal_action
 from planning.rollout import rewards
 
 
-def reward_ratios(preset: str, n_doors: int, n_actions: int, seed: int = 0) -> np.ndarray:
-    """Reward / optimal reward of ``n_actions`` random actions on each of ``n_doors`` random doors.
+def reward_ratios(
+    preset: str, n_doors: int, n_actions: int, seed: int = 0, mechanism: str = "door"
+) -> np.ndarray:
+    """Reward / optimal reward of ``n_actions`` random actions on each of ``n_doors`` random doors
+    (or sliders: ``mechanism``), the actions of the mechanism's own primitive.
 
     Returns (n_doors, n_actions). Deterministic in ``seed``.
     """
     rng = np.random.default_rng(seed)
-    space = ActionSpace(preset)
+    space = ActionSpace(preset, primitives=MECHANISM_PRIMITIVES[mechanism])
     out = np.empty((n_doors, n_actions))
     for i in range(n_doors):
-        params = doors.DoorParams.sample(rng, preset)
-        kinematics = doors.DoorKinematics(params)
+        params = sample_mechanism(mechanism, rng, preset)
+        kinematics = doors.kinematics_for(params)
         actions = np.concatenate([optimal_action(params)[None], space.sample(rng, n_actions)])
         values = rewards(params, actions, preset=preset, kinematics=kinematics)
         out[i] = values[1:] / values[0]

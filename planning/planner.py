@@ -1,10 +1,13 @@
-"""The gripper's path: an arc about the action's axis, time-parameterised by Ruckig.
+"""The gripper's path: an arc about the action's axis, or a straight line, time-parameterised by
+Ruckig.
 
-The primitive (docs/conventions.md, "Action encoding") turns the grasp point about the axis
+The arc primitive (docs/conventions.md, "Action encoding") turns the grasp point about the axis
 ``omega = n x d`` through ``centre = handle_base + radius * d``, with ``d = (cos psi, 0, sin psi)``
 and ``n = (0, -1, 0)``, by an angle ``phi(t)`` from 0 to ``goal``. ``phi(t)`` is Ruckig's
 time-optimal, jerk-limited rest-to-rest profile; the gripper's tangential limits become angular
-ones through its distance to the axis, ``hypot(radius, standoff)``.
+ones through its distance to the axis, ``hypot(radius, standoff)``. The line primitive moves the
+grasp point along ``d`` by a distance ``s(t)`` from 0 to ``goal``, the same kind of profile under
+the tangential limits themselves.
 
 Ruckig solves one profile in about half a microsecond, but ``Trajectory.at_time`` costs as much
 per call from Python, so the profiles are evaluated here in numpy from Ruckig's own segment data
@@ -68,7 +71,7 @@ class _Batch:
 
 @dataclass(frozen=True)
 class ArcProfiles(_Batch):
-    """Ruckig rest-to-rest profiles of the arc angle for N actions, as arrays.
+    """Ruckig rest-to-rest profiles of the arc angle (a line's distance) for N actions, as arrays.
 
     Segment ``i`` of action ``n`` lasts ``durations[n, i]`` with constant jerk ``jerk[n, i]``
     and starts in state ``position[n, i], velocity[n, i], acceleration[n, i]``.
@@ -217,6 +220,43 @@ def arcs(actions: np.ndarray, grasp_point: np.ndarray, handle_base: np.ndarray) 
     centre = handle_base + radius[:, None] * d
     radial = grasp_point - centre
     return Arcs(centre, radial, np.cross(axis, radial), axis)
+
+
+@dataclass(frozen=True)
+class Lines(_Batch):
+    """The gripper's straight lines of N actions: ``start + direction * s``."""
+
+    start: np.ndarray
+    """(N, 3) the grasp point [m]."""
+    direction: np.ndarray
+    """(N, 3) unit direction of the motion, in the board's plane."""
+
+    @property
+    def arm(self) -> np.ndarray:
+        """(N,) ones: a line's profile is planned in metres, under the tangential limits."""
+        return np.ones(len(self.start))
+
+    def components(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The three coordinates (each N, T) of the gripper at distances ``s`` (N, T) [m]."""
+        return tuple(
+            self.start[:, i : i + 1] + self.direction[:, i : i + 1] * s for i in range(3)
+        )
+
+    def points(self, s: np.ndarray) -> np.ndarray:
+        """Gripper positions (N, T, 3) at distances ``s`` (N, T) [m]."""
+        return np.stack(self.components(s), axis=-1)
+
+    def in_frame(self, origin: np.ndarray, rotation: np.ndarray) -> Lines:
+        """The same lines in the frame at ``origin`` (3,) with the rows of ``rotation`` as axes."""
+        return Lines((self.start - origin) @ rotation.T, self.direction @ rotation.T)
+
+
+def lines(actions: np.ndarray, grasp_point: np.ndarray) -> Lines:
+    """The lines of ``actions`` (N, >= 1) from a grasp point (3,): along ``(cos psi, 0, sin psi)``
+    [m], where ``psi`` is the actions' first column."""
+    psi = actions[:, 0]
+    direction = np.stack([np.cos(psi), np.zeros_like(psi), np.sin(psi)], axis=-1)
+    return Lines(np.broadcast_to(grasp_point, direction.shape).copy(), direction)
 
 
 def sample_times(total: np.ndarray, limits: GripperLimits) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Matplotlib figures of rollouts (the door from above) and of the reward landscape."""
+"""Matplotlib figures of rollouts (a door from above, a slider from the front) and of the reward
+landscape."""
 
 from __future__ import annotations
 
@@ -31,13 +32,17 @@ def _leaf(params: doors.DoorParams, kinematics: doors.DoorKinematics, q: float) 
 
 
 def plot_rollouts(
-    params: doors.DoorParams,
+    params: doors.Mechanism,
     rollouts: list[tuple[str, Rollout]],
     path: str,
 ) -> None:
     """Save a figure of labelled rollouts: the door from above (``x`` right, ``y`` away from the
-    robot, which stands below the figure) with each planned arc (dashed), the grasp point's true
-    path (solid) and where it slipped (x), jammed (square) or hit the limit (bar); and q(t)."""
+    robot, which stands below the figure) with each planned path (dashed), the grasp point's true
+    path (solid) and where it slipped (x), jammed (square) or hit the limit (bar); and q(t).
+    A slider is drawn from the front, as the robot sees it (``x`` right, ``z`` up)."""
+    if isinstance(params, doors.SliderParams):
+        _plot_slider_rollouts(params, rollouts, path)
+        return
     kinematics = doors.DoorKinematics(params)
     fig, (top, angle) = plt.subplots(1, 2, figsize=(11, 5))
     half = params.board_width / 2
@@ -61,6 +66,37 @@ def plot_rollouts(
     angle.axhline(np.degrees(params.opening_limit), color="0.5", ls=":", label="limit")
     angle.set(xlabel="time [s]", ylabel="door angle q [deg]", title="door angle")
     angle.legend(fontsize=7)
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
+def _plot_slider_rollouts(
+    params: doors.SliderParams, rollouts: list[tuple[str, Rollout]], path: str
+) -> None:
+    fig, (front, travel) = plt.subplots(1, 2, figsize=(11, 5))
+    half = params.board_width / 2
+    front.fill_between([-half, half], 0, params.board_height, color="0.9", label="board")
+    ends = np.stack([params.rest_point + q * params.axis for q in (params.lower, params.upper)])
+    front.plot(ends[:, 0], ends[:, 2], color="0.5", lw=4, alpha=0.6, label="track")
+    front.plot(params.rest_point[0], params.rest_point[2], "ko", label="handle at rest")
+    for index, (label, run) in enumerate(rollouts):
+        colour = f"C{index}"
+        text = f"{label}: {run.outcome}, {1000 * run.displacement:.1f} mm"
+        front.plot(run.gripper[:, 0], run.gripper[:, 2], ls="--", color=colour, lw=1)
+        front.plot(run.handle[:, 0], run.handle[:, 2], color=colour, lw=2, label=text)
+        if run.event_point is not None:
+            front.plot(
+                run.event_point[0], run.event_point[2], _MARKERS[run.outcome], color=colour,
+                ms=9, mew=2,
+            )  # fmt: skip
+        travel.plot(run.times, 1000 * run.q, color=colour, label=label)
+    front.set(xlabel="x [m]", ylabel="z [m]", title="slider from the front")
+    front.set_aspect("equal")
+    front.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
+    for limit in (params.lower, params.upper):
+        travel.axhline(1000 * limit, color="0.5", ls=":")
+    travel.set(xlabel="time [s]", ylabel="slider position q [mm]", title="slider position")
+    travel.legend(fontsize=7)
     fig.tight_layout()
     save_figure(fig, path)
 

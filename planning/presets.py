@@ -1,4 +1,5 @@
-"""Length and angle scales of the door presets, read from ``doors.PRESETS``.
+"""Length and angle scales of the presets, read from ``doors.PRESETS`` (and the sliders' from
+``doors.SLIDER_PRESETS``).
 
 Every default in ``planning`` (action bounds, gripper limits, grasp tolerance) is a multiple of
 these scales, so that a BusyBox door (~0.1 m) and a room door (~1 m) see the same primitive.
@@ -10,6 +11,7 @@ import math
 
 import doors
 from doors.params import get_preset as _preset  # raises the one UnknownPreset
+from doors.slider import get_slider_preset
 
 
 def handle_offset_range(preset: str) -> tuple[float, float]:
@@ -25,23 +27,39 @@ def opening_limit_range(preset: str) -> tuple[float, float]:
     return tuple(_preset(preset).opening_limit)  # type: ignore[return-value]
 
 
+def slider_reach_range(preset: str) -> tuple[float, float]:
+    """(smallest, largest) distance a slider of ``preset`` can move from rest [m]."""
+    return get_slider_preset(preset).reach
+
+
+def slider_axis_angles(preset: str) -> tuple[float, ...] | None:
+    """The track directions of ``preset``'s sliders [rad]; None: any direction."""
+    return get_slider_preset(preset).axis_angles
+
+
 def length_scale(preset: str) -> float:
     """The preset's typical handle offset, the middle of :func:`handle_offset_range` [m]."""
     low, high = handle_offset_range(preset)
     return 0.5 * (low + high)
 
 
-def infer_preset(params: doors.DoorParams) -> str:
-    """The preset a door belongs to: the one whose width range holds it, else the nearest.
+def infer_preset(params: doors.Mechanism) -> str:
+    """The preset a door (or slider) belongs to: the one whose width (travel) range holds it,
+    else the nearest.
 
-    The presets' width ranges are disjoint, so a sampled door is always assigned its own preset;
-    a hand-made door gets the preset nearest in log-width.
+    The presets' ranges are disjoint (a slider's travel of exactly 0.25 m, where busybox's range
+    meets cabinet's, is busybox's), so a sampled mechanism is always assigned its own preset;
+    a hand-made one gets the preset nearest in log-size.
     """
+    if isinstance(params, doors.SliderParams):
+        size, ranges = params.travel, {n: p.travel for n, p in doors.SLIDER_PRESETS.items()}
+    else:
+        size, ranges = params.width, {n: p.width for n, p in doors.PRESETS.items()}
 
     def distance(name: str) -> float:
-        low, high = doors.PRESETS[name].width
-        if low <= params.width <= high:
+        low, high = ranges[name]
+        if low <= size <= high:
             return 0.0
-        return min(abs(math.log(params.width / low)), abs(math.log(params.width / high)))
+        return min(abs(math.log(size / low)), abs(math.log(size / high)))
 
-    return min(doors.PRESETS, key=distance)
+    return min(ranges, key=distance)

@@ -213,7 +213,7 @@ def slider_template_context(params: SliderParams, name: str = "slider") -> dict:
     handle = combine(
         [
             box_inertial(p.carriage_mass, carriage_size, carriage_center),
-            cylinder_inertial(p.handle_mass, p.handle_radius, p.knob_length, knob_center, axis=1),
+            cylinder_inertial(p.knob_mass, p.handle_radius, p.knob_length, knob_center, axis=1),
         ]
     )
     return {

@@ -55,7 +55,8 @@ def build_parser() -> ArgumentParser:
     parser.add_argument(
         "--seed",
         type=random_seed,
-        help=f"random seed of the door, a non-negative integer ({DEFAULT_SEED} if not given)",
+        help=f"random seed of the door (or slider), a non-negative integer ({DEFAULT_SEED} if not "
+        "given)",
     )
     parser.add_argument(
         "--params", metavar="JSON", help="build this door (or slider) instead of sampling one"

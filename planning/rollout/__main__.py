@@ -1,4 +1,5 @@
-"""``python -m planning.rollout``: execute actions on a sampled door, print and plot them."""
+"""``python -m planning.rollout``: execute actions on a sampled door (or slider), print and plot
+them."""
 
 from __future__ import annotations
 
@@ -10,23 +11,31 @@ import numpy as np
 import doors
 from doors.cli import ArgumentParser, random_seed, run_cli
 from doors.errors import require
-from planning.actions import ActionSpace, optimal_action
+from doors.mechanism import MECHANISMS, sample_mechanism
+from planning.actions import PRIMITIVES, ActionSpace, optimal_action, primitives_for
 from planning.errors import PlanningError
 from planning.rollout import Rollout, rollout
 
 ACTION_FIELDS = ("psi", "radius", "goal")
-"""The names of the raw action's entries, in order."""
+"""The names of the raw action's entries, in order (``primitive=arc|line`` may follow)."""
 
 
 def parse_action(text: str) -> np.ndarray:
-    """``"psi=3.14,radius=0.07,goal=2.2"`` -> array (3,); PlanningError names what is wrong."""
+    """``"psi=3.14,radius=0.07,goal=2.2"`` -> array (3,); with ``primitive=arc`` or
+    ``primitive=line`` among the items, (4,) in the layout of both primitives. PlanningError
+    names what is wrong."""
     values: dict[str, float] = {}
     for item in text.split(","):
         key, sep, value = item.partition("=")
-        key = key.strip()
+        key, value = key.strip(), value.strip()
+        if sep and key == "primitive":
+            if value not in PRIMITIVES:
+                raise PlanningError(f"--action primitive must be arc or line, got {value!r}")
+            values[key] = float(PRIMITIVES.index(value))
+            continue
         if not sep or key not in ACTION_FIELDS:
             expected = ", ".join(f"{name}=..." for name in ACTION_FIELDS)
-            raise PlanningError(f"--action items must be {expected}; got {item!r}")
+            raise PlanningError(f"--action items must be {expected}[, primitive=...]; got {item!r}")
         try:
             values[key] = float(value)
         except ValueError:
@@ -34,14 +43,32 @@ def parse_action(text: str) -> np.ndarray:
     missing = [key for key in ACTION_FIELDS if key not in values]
     if missing:
         raise PlanningError(f"--action lacks {', '.join(missing)}")
-    return np.array([values[key] for key in ACTION_FIELDS])
+    fields = ACTION_FIELDS + (("primitive",) if "primitive" in values else ())
+    return np.array([values[key] for key in fields])
 
 
 def _describe(label: str, run: Rollout, optimum: float) -> str:
-    psi, radius, goal = run.action
+    psi, radius, goal = run.action[:3]
+    # The primitive is named only in the layout that has both (a door's arcs print as before).
+    primitive = f"{PRIMITIVES[int(run.action[3])]:<4} " if len(run.action) > 3 else ""
     return (
-        f"{label:<9} psi={psi:.4f} radius={radius:.4f} goal={goal:.4f}  {run.outcome:<9} "
-        f"reward {run.displacement:.4f} m ({100 * run.displacement / optimum:.0f} % of optimum)"
+        f"{label:<9} {primitive}psi={psi:.4f} radius={radius:.4f} goal={goal:.4f}  "
+        f"{run.outcome:<9} reward {run.displacement:.4f} m "
+        f"({100 * run.displacement / optimum:.0f} % of optimum)"
+    )
+
+
+def _summary(params: doors.Mechanism, preset: str, seed: int) -> str:
+    if isinstance(params, doors.SliderParams):
+        return (
+            f"slider ({preset}, seed {seed}): axis {params.axis_angle:.4f} rad, travel "
+            f"{params.travel:.4f} m, q in [{params.lower:.4f}, {params.upper:.4f}] m, standoff "
+            f"{params.handle_standoff:.4f} m"
+        )
+    return (
+        f"door ({preset}, seed {seed}): hinge {params.hinge_side}, "
+        f"offset {params.handle_offset:.4f} m, standoff {params.handle_standoff:.4f} m, "
+        f"limit {params.opening_limit:.4f} rad"
     )
 
 
@@ -54,7 +81,9 @@ def _run(args: argparse.Namespace) -> None:
         tqdm = require("tqdm", "data").tqdm
         ratios = {}
         for preset in tqdm(sorted(doors.PRESETS), desc="presets"):
-            ratios[preset] = reward_ratios(preset, args.doors, args.actions, args.seed)
+            ratios[preset] = reward_ratios(
+                preset, args.doors, args.actions, args.seed, args.mechanism
+            )
             good = np.mean(ratios[preset] > 0.5)
             tqdm.write(f"{preset}: {100 * good:.1f} % of random actions earn over half the optimum")
         plot_landscape(ratios, args.histogram)
@@ -63,19 +92,16 @@ def _run(args: argparse.Namespace) -> None:
     if args.plot:
         from planning.plots import plot_rollouts
     rng = np.random.default_rng(args.seed)
-    params = doors.DoorParams.sample(rng, args.preset)
-    space = ActionSpace(args.preset)
+    params = sample_mechanism(args.mechanism, rng, args.preset)
+    space = ActionSpace(args.preset, primitives=primitives_for((args.mechanism,)))
     if args.action is not None:
-        runs = [("action", space.validate(parse_action(args.action), ndim=1))]
+        action = parse_action(args.action)
+        runs = [("action", ActionSpace.for_actions(args.preset, action).validate(action, ndim=1))]
     else:
         runs = [("optimal", optimal_action(params))]
         runs += [(f"random {i}", a) for i, a in enumerate(space.sample(rng, args.random))]
-    options = {"preset": args.preset, "kinematics": doors.DoorKinematics(params)}
-    print(
-        f"door ({args.preset}, seed {args.seed}): hinge {params.hinge_side}, "
-        f"offset {params.handle_offset:.4f} m, standoff {params.handle_standoff:.4f} m, "
-        f"limit {params.opening_limit:.4f} rad"
-    )
+    options = {"preset": args.preset, "kinematics": doors.kinematics_for(params)}
+    print(_summary(params, args.preset, args.seed))
     optimum = rollout(params, optimal_action(params), **options).displacement
     rollouts = [(label, rollout(params, action, **options)) for label, action in runs]
     for label, run in rollouts:
@@ -86,19 +112,22 @@ def _run(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m planning.rollout``: execute actions on a sampled door, print, plot."""
+    """``python -m planning.rollout``: execute actions on a sampled door (or slider), print, plot."""
     parser = ArgumentParser(
         prog="python -m planning.rollout",
-        description="Execute opening actions on a sampled door with the slip/jam model: print "
-        "the outcome and reward of each, optionally plot them. Without --action, runs the "
-        "door's optimal action and a few random ones.",
+        description="Execute opening actions on a sampled door (or slider) with the slip/jam "
+        "model: print the outcome and reward of each, optionally plot them. Without --action, "
+        "runs the mechanism's optimal action and a few random ones of its own primitive.",
     )
+    parser.add_argument("--mechanism", default="door", choices=MECHANISMS)
     parser.add_argument("--preset", default="busybox", choices=sorted(doors.PRESETS))
     parser.add_argument(
         "--seed", type=random_seed, default=0, help="seed of the door (and actions)"
     )
     parser.add_argument(
-        "--action", metavar="psi=..,radius=..,goal=..", help="one action [rad, m, rad]"
+        "--action",
+        metavar="psi=..,radius=..,goal=..",
+        help="one action [rad, m, rad]; add primitive=line for a line (radius=0, goal [m])",
     )
     parser.add_argument(
         "--random", type=int, default=4, help="random actions to run without --action"
@@ -107,9 +136,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--histogram",
         metavar="PNG",
-        help="instead: measure the reward landscape of every preset (--doors doors, --actions "
-        "random actions each, from --seed), print the fraction of actions above half the "
-        "optimum and save a histogram",
+        help="instead: measure the reward landscape of every preset (--doors doors or sliders, "
+        "--actions random actions of its own primitive each, from --seed), print the fraction "
+        "of actions above half the optimum and save a histogram",
     )
     parser.add_argument("--doors", type=int, default=50, help="doors per preset (--histogram)")
     parser.add_argument("--actions", type=int, default=400, help="actions per door (--histogram)")

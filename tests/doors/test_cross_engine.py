@@ -99,9 +99,8 @@ def _numbers(element: ET.Element, attribute: str) -> np.ndarray:
     return np.array([float(v) for v in element.get(attribute).split()])
 
 
-def reference_view(text: str) -> View:
-    """The URDF's own numbers (its inertial origins have rpy = 0, so the axes are the link's)."""
-    root = ET.fromstring(text)
+def urdf_bodies(root: ET.Element) -> dict[str, Body]:
+    """Each link's inertial as the URDF states it (rpy = 0, so the axes are the link's)."""
     bodies = {}
     for link in root.findall("link"):
         inertial = link.find("inertial")
@@ -115,6 +114,13 @@ def reference_view(text: str) -> View:
         )
         mass = float(inertial.find("mass").get("value"))
         bodies[link.get("name")] = Body(mass, _numbers(inertial.find("origin"), "xyz"), full)
+    return bodies
+
+
+def reference_view(text: str) -> View:
+    """The URDF's own numbers."""
+    root = ET.fromstring(text)
+    bodies = urdf_bodies(root)
     mount = _numbers(root.find("joint[@name='handle_mount']/origin"), "xyz")
     bodies[MERGED] = merge(bodies["door"], bodies["handle"], mount)
     hinge = root.find("joint[@name='hinge']")
@@ -480,50 +486,86 @@ def test_sliders_handle_agrees_in_every_engine_over_the_whole_travel(preset, bul
     assert all(error <= HANDLE_METRES for error in worst.values()), worst
 
 
-def test_the_sliders_joint_means_the_same_in_every_engine(bullet, tmp_path):
-    """Limits, axis, damping and friction of ``slide``, and the moving link's mass, as the URDF
-    states them."""
-    params = doors.SliderParams.sample(np.random.default_rng(4), "cabinet").replace(
-        damping=0.7, friction=0.2
-    )
+def slider_views(params: doors.SliderParams, client: int, path: Path) -> dict:
+    """(the handle link's Body, (lower, upper, damping, friction)) as each engine reads them."""
     text = doors.slider_urdf(params)
-    want = (params.lower, params.upper, 0.7, 0.2)
-    mass = params.carriage_mass + params.handle_mass
+    root = ET.fromstring(text)
+    joint = root.find("joint[@name='slide']")
+    limit, dynamics = joint.find("limit"), joint.find("dynamics")
+    stated = (*(float(limit.get(k)) for k in ("lower", "upper")),) + tuple(
+        float(dynamics.get(k)) for k in ("damping", "friction")
+    )
+    views = {"reference": (urdf_bodies(root)["handle"], stated)}
     kinematics = doors.SliderKinematics(params)
     model = kinematics.model
-    assert (*kinematics.q_limits, model.damping[0], model.friction[0]) == pytest.approx(
-        want, rel=1e-9, abs=1e-12
+    views["pinocchio"] = (
+        _pin_body(model.inertias[kinematics.joint_id]),
+        (*kinematics.q_limits, model.damping[0], model.friction[0]),
     )
-    assert model.inertias[kinematics.joint_id].mass == pytest.approx(mass, rel=1e-9)
-    np.testing.assert_allclose(kinematics.slide_axis, params.axis, atol=1e-9)
-    joint = yourdfpy.URDF.load(
-        io.StringIO(text), build_scene_graph=False, load_meshes=False
-    ).joint_map["slide"]
-    assert joint.type == "prismatic"
-    assert (
-        joint.limit.lower,
-        joint.limit.upper,
-        float(joint.dynamics.damping),
-        float(joint.dynamics.friction),
-    ) == pytest.approx(want, rel=1e-9, abs=1e-12)
-    path = tmp_path / "slider.urdf"
+    robot = yourdfpy.URDF.load(io.StringIO(text), build_scene_graph=False, load_meshes=False)
+    link, slide = robot.link_map["handle"], robot.joint_map["slide"]
+    rotation = link.inertial.origin[:3, :3]
+    views["yourdfpy"] = (
+        Body(
+            link.inertial.mass,
+            link.inertial.origin[:3, 3],
+            rotation @ link.inertial.inertia @ rotation.T,
+        ),
+        (
+            slide.limit.lower,
+            slide.limit.upper,
+            float(slide.dynamics.damping),
+            float(slide.dynamics.friction),
+        ),
+    )
     path.write_text(text)
     body = p.loadURDF(
-        str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=bullet
+        str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
     )
     try:
-        info = p.getJointInfo(body, 0, physicsClientId=bullet)
-        assert info[1] == b"slide" and info[2] == p.JOINT_PRISMATIC
-        assert (info[8], info[9], info[6], info[7]) == pytest.approx(want, rel=1e-9, abs=1e-12)
-        assert p.getDynamicsInfo(body, 0, physicsClientId=bullet)[0] == pytest.approx(
-            mass, rel=1e-9
+        info = p.getJointInfo(body, 0, physicsClientId=client)
+        assert info[1] == b"slide" and info[2] == p.JOINT_PRISMATIC and info[12] == b"handle"
+        mass, _, diagonal, com, orientation = p.getDynamicsInfo(body, 0, physicsClientId=client)[:5]
+        views["pybullet"] = (
+            Body(mass, np.array(com), tensor(diagonal, _quaternion_matrix(orientation))),
+            (info[8], info[9], info[6], info[7]),
         )
     finally:
-        p.removeBody(body, physicsClientId=bullet)
-    compiled = mujoco.MjModel.from_xml_string(doors.mechanism_mjcf(params))
-    slide = compiled.joint("slide")
-    dof = slide.dofadr[0]
-    assert slide.type[0] == mujoco.mjtJoint.mjJNT_SLIDE
-    got = (*slide.range, compiled.dof_damping[dof], compiled.dof_frictionloss[dof])
-    assert got == pytest.approx(want, rel=1e-9, abs=1e-12)
-    assert compiled.body("handle").mass[0] == pytest.approx(mass, rel=1e-9)
+        p.removeBody(body, physicsClientId=client)
+    for engine, source in (("mujoco urdf", text), ("mujoco mjcf", doors.mechanism_mjcf(params))):
+        compiled = mujoco.MjModel.from_xml_string(source)
+        joint = compiled.joint("slide")
+        assert joint.type[0] == mujoco.mjtJoint.mjJNT_SLIDE
+        dof = joint.dofadr[0]
+        views[engine] = (
+            _mujoco_body(compiled, "handle"),
+            (*joint.range, compiled.dof_damping[dof], compiled.dof_frictionloss[dof]),
+        )
+    return views
+
+
+@pytest.mark.parametrize("preset", sorted(doors.SLIDER_PRESETS))
+def test_the_sliders_joint_and_handle_mean_the_same_in_every_engine(preset, bullet, tmp_path):
+    """The slide's limits, damping and friction, and the handle link's mass, centre of mass and
+    full inertia tensor, as the URDF states them, in every engine."""
+    rng = np.random.default_rng(19)
+    problems = []
+    for index in range(5):
+        params = doors.SliderParams.sample(rng, preset)
+        views = slider_views(params, bullet, tmp_path / f"slider_{index}.urdf")
+        (want, stated) = views["reference"]
+        assert want.mass == pytest.approx(params.handle_mass, rel=1e-9)
+        scale = np.max(np.abs(want.inertia))
+        for engine, (body, joint) in views.items():
+            checks = (
+                ("mass", body.mass, want.mass, want.mass),
+                ("com", body.com, want.com, np.max(np.abs(want.com)) + 1e-3),
+                ("inertia", body.inertia, want.inertia, scale),
+                ("limits", joint[:2], stated[:2], params.travel),
+                ("damping, friction", joint[2:], stated[2:], max(max(stated[2:]), 1e-6)),
+            )
+            for what, value, expected, size in checks:
+                error = np.max(np.abs(np.asarray(value, dtype=float) - expected))
+                if error > RELATIVE * size:
+                    problems.append(f"slider {index} {engine} {what}: {value} != {expected}")
+    assert not problems, "\n".join(problems[:20])

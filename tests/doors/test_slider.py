@@ -116,7 +116,7 @@ def test_the_urdf_has_the_contracts_names_and_a_physical_inertial():
     assert float(limit.get("upper")) == pytest.approx(p.upper)
     handle = root.find("link[@name='handle']/inertial")
     mass = float(handle.find("mass").get("value"))
-    assert mass == pytest.approx(p.carriage_mass + p.handle_mass, rel=1e-9)
+    assert mass == pytest.approx(p.handle_mass, rel=1e-9)
     a, b, c = (float(handle.find("inertia").get(k)) for k in ("ixx", "iyy", "izz"))
     assert min(a, b, c) > 0 and a + b >= c and a + c >= b and b + c >= a
     assert mechanism_urdf(p) == slider_urdf(p, "slider")

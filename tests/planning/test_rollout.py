@@ -146,7 +146,7 @@ def test_rollout_records_a_consistent_history():
     ("actions", "words"),
     [
         (np.array([[np.nan, 0.05, 1.0]]), "NaN"),
-        (np.zeros((3, 4)), "shape"),
+        (np.zeros((3, 5)), "shape"),
         (np.array([0.0, 0.05, 1.0]), r"\(N, 3\)"),
         (np.array([[0.0, 0.05, 9.0]]), "goal"),
     ],
@@ -210,3 +210,71 @@ def test_a_hand_made_door_gets_the_nearest_preset():
     assert infer_preset(params.replace(width=0.2, board_width=0.4)) == "busybox"
     room = _doors("room", 1)[0]
     assert infer_preset(room.replace(width=1.5, board_width=2.0, door_x=0.0)) == "room"
+
+
+# Sliders and the wrong primitive ---------------------------------------------------------------
+BOTH = ("arc", "line")
+
+
+def _sliders(preset, n, seed=0):
+    rng = np.random.default_rng(seed)
+    return [doors.SliderParams.sample(rng, preset) for _ in range(n)]
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_a_sliders_optimum_moves_it_its_reach_and_nothing_sampled_beats_it(preset):
+    rng = np.random.default_rng(3)
+    space = ActionSpace(preset, primitives=BOTH)
+    for params in _sliders(preset, 5, seed=3):
+        best = rollout(params, optimal_action(params))
+        assert best.outcome == "completed"
+        assert best.displacement == pytest.approx(params.reach, rel=1e-9)
+        sampled = rewards(params, space.sample(rng, 400))
+        assert sampled.max() <= best.displacement * (1 + 1e-9)
+        assert sampled.max() > 0.8 * best.displacement
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+def test_the_wrong_primitive_mostly_jams_or_slips_and_earns_little(preset):
+    rng = np.random.default_rng(4)
+    space = ActionSpace(preset, primitives=BOTH)
+    door, slider = doors.DoorParams.sample(rng, preset), doors.SliderParams.sample(rng, preset)
+    actions = space.sample(rng, 600)
+    line = actions[:, 3] == 1
+    on_door, door_codes = rewards(door, actions, outcomes=True)
+    on_slider, slider_codes = rewards(slider, actions, outcomes=True)
+    failed = {OUTCOMES.index(name) for name in ("slipped", "jammed", "limit")}
+    assert np.isin(door_codes[line], list(failed)).mean() > 0.95
+    assert np.isin(slider_codes[~line], list(failed)).mean() > 0.95
+    assert on_door[line].max() < 0.05 * rewards(door, optimal_action(door)[None])[0]
+    assert on_slider[~line].max() < 0.2 * slider.reach
+
+
+def test_mixed_rewards_equal_each_primitive_alone_and_the_rollouts():
+    slider = _sliders("busybox", 1, seed=5)[0]
+    actions = ActionSpace("busybox", primitives=BOTH).sample(np.random.default_rng(5), 40)
+    mixed = rewards(slider, actions)
+    for code in (0, 1):
+        rows = actions[:, 3] == code
+        np.testing.assert_array_equal(mixed[rows], rewards(slider, actions[rows]))
+    arcs = actions[actions[:, 3] == 0]
+    np.testing.assert_array_equal(mixed[actions[:, 3] == 0], rewards(slider, arcs[:, :3]))
+    for action, reward in zip(actions[:8], mixed[:8], strict=True):
+        assert rollout(slider, action).displacement == pytest.approx(reward, abs=1e-12)
+
+
+def test_the_door_layout_gives_the_same_arcs_with_or_without_the_primitive_column():
+    door = _doors("cabinet", 1, seed=6)[0]
+    arcs = ActionSpace("cabinet").sample(np.random.default_rng(6), 50)
+    widened = np.concatenate([arcs, np.zeros((50, 1))], axis=1)
+    np.testing.assert_array_equal(rewards(door, arcs), rewards(door, widened))
+
+
+def test_sampled_sliders_are_assigned_their_own_preset():
+    for preset in PRESETS:
+        assert {infer_preset(s) for s in _sliders(preset, 20, seed=7)} == {preset}
+
+
+def test_an_action_of_the_wrong_width_is_one_action_error():
+    with pytest.raises(ActionError, match="3 columns"):
+        rewards(_sliders("busybox", 1)[0], np.zeros((2, 5)))
