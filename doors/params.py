@@ -150,6 +150,16 @@ class DoorParams(ParamsRecord):
         return self.density * self.width * self.height * self.thickness
 
     @property
+    def size(self) -> float:
+        """The door's length scale: its width [m]."""
+        return self.width
+
+    @property
+    def moving_mass(self) -> float:
+        """Mass of everything the hinge carries: the leaf and the handle [kg]."""
+        return self.door_mass + self.handle_mass
+
+    @property
     def handle_post_length(self) -> float:
         """Length of each of the two posts that hold the bar off the door [m]."""
         return self.handle_standoff

@@ -23,6 +23,11 @@ from doors.errors import InvalidSliderParams, UnknownPreset
 from doors.params import Color, ParamsRecord, Range, check_fields, sample_colors
 
 TWO_PI = 2.0 * math.pi
+GRAVITY = 9.81
+"""Standard gravity [m/s²], along -z: the engines' (``planning.grasp``) and the presets'."""
+RAIL_FRACTION = 0.25
+"""The track's depth, as a fraction of the carriage's thickness: the carriage rides on it, clear of
+the board, so that no engine's contact between carriage and board brakes the slide."""
 
 
 @dataclass(frozen=True)
@@ -53,12 +58,13 @@ class SliderParams(ParamsRecord):
     carriage_width: float
     """Width of the carriage across the slide, in the board's plane [m]."""
     carriage_thickness: float
-    """Thickness of the carriage along ``y``; it occupies ``y ∈ [-carriage_thickness, 0]``."""
+    """Thickness of the carriage along ``y``; it rides on the track, in front of the board:
+    ``y ∈ [-rail_depth - carriage_thickness, -rail_depth]``."""
     handle_radius: float
     """Radius of the knob, a cylinder along ``y`` on the carriage's front [m]."""
     handle_standoff: float
     """Distance from the board's front face to the grasp point, on the knob's axis one radius
-    short of its tip [m]; more than ``carriage_thickness``."""
+    short of its tip [m]; more than ``rail_depth + carriage_thickness``."""
     board_width: float
     """Width of the fixed board the track is on [m]."""
     board_height: float
@@ -118,9 +124,19 @@ class SliderParams(ParamsRecord):
         return self.track_centre + along * self.axis + np.array([0.0, -self.handle_standoff, 0.0])
 
     @property
+    def rail_depth(self) -> float:
+        """How far the track stands off the board's front face, the carriage riding on it [m]."""
+        return RAIL_FRACTION * self.carriage_thickness
+
+    @property
+    def carriage_front(self) -> float:
+        """Distance from the board's front face to the carriage's front face [m]."""
+        return self.rail_depth + self.carriage_thickness
+
+    @property
     def knob_length(self) -> float:
         """Length of the knob from the carriage's front face to its tip [m]."""
-        return self.handle_standoff + self.handle_radius - self.carriage_thickness
+        return self.handle_standoff + self.handle_radius - self.carriage_front
 
     @property
     def carriage_mass(self) -> float:
@@ -136,6 +152,16 @@ class SliderParams(ParamsRecord):
     def handle_mass(self) -> float:
         """Mass of the ``handle`` link, everything the slide carries: carriage and knob [kg]."""
         return self.carriage_mass + self.knob_mass
+
+    @property
+    def moving_mass(self) -> float:
+        """Mass of everything the slide carries: the ``handle`` link [kg]."""
+        return self.handle_mass
+
+    @property
+    def size(self) -> float:
+        """The slider's length scale: its travel [m]."""
+        return self.travel
 
     def swept_half_extents(self) -> tuple[float, float]:
         """Half extents along ``x`` and ``z`` of the area the carriage sweeps over the board [m],
@@ -186,11 +212,11 @@ def _validate(p: SliderParams) -> None:
         raise error("rest_fraction", f"must lie in [0, 1], got {p.rest_fraction}")
     if p.axis_angle >= TWO_PI:
         raise error("axis_angle", f"must lie in [0, 2π), got {p.axis_angle}")
-    if p.handle_standoff <= p.carriage_thickness:
+    if p.handle_standoff <= p.carriage_front:
         raise error(
             "handle_standoff",
             f"the knob must stand off the carriage: standoff {p.handle_standoff} is not more "
-            f"than the carriage's thickness {p.carriage_thickness}",
+            f"than the carriage's front {p.carriage_front} (track and carriage)",
         )
     if 2 * p.handle_radius > min(p.carriage_length, p.carriage_width):
         raise error(
@@ -212,6 +238,11 @@ def _validate(p: SliderParams) -> None:
 class SliderPreset:
     """A sampling distribution over sliders. Every range is ``(low, high)``, sampled uniformly.
 
+    Damping and friction are drawn relative to the mass the slide carries (a BusyBox slider's
+    carriage weighs a few grams, a room slider's a kilogram), so that a slider comes to rest soon
+    after the gripper lets go at every scale, and the gripper (whose strength scales with that
+    mass, ``planning.grasp``) can always drag it.
+
     ``axis_angles`` lists the track directions to choose from (uniformly); ``None`` draws the
     angle uniformly over [0, π), CPP's "any direction in the board's plane" (with the handle
     resting in the middle, a and a + π are the same slider). ``track_height`` is an absolute
@@ -232,8 +263,11 @@ class SliderPreset:
     board_thickness: Range
     density: Range
     handle_density: Range
-    damping: Range
-    friction: Range
+    damping_rate: Range
+    """Viscous damping of the slide per kilogram it carries [N·s/m/kg]."""
+    friction_ratio: Range
+    """Coulomb friction of the slide as a multiple of the weight it carries [-]: above 1, a
+    slider stays where it is left on a track at any angle, as real ones do."""
     axis_angles: tuple[float, ...] | None = None
     track_height: Range | None = None
 
@@ -265,7 +299,7 @@ class SliderPreset:
             bottom = max(bottom, uniform(self.track_height) - half_z)
         board_width = 2 * half_x + left + right
         slider_color, handle_color, frame_color = sample_colors(rng)
-        return SliderParams(
+        slider = SliderParams(
             travel=travel,
             rest_fraction=self.rest_fraction,
             axis_angle=angle,
@@ -281,11 +315,14 @@ class SliderPreset:
             board_thickness=uniform(self.board_thickness),
             density=uniform(self.density),
             handle_density=uniform(self.handle_density),
-            damping=uniform(self.damping),
-            friction=uniform(self.friction),
             slider_color=slider_color,
             handle_color=handle_color,
             frame_color=frame_color,
+        )
+        mass = slider.moving_mass
+        return slider.replace(
+            damping=uniform(self.damping_rate) * mass,
+            friction=uniform(self.friction_ratio) * mass * GRAVITY,
         )
 
 
@@ -307,8 +344,8 @@ SLIDER_PRESETS: dict[str, SliderPreset] = {
             board_thickness=(0.01, 0.02),
             density=(900.0, 1300.0),
             handle_density=(1000.0, 1400.0),
-            damping=(0.0, 0.8),
-            friction=(0.0, 0.05),
+            damping_rate=(0.0, 5.0),
+            friction_ratio=(1.1, 1.5),
         ),
         SliderPreset(
             name="cabinet",
@@ -325,8 +362,8 @@ SLIDER_PRESETS: dict[str, SliderPreset] = {
             board_thickness=(0.016, 0.022),
             density=(500.0, 800.0),
             handle_density=(2700.0, 7800.0),
-            damping=(0.0, 1.25),
-            friction=(0.0, 0.25),
+            damping_rate=(0.0, 5.0),
+            friction_ratio=(0.5, 1.0),
             axis_angles=(0.0, math.pi),
         ),
         SliderPreset(
@@ -344,8 +381,8 @@ SLIDER_PRESETS: dict[str, SliderPreset] = {
             board_thickness=(0.08, 0.12),
             density=(400.0, 700.0),
             handle_density=(7000.0, 8000.0),
-            damping=(0.0, 2.5),
-            friction=(0.0, 1.1),
+            damping_rate=(0.0, 5.0),
+            friction_ratio=(0.5, 1.0),
             axis_angles=(0.0, math.pi),
             track_height=(0.86, 1.22),
         ),

@@ -144,7 +144,9 @@ class ActionSpace:
         """
         a = np.asarray(actions, dtype=np.float64)
         columns = ", ".join(ACTION_COLUMNS[: self.width])
-        shape = {1: f"({self.width},)", 2: f"(N, {self.width})"}.get(ndim or 0, f"(..., {self.width})")
+        shape = {1: f"({self.width},)", 2: f"(N, {self.width})"}.get(
+            ndim or 0, f"(..., {self.width})"
+        )
         if a.ndim == 0 or a.shape[-1] != self.width or (ndim is not None and a.ndim != ndim):
             raise ActionError(f"actions must have shape {shape} = ({columns}), got {a.shape}")
         if not np.all(np.isfinite(a)):
@@ -178,7 +180,10 @@ class ActionSpace:
         if "arc" in self.primitives:
             offset_lo, offset_hi = handle_offset_range(self.preset)
             limit_hi = opening_limit_range(self.preset)[1]
-            arc = np.array([0.0, 0.5 * offset_lo, 0.0]), np.array([TWO_PI, 1.5 * offset_hi, limit_hi])
+            arc = (
+                np.array([0.0, 0.5 * offset_lo, 0.0]),
+                np.array([TWO_PI, 1.5 * offset_hi, limit_hi]),
+            )
             bounds.append((ARC, *arc))
         if "line" in self.primitives:
             reach_hi = slider_reach_range(self.preset)[1]

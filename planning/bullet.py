@@ -1,9 +1,9 @@
-"""A door opened in PyBullet by a compliant gripper that follows a planned path.
+"""A door (or a slider) opened in PyBullet by a compliant gripper that follows a planned path.
 
 The rigid-body reference against which ``bench.physics`` checks the analytic slip/jam model of
 ``planning.contact``, and the engine of ``planning.executors.BulletExecutor`` (the ``[physics]``
-extra). The door is the very URDF of :func:`doors.door_urdf`; the gripper is
-simulated, not modelled:
+extra). The door is the very URDF of :func:`doors.door_urdf` (a slider's,
+:func:`doors.slider_urdf`); the gripper is simulated, not modelled:
 
 - **Hand.** A free point mass with no collision shape, pulled along the planned gripper path by a
   critically damped PD force (plus its own weight), like a stiff position-controlled arm.
@@ -12,9 +12,10 @@ simulated, not modelled:
   and the bar slides in the fingers, so a pull over the force limit is what separates hand and
   handle. The gripper lets go (the constraint is removed) once the separation exceeds the grasp
   tolerance, the same tolerance the analytic model uses.
-- **Door.** Fixed base, the hinge's default velocity motor replaced by a zero-velocity motor whose
-  force bound is the URDF's Coulomb friction; PyBullet applies the URDF's viscous damping itself;
-  the links' default air damping is switched off so that the URDF is the only source of loss.
+- **Door.** Fixed base, the joint's (hinge's or slide's) default velocity motor replaced by a
+  zero-velocity motor whose force bound is the URDF's Coulomb friction; PyBullet applies the
+  URDF's viscous damping itself; the links' default air damping is switched off so that the
+  URDF is the only source of loss.
 
 After the path ends the gripper still holds (or has let go) and the door is left to settle; the
 reward is the distance from the closed door's grasp point to where it comes to rest, the same
@@ -47,9 +48,9 @@ class BulletResult:
     """The same distance at the moment the gripper let go, or at the path's end if it held [m]:
     the difference to ``displacement`` is the door coasting on its own momentum."""
     q_final: float
-    """Hinge angle at rest [rad]."""
+    """Joint coordinate at rest (a hinge's angle [rad], a slide's displacement [m])."""
     q: np.ndarray
-    """(steps,) hinge angle after each physics step [rad] (step k ends at ``(k + 1) * dt``)."""
+    """(steps,) joint coordinate after each physics step (step k ends at ``(k + 1) * dt``)."""
     release_time: float | None
     """When the gripper let go [s from the start of the path]; None when it held throughout."""
     release_step: int | None
@@ -112,8 +113,9 @@ class BulletDoorSim:
         self.close()
 
     # Setup -------------------------------------------------------------------------------------
-    def _load_door(self, params: doors.DoorParams) -> tuple[int, int, int]:
-        """Reset the world and load the door; returns (body, hinge joint, handle link) indices."""
+    def _load_door(self, params: doors.Mechanism) -> tuple[int, int, int]:
+        """Reset the world and load the door (or slider); returns (body, its one moving joint,
+        handle link) indices."""
         c = self.client
         p.resetSimulation(physicsClientId=c)
         p.setTimeStep(self.constants.time_step, physicsClientId=c)
@@ -126,7 +128,7 @@ class BulletDoorSim:
             p.getJointInfo(body, j, physicsClientId=c)
             for j in range(p.getNumJoints(body, physicsClientId=c))
         ]
-        hinge = next(j[0] for j in joints if j[1].decode() == "hinge")
+        hinge = next(j[0] for j in joints if j[2] != p.JOINT_FIXED)  # the hinge, or the slide
         handle = next(j[0] for j in joints if j[12].decode() == "handle")
         for link in range(-1, len(joints)):
             p.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
@@ -158,7 +160,7 @@ class BulletDoorSim:
 
     def _attach_hand(
         self,
-        params: doors.DoorParams,
+        params: doors.Mechanism,
         body: int,
         handle: int,
         start: np.ndarray,
@@ -194,7 +196,7 @@ class BulletDoorSim:
     # Simulation --------------------------------------------------------------------------------
     def run(
         self,
-        params: doors.DoorParams,
+        params: doors.Mechanism,
         times: np.ndarray,
         path: np.ndarray,
         grasp_tolerance: float,

@@ -233,9 +233,7 @@ class HandleTrack:
         """Distance of the grasp point at ``q`` from where it rests [m]."""
         return np.linalg.norm(self.position(q) - self.rest, axis=-1)
 
-    def contact(
-        self, s: np.ndarray, t: np.ndarray, y: np.ndarray, model: ContactModel
-    ) -> Contact:
+    def contact(self, s: np.ndarray, t: np.ndarray, y: np.ndarray, model: ContactModel) -> Contact:
         """The model on gripper paths given in the track's frame: coordinates along ``axis``,
         ``across`` and ``normal`` from the rest point, each (N, T) [m].
 

@@ -1,9 +1,9 @@
 """Who executes a try: the analytic slip/jam model, or a physics engine that opens the door.
 
-An executor takes a door and raw actions (N, 3), plans each path with the arc planner
-(``planning.rollout``), executes it, and returns the rewards (N,) [m]: the handle's net motion,
-as ``planning.rewards`` defines it. It is a small class; another engine implements
-:class:`Executor` and joins :data:`EXECUTORS`::
+An executor takes a door (or a slider) and raw actions (N, 3) or (N, 4) (``planning.actions``),
+plans each path with the planner (``planning.rollout``), executes it, and returns the rewards (N,)
+[m]: the handle's net motion, as ``planning.rewards`` defines it. It is a small class; another
+engine implements :class:`Executor` and joins :data:`EXECUTORS`::
 
     with planning.executors.make_executor("pybullet") as execute:
         execute.rewards(params, actions)    # (N,) [m], each try in a fresh PyBullet world
@@ -42,8 +42,9 @@ class Executor(Protocol):
 
     name: str
 
-    def rewards(self, params: doors.DoorParams, actions: np.ndarray) -> np.ndarray:
-        """Rewards (N,) [m] of raw actions (N, 3) executed on the door ``params``."""
+    def rewards(self, params: doors.Mechanism, actions: np.ndarray) -> np.ndarray:
+        """Rewards (N,) [m] of raw actions (N, 3) or (N, 4) executed on the door (or slider)
+        ``params``."""
         ...
 
     def close(self) -> None:
@@ -77,7 +78,7 @@ class AnalyticExecutor(_Closing):
         self.preset = preset
         """The action space and contact model; None: the door's (``infer_preset``)."""
 
-    def rewards(self, params: doors.DoorParams, actions: np.ndarray) -> np.ndarray:
+    def rewards(self, params: doors.Mechanism, actions: np.ndarray) -> np.ndarray:
         return np.asarray(rewards(params, actions, preset=self.preset))
 
 
@@ -90,9 +91,9 @@ class _EngineExecutor(_Closing):
     """As :attr:`AnalyticExecutor.preset`."""
     sim: Any
 
-    def rewards(self, params: doors.DoorParams, actions: np.ndarray) -> np.ndarray:
+    def rewards(self, params: doors.Mechanism, actions: np.ndarray) -> np.ndarray:
         preset = self.preset or infer_preset(params)
-        actions = ActionSpace(preset).validate(actions, ndim=2)
+        actions = ActionSpace.for_actions(preset, actions).validate(actions, ndim=2)
         tolerance = ContactModel.for_preset(preset).grasp_tolerance
         out = np.empty(len(actions))
         for i, action in enumerate(actions):
@@ -100,8 +101,8 @@ class _EngineExecutor(_Closing):
             reward = self.sim.run(params, planned.times, planned.gripper, tolerance).displacement
             if not np.isfinite(reward):
                 raise EngineRunError(
-                    f"{self.name} returned {reward} for action {action.tolist()} on the door "
-                    f"{params.to_dict()}"
+                    f"{self.name} returned {reward} for action {action.tolist()} on the "
+                    f"{doors.mechanism_kind(params)} {params.to_dict()}"
                 )
             out[i] = reward
         return out

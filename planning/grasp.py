@@ -1,4 +1,4 @@
-"""The simulated gripper's constants, shared by the engines that open doors with it
+"""The simulated gripper's constants, shared by the engines that open doors and sliders with it
 (``planning.bullet`` in PyBullet, ``planning.mujoco_grasp`` in MuJoCo). Pure Python."""
 
 from __future__ import annotations
@@ -8,11 +8,14 @@ from dataclasses import dataclass
 import numpy as np
 
 import doors
+from doors.slider import GRAVITY
 from planning.errors import PhysicsSetupError
 
-GRAVITY = 9.81
-"""[m/s²] along -z. The hinge is vertical, so gravity does no work on the door; it is kept so
-that the joint carries the leaf's weight as it would on a real board."""
+__all__ = ["GRAVITY", "GripperConstants", "check_start", "path_at_steps"]
+"""``GRAVITY`` [m/s²] acts along -z. A door's hinge is vertical, so gravity does no work on it; it
+is kept so that the joint carries the leaf's weight as it would on a real board. Along a tilted
+slider's track it does work, which the slide's friction (more than the weight it carries,
+``SliderPreset.friction_ratio``) holds."""
 
 
 @dataclass(frozen=True)
@@ -25,7 +28,8 @@ class GripperConstants:
     explicit integrator's stability bound; 1 ms and 0.25 ms steps change the cross-check's figures
     by less than 0.005 (docs/physics.md)."""
     hand_mass_ratio: float = 10.0
-    """Hand mass / (door leaf + handle mass) [-]. A heavy hand is barely deflected by the door's
+    """Hand mass / the mass the joint carries (a door's leaf and handle, a slider's carriage and
+    knob: ``moving_mass``) [-]. A heavy hand is barely deflected by the door's
     inertia, like a position-controlled arm; the ratio makes it scale-free across presets."""
     hand_frequency: float = 10.0
     """Natural frequency of the hand's PD loop [Hz]. Its stiffness is ``K = m (2 pi f)^2``; at
@@ -43,11 +47,11 @@ class GripperConstants:
     rest_speed: float = 1e-3
     """Door angular speed below which it counts as at rest [rad/s]."""
 
-    def hand_mass(self, params: doors.DoorParams) -> float:
-        """The hand's mass [kg]: ``hand_mass_ratio`` times the leaf's and the handle's."""
-        return self.hand_mass_ratio * (params.door_mass + params.handle_mass)
+    def hand_mass(self, params: doors.Mechanism) -> float:
+        """The hand's mass [kg]: ``hand_mass_ratio`` times what the joint carries."""
+        return self.hand_mass_ratio * params.moving_mass
 
-    def hand_stiffness(self, params: doors.DoorParams) -> float:
+    def hand_stiffness(self, params: doors.Mechanism) -> float:
         """The stiffness [N/m] of the hand's PD loop, ``K = m (2 pi f)^2``."""
         return self.hand_mass(params) * (2 * np.pi * self.hand_frequency) ** 2
 
@@ -64,12 +68,10 @@ def path_at_steps(times: np.ndarray, path: np.ndarray, time_step: float) -> np.n
     return np.stack([np.interp(step_times, times, path[:, i]) for i in range(3)], axis=-1)
 
 
-def check_start(
-    engine: str, grasp0: np.ndarray, path: np.ndarray, params: doors.DoorParams
-) -> None:
+def check_start(engine: str, grasp0: np.ndarray, path: np.ndarray, params: doors.Mechanism) -> None:
     """A :class:`~planning.errors.PhysicsSetupError` unless the path starts at the engine's
-    grasp point ``grasp0`` (the door's frames agree across engines to well below 1 µm)."""
-    if np.linalg.norm(grasp0 - path[0]) > 1e-6 * max(1.0, params.width):
+    grasp point ``grasp0`` (the frames agree across engines to well below 1 µm)."""
+    if np.linalg.norm(grasp0 - path[0]) > 1e-6 * max(1.0, params.size):
         raise PhysicsSetupError(
             f"the path starts at {path[0]}, but {engine}'s grasp point is at {grasp0}"
         )

@@ -1,9 +1,9 @@
-"""A door opened in MuJoCo by a compliant grasp that follows a planned path.
+"""A door (or a slider) opened in MuJoCo by a compliant grasp that follows a planned path.
 
-The door is the project's own MJCF (:func:`doors.door_mjcf`: the URDF as MuJoCo compiles it, the
-hinge's damping and friction as ``damping`` and ``frictionloss``). MuJoCo's equality constraints
-(``weld``, ``connect``) have no force limit, so the grasp is the force law such a constraint with
-a limit would apply, written out:
+The door is the project's own MJCF (:func:`doors.mechanism_mjcf`: the URDF as MuJoCo compiles it,
+the hinge's or the slide's damping and friction as ``damping`` and ``frictionloss``). MuJoCo's
+equality constraints (``weld``, ``connect``) have no force limit, so the grasp is the force law such
+a constraint with a limit would apply, written out:
 
 - **Hand.** Position-controlled: it is at the planned gripper point at every step.
 - **Grasp.** A spring-damper from the hand to the grasp point (the origin of the ``handle``
@@ -34,6 +34,12 @@ mujoco = require("mujoco", "physics")
 TIME_STEP = 0.25e-3
 """MuJoCo's step [s]: the grasp spring on a BusyBox handle has ω·dt below 0.1, well inside the
 semi-implicit integrator's bound."""
+FRICTION_SOLREF = (4 * TIME_STEP, 1.0)
+"""A slide's frictionloss constraint: time constant [s] (four steps, above MuJoCo's floor of two)
+and damping ratio."""
+FRICTION_SOLIMP = (0.99, 0.999, 0.001, 0.5, 2.0)
+"""A slide's frictionloss impedance: 0.99-0.999 of the force that stops it, against the
+default 0.9-0.95."""
 
 
 @dataclass(frozen=True)
@@ -43,7 +49,7 @@ class MujocoResult:
     displacement: float
     """Distance of the grasp point at rest from where it was with the door closed [m]."""
     q_final: float
-    """Hinge angle at rest [rad]."""
+    """Joint coordinate at rest (a hinge's angle [rad], a slide's displacement [m])."""
     release_time: float | None
     """When the gripper let go [s from the start of the path]; None when it held throughout."""
     steps: int
@@ -58,7 +64,7 @@ class MujocoDoorSim:
 
     def run(
         self,
-        params: doors.DoorParams,
+        params: doors.Mechanism,
         times: np.ndarray,
         path: np.ndarray,
         grasp_tolerance: float,
@@ -67,16 +73,22 @@ class MujocoDoorSim:
         ``grasp_tolerance`` [m] is the separation at which the gripper lets go. Raises
         PhysicsSetupError when the path does not start at MuJoCo's grasp point."""
         k = self.constants
-        model = mujoco.MjModel.from_xml_string(doors.door_mjcf(params))
+        model = mujoco.MjModel.from_xml_string(doors.mechanism_mjcf(params))
         model.opt.timestep = TIME_STEP
         model.opt.gravity[:] = (0.0, 0.0, -GRAVITY)
+        if model.jnt_type[0] == mujoco.mjtJoint.mjJNT_SLIDE:
+            # A slide's friction holds its carriage's weight on a tilted track. MuJoCo's default
+            # frictionloss is soft (solref 20 ms, impedance 0.9-0.95) and lets it creep at mm/s;
+            # stiffen it. A hinge is vertical, carries no such load, and keeps the defaults.
+            model.dof_solref[0] = FRICTION_SOLREF
+            model.dof_solimp[0] = FRICTION_SOLIMP
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
         handle = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "handle")
-        hinge = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hinge")]
+        hinge = model.jnt_qposadr[0]  # the one joint: the hinge, or the slide
         grasp0 = data.xpos[handle].copy()
         check_start("MuJoCo", grasp0, path, params)
-        door_mass = params.door_mass + params.handle_mass
+        door_mass = params.moving_mass
         stiffness = k.hand_stiffness(params)
         damping = 2 * k.hand_damping_ratio * np.sqrt(stiffness * door_mass)
         strength = k.grasp_strength(stiffness, grasp_tolerance)

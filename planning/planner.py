@@ -238,9 +238,7 @@ class Lines(_Batch):
 
     def components(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The three coordinates (each N, T) of the gripper at distances ``s`` (N, T) [m]."""
-        return tuple(
-            self.start[:, i : i + 1] + self.direction[:, i : i + 1] * s for i in range(3)
-        )
+        return tuple(self.start[:, i : i + 1] + self.direction[:, i : i + 1] * s for i in range(3))
 
     def points(self, s: np.ndarray) -> np.ndarray:
         """Gripper positions (N, T, 3) at distances ``s`` (N, T) [m]."""

@@ -48,8 +48,6 @@ HINGE_EFFORT = (
 HINGE_VELOCITY = 10.0  # [rad/s]
 SLIDE_EFFORT = 100.0  # [N] as generous: the slider too is driven by the gripper
 SLIDE_VELOCITY = 10.0  # [m/s]
-TRACK_DEPTH_FRACTION = 0.25
-"""The track (drawn only) stands off the board by this fraction of the carriage's thickness."""
 
 
 @dataclass(frozen=True)
@@ -206,10 +204,10 @@ def slider_template_context(params: SliderParams, name: str = "slider") -> dict:
     board_center = (0.0, p.board_thickness / 2, p.board_height / 2)
     board = box_inertial(p.density * math.prod(board_size), board_size, board_center)
     turn = _vec((0.0, -p.axis_angle, 0.0))
-    track_depth = TRACK_DEPTH_FRACTION * p.carriage_thickness
+    track_depth = p.rail_depth
     carriage_size = (p.carriage_length, p.carriage_thickness, p.carriage_width)
-    carriage_center = (0.0, p.handle_standoff - p.carriage_thickness / 2, 0.0)
-    knob_center = (0.0, (p.handle_standoff - p.handle_radius - p.carriage_thickness) / 2, 0.0)
+    carriage_center = (0.0, p.handle_standoff - p.rail_depth - p.carriage_thickness / 2, 0.0)
+    knob_center = (0.0, (p.handle_standoff - p.handle_radius - p.carriage_front) / 2, 0.0)
     handle = combine(
         [
             box_inertial(p.carriage_mass, carriage_size, carriage_center),
@@ -232,7 +230,7 @@ def slider_template_context(params: SliderParams, name: str = "slider") -> dict:
             "size": _vec((p.travel + p.carriage_length, track_depth, 0.4 * p.carriage_width)),
         },
         "slide": {
-            "origin": _vec(p.rest_point),
+            "origin": _vec(p.rest_point.tolist()),
             "rpy": turn,
             "lower": f"{p.lower:.12g}",
             "upper": f"{p.upper:.12g}",

@@ -109,7 +109,8 @@ class Setup:
                 index = order[start : start + CHUNK]
                 chunk = profiles.select(index)
                 phi = chunk.at(sample_times(chunk.total, self.limits))
-                contact = self.handle.contact(*local.select(index).components(phi), self.contact)
+                a, b, c = local.select(index).components(phi)
+                contact = self.handle.contact(a, b, c, self.contact)
                 q_final[group[index]] = contact.q_final
                 outcomes[group[index]] = contact.outcome
         return q_final, outcomes

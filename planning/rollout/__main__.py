@@ -112,7 +112,7 @@ def _run(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m planning.rollout``: execute actions on a sampled door (or slider), print, plot."""
+    """``python -m planning.rollout``: execute actions on a sampled door or slider, print, plot."""
     parser = ArgumentParser(
         prog="python -m planning.rollout",
         description="Execute opening actions on a sampled door (or slider) with the slip/jam "

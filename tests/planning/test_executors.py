@@ -79,3 +79,49 @@ def test_an_unknown_executor_names_the_known_ones():
     with pytest.raises(UnknownExecutor, match="analytic, pybullet, mujoco"):
         make_executor("gazebo")
     assert set(EXECUTORS) == {"analytic", "pybullet", "mujoco"}
+
+
+# Sliders ---------------------------------------------------------------------------------------
+def slider(seed: int, preset: str = "busybox") -> doors.SliderParams:
+    return doors.SliderParams.sample(np.random.default_rng(seed), preset)
+
+
+def slider_tries(params: doors.SliderParams, n: int, seed: int) -> np.ndarray:
+    space = planning.ActionSpace("busybox", primitives=("arc", "line"))
+    drawn = space.sample(np.random.default_rng(seed), n)
+    return np.vstack([drawn, planning.optimal_action(params)[None]])
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_an_engine_opens_a_slider_as_far_as_the_analytic_optimum_and_ranks_its_tries(engine):
+    analytic, simulated = [], []
+    with make_executor(engine) as execute:
+        for seed in (2, 3, 4):
+            params = slider(seed)
+            actions = slider_tries(params, 11, seed)
+            b = execute.rewards(params, actions)
+            a = AnalyticExecutor().rewards(params, actions)
+            assert b[-1] == pytest.approx(a[-1], rel=0.05)  # the optimum: its whole reach
+            assert b[-1] >= 0.9 * b.max()
+            analytic.append(a)
+            simulated.append(b)
+    a, b = np.concatenate(analytic), np.concatenate(simulated)
+    assert np.corrcoef(ranks(a), ranks(b))[0, 1] > 0.7  # docs/physics.md: 0.906, 0.976 (lines)
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_an_engine_gives_each_slider_try_a_fresh_world_and_names_a_failed_one(engine, monkeypatch):
+    first, other = slider(5), slider(6)
+    action = planning.optimal_action(first)[None]
+    with make_executor(engine) as execute:
+        before = execute.rewards(first, action)
+        execute.rewards(other, slider_tries(other, 3, 1))
+        assert np.array_equal(execute.rewards(first, action), before)
+        result = execute.sim.run
+        monkeypatch.setattr(
+            execute.sim,
+            "run",
+            lambda *args: type(result(*args))(**{**vars(result(*args)), "displacement": np.nan}),
+        )
+        with pytest.raises(EngineRunError, match="returned nan for action .* on the slider"):
+            execute.rewards(first, action)
