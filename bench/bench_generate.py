@@ -16,8 +16,9 @@ Two parts, each with 1 and 2 worker processes (``--workers``):
 3. **The whole generator** (``doors.data.generation.generate``: sampling, rendering, rewards of the
    actions and candidates, compression, zarr writes) for ``--n`` + ``--n-test`` doors, with the
    time extrapolated linearly to the default 8000 + 200 doors when fewer are run; with
-   ``--appearances fixed,varied`` once per look, one after the other with the same workers, and
-   each look's time as a ratio to the first's.
+   ``--appearances fixed,varied`` once per look, and with ``--mechanism-sets door,door+slider``
+   once per set of kinds (``GenerateConfig.mechanisms``), one after the other with the same
+   workers, and each variant's time as a ratio to the first's.
 
 Wall-clock rates depend on what else runs on the machine; the CPU-time rates (the workers' own
 CPU seconds) do not, and are printed beside them. Also writes a side-by-side picture of both
@@ -43,6 +44,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from doors.cli import ArgumentParser, needs_extra, run_cli  # noqa: E402
+from doors.errors import DoorError  # noqa: E402
 from doors.params import get_preset  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
 
@@ -254,6 +256,12 @@ def build_parser() -> ArgumentParser:
         help="comma-separated looks (GenerateConfig.appearance) of the generator part, each "
         "timed with the same workers; the first is the ratios' reference",
     )
+    parser.add_argument(
+        "--mechanism-sets",
+        default="door",
+        help="comma-separated sets of kinds (GenerateConfig.mechanisms, '+' between kinds: "
+        "door+slider) of the generator part, each timed with every look",
+    )
     parser.add_argument("--picture", default="docs/render_comparison.png")
     return parser
 
@@ -265,6 +273,15 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         parser.error(f"--appearances: unknown {unknown}; choose from {', '.join(APPEARANCES)}")
     config = GenerateConfig(n=args.n, n_test=args.n_test)
+    try:
+        variants = [
+            (f"{appearance}, {kinds}", replace(config, appearance=appearance,
+                                               mechanisms=tuple(kinds.split("+"))))
+            for kinds in args.mechanism_sets.split(",")
+            for appearance in args.appearances.split(",")
+        ]  # fmt: skip
+    except DoorError as error:
+        parser.error(f"--mechanism-sets: {error}")
     counts = [int(w) for w in args.workers.split(",")]
     print(
         f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
@@ -283,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{100 * digest / block:.2f} %"
     )
     if not args.skip_generator:
-        print_generator(config, counts, args.appearances.split(","))
+        print_generator(config, counts, variants)
         print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
     return 0
 
@@ -319,11 +336,14 @@ def print_rendering(config: GenerateConfig, n_doors: int, counts: list[int]) -> 
             )
 
 
-def print_generator(config: GenerateConfig, counts: list[int], appearances: list[str]) -> None:
-    """The table of :func:`bench_generator` with each worker count and look, extrapolated to
-    the default dataset; each look's time also as a ratio to the first look's, with the same
-    workers (wall-clock and CPU time)."""
+def print_generator(
+    config: GenerateConfig, counts: list[int], variants: list[tuple[str, GenerateConfig]]
+) -> None:
+    """The table of :func:`bench_generator` with each worker count and variant (look and kinds),
+    extrapolated to the default dataset; each variant's time also as a ratio to the first's,
+    with the same workers (wall-clock and CPU time)."""
     n = config.n + config.n_test
+    reference = variants[0][0]
     print()
     print(
         f"Whole generator ({config.n} + {config.n_test} doors; the 8000 + 200 time "
@@ -331,17 +351,17 @@ def print_generator(config: GenerateConfig, counts: list[int], appearances: list
     )
     print()
     print(
-        "| appearance | workers | wall [s] | doors/s | images/s | doors per CPU-second | "
-        f"8000 + 200 doors [s] | wall / {appearances[0]} | CPU / {appearances[0]} |"
+        "| appearance, kinds | workers | wall [s] | doors/s | images/s | doors per CPU-second | "
+        f"8000 + 200 doors [s] | wall / {reference} | CPU / {reference} |"
     )
     print("|---|---|---|---|---|---|---|---|---|")
     for workers in counts:
         first: tuple[float, float] | None = None
-        for appearance in appearances:
-            wall, cpu = bench_generator(replace(config, appearance=appearance), workers)
+        for label, variant in variants:
+            wall, cpu = bench_generator(variant, workers)
             first = first or (wall, cpu)
             print(
-                f"| {appearance} | {workers} | {wall:.1f} | {n / wall:.1f} | "
+                f"| {label} | {workers} | {wall:.1f} | {n / wall:.1f} | "
                 f"{n * config.images / wall:.0f} | {n / cpu:.1f} | {wall * FULL_DOORS / n:.0f} | "
                 f"{wall / first[0]:.2f} | {cpu / first[1]:.2f} |"
             )

@@ -2,8 +2,9 @@
 
     OMP_NUM_THREADS=1 .venv/bin/python -m bench.bench_rewards [--actions 20000] [--doors 5]
 
-For each preset, times ``planning.rewards`` on ``--doors`` random doors with ``--actions``
-random actions each (the default sampling distribution), best of ``--repeat`` runs, and prints a
+For each preset, times ``planning.rewards`` on ``--doors`` random doors (``--mechanisms door
+slider``: and sliders) with ``--actions`` random actions of their own primitive each (the
+default sampling distribution), best of ``--repeat`` runs, and prints a
 markdown table: actions per second of CPU time (and of wall time, which other jobs on a shared
 machine inflate), the mean number of control steps per trajectory, and the
 rate normalised to 200-step trajectories (rate x mean steps / 200). It also times the dataset's
@@ -23,7 +24,9 @@ import numpy as np  # noqa: E402
 
 import doors  # noqa: E402
 from doors.cli import ArgumentParser, run_cli  # noqa: E402
+from doors.mechanism import MECHANISMS, sample_mechanism  # noqa: E402
 from planning import ActionSpace, rewards  # noqa: E402
+from planning.actions import primitives_for  # noqa: E402
 from planning.rollout import Setup  # noqa: E402
 
 
@@ -50,46 +53,73 @@ def _cpu() -> str:
     return platform.processor() or "unknown CPU"
 
 
+def measure(preset: str, kind: str, args) -> dict[str, float]:
+    """The rates of ``planning.rewards`` on ``args.doors`` random mechanisms of ``kind`` with
+    ``args.actions`` random actions of their own primitive each (see the module docstring)."""
+    rng = np.random.default_rng(0)
+    space = ActionSpace(preset, primitives=primitives_for((kind,)))
+    cpu_rates, wall_rates, steps, dataset_rates = [], [], [], []
+    for _ in range(args.doors):
+        params = sample_mechanism(kind, rng, preset)
+        kinematics = doors.kinematics_for(params)
+        actions = space.sample(rng, args.actions)
+        cpu, wall = _best_time(
+            lambda: rewards(params, actions, preset=preset, kinematics=kinematics),  # noqa: B023
+            args.repeat,
+        )
+        cpu_rates.append(args.actions / cpu)
+        wall_rates.append(args.actions / wall)
+        setup = Setup.build(params, preset, kinematics=kinematics, space=space)
+        total = setup.plan(actions, int(space.primitive_codes(actions)[0]))[1].total
+        steps.append(np.mean(np.ceil(total * setup.limits.control_rate - 1e-9) + 1))
+        few = actions[: args.dataset_actions]
+        cpu, _ = _best_time(lambda: rewards(params, few, preset=preset), args.repeat)  # noqa: B023
+        dataset_rates.append(len(few) / cpu)
+    return {
+        "rate": float(np.mean(cpu_rates)),
+        "wall": float(np.mean(wall_rates)),
+        "steps": float(np.mean(steps)),
+        "dataset": float(np.mean(dataset_rates)),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = ArgumentParser(prog="python -m bench.bench_rewards", description=__doc__)
     parser.add_argument("--actions", type=int, default=20000, help="actions per door")
     parser.add_argument("--doors", type=int, default=5, help="doors per preset")
     parser.add_argument("--repeat", type=int, default=3, help="runs per door; the best counts")
     parser.add_argument("--dataset-actions", type=int, default=400, help="actions per door")
+    parser.add_argument(
+        "--mechanisms",
+        nargs="+",
+        choices=MECHANISMS,
+        default=["door"],
+        help="the kinds timed, each with its own primitive (door: arcs, slider: lines); with "
+        "both, each slider rate also as a ratio to the door's of its preset",
+    )
     args = parser.parse_args(argv)
     if min(args.actions, args.doors, args.repeat, args.dataset_actions) < 1:
         parser.error("--actions, --doors, --repeat and --dataset-actions must be positive")
     print(f"machine: {_cpu()}, {os.cpu_count()} cores; OMP_NUM_THREADS=1; numpy {np.__version__}")
+    several = len(args.mechanisms) > 1
     print(
-        "| preset | actions/s (CPU) | actions/s (wall) | mean steps | actions/s at 200 steps (CPU) "
-        f"| {args.dataset_actions} actions/door incl. model build, actions/s (CPU) |"
+        ("| kind " if several else "")
+        + "| preset | actions/s (CPU) | actions/s (wall) | mean steps | actions/s at 200 steps "
+        f"(CPU) | {args.dataset_actions} actions/door incl. model build, actions/s (CPU) |"
+        + (" / door's (CPU) |" if several else "")
     )
-    print("|---|---|---|---|---|---|")
-    for preset in sorted(doors.PRESETS):
-        rng = np.random.default_rng(0)
-        space = ActionSpace(preset)
-        cpu_rates, wall_rates, steps, dataset_rates = [], [], [], []
-        for _ in range(args.doors):
-            params = doors.DoorParams.sample(rng, preset)
-            kinematics = doors.DoorKinematics(params)
-            actions = space.sample(rng, args.actions)
-            cpu, wall = _best_time(
-                lambda: rewards(params, actions, preset=preset, kinematics=kinematics),  # noqa: B023
-                args.repeat,
+    print(("|---" if several else "") + "|---|---|---|---|---|---|" + ("---|" if several else ""))
+    doors_rates: dict[str, float] = {}
+    for kind in args.mechanisms:
+        for preset in sorted(doors.PRESETS):
+            m = measure(preset, kind, args)
+            doors_rates.setdefault(preset, m["rate"])  # the first kind's is the reference
+            print(
+                (f"| {kind} " if several else "")
+                + f"| {preset} | {m['rate']:,.0f} | {m['wall']:,.0f} | {m['steps']:.0f} "
+                f"| {m['rate'] * m['steps'] / 200:,.0f} | {m['dataset']:,.0f} |"
+                + (f" {m['rate'] / doors_rates[preset]:.2f} |" if several else "")
             )
-            cpu_rates.append(args.actions / cpu)
-            wall_rates.append(args.actions / wall)
-            setup = Setup.build(params, preset, kinematics=kinematics)
-            total = setup.plan(actions)[1].total
-            steps.append(np.mean(np.ceil(total * setup.limits.control_rate - 1e-9) + 1))
-            few = actions[: args.dataset_actions]
-            cpu, _ = _best_time(lambda: rewards(params, few, preset=preset), args.repeat)  # noqa: B023
-            dataset_rates.append(len(few) / cpu)
-        rate, mean_steps = float(np.mean(cpu_rates)), float(np.mean(steps))
-        print(
-            f"| {preset} | {rate:,.0f} | {np.mean(wall_rates):,.0f} | {mean_steps:.0f} "
-            f"| {rate * mean_steps / 200:,.0f} | {np.mean(dataset_rates):,.0f} |"
-        )
     return 0
 
 

@@ -15,6 +15,7 @@ from doors import engine as engines
 from doors.cli import ArgumentParser, needs_extra, run_cli
 from doors.config_flags import add_flags, given_values
 from doors.errors import DoorError, InvalidConfig, UnknownPreset
+from doors.mechanism import MECHANISMS
 from doors.params import PRESETS
 
 with needs_extra(__name__, "data"):  # without it, python -m doors.generate says so in one line
@@ -41,6 +42,7 @@ def build_parser() -> ArgumentParser:
             "appearance": APPEARANCES,
             "preset": tuple(PRESETS),
             "channels": CHANNELS,
+            "mechanisms": MECHANISMS,
         },
     )
     parser.add_argument(

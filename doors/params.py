@@ -155,6 +155,22 @@ class DoorParams(ParamsRecord):
         return self.width
 
     @property
+    def moving_width(self) -> float:
+        """Width of the part that moves: the leaf's [m]."""
+        return self.width
+
+    @property
+    def centre(self) -> np.ndarray:
+        """(3,) the middle of the closed leaf on the board's front face [m]."""
+        return np.array([self.door_x, 0.0, self.door_z + 0.5 * self.height])
+
+    @property
+    def moving_box(self) -> tuple[float, float, float, float]:
+        """``(left, right, bottom, top)`` of the closed leaf on the board [m]: ``x`` and ``z``."""
+        left = self.door_x - 0.5 * self.width
+        return left, left + self.width, self.door_z, self.door_z + self.height
+
+    @property
     def moving_mass(self) -> float:
         """Mass of everything the hinge carries: the leaf and the handle [kg]."""
         return self.door_mass + self.handle_mass

@@ -1,7 +1,7 @@
 """``python -m doors.show DIR [--split train] [--doors 8] --out sheet.png``: a contact sheet.
 
-One row per door of complete blocks: its images, its parameters and its actions' rewards
-(:func:`doors.data.sheet.contact_sheet`).
+One row per door (or slider) of complete blocks: its images, its parameters and its actions'
+rewards (:func:`doors.data.sheet.contact_sheet`).
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ with needs_extra(__name__, "learning"):  # without it, python -m doors.show says
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m doors.show",
-        description="Draw a contact sheet of a door store: one row of images per door, "
-        "annotated with its parameters and its actions' rewards.",
+        description="Draw a contact sheet of a door store: one row of images per door (or "
+        "slider), annotated with its kind, its parameters and its actions' rewards.",
     )
     parser.add_argument("path", metavar="DIR", help="the store written by python -m doors.generate")
     parser.add_argument("--split", choices=SPLITS, default="train")

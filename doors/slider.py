@@ -82,9 +82,9 @@ class SliderParams(ParamsRecord):
     slider_color: Color = (0.8, 0.6, 0.4)
     """RGB colour of the carriage."""
     handle_color: Color = (0.1, 0.1, 0.1)
-    """RGB colour of the knob."""
+    """RGB colour of the knob and the track."""
     frame_color: Color = (0.9, 0.9, 0.9)
-    """RGB colour of the board and the track."""
+    """RGB colour of the board."""
 
     error = InvalidSliderParams
 
@@ -100,7 +100,7 @@ class SliderParams(ParamsRecord):
     @property
     def lower(self) -> float:
         """Lower joint limit [m] (at most 0)."""
-        return -self.rest_fraction * self.travel
+        return 0.0 - self.rest_fraction * self.travel  # 0.0, not -0.0, at the track's start
 
     @property
     def upper(self) -> float:
@@ -162,6 +162,29 @@ class SliderParams(ParamsRecord):
     def size(self) -> float:
         """The slider's length scale: its travel [m]."""
         return self.travel
+
+    @property
+    def moving_width(self) -> float:
+        """Width of the part that moves: the carriage's length along the slide [m]."""
+        return self.carriage_length
+
+    @property
+    def centre(self) -> np.ndarray:
+        """(3,) the middle of the track on the board's front face [m]."""
+        return self.track_centre
+
+    @property
+    def moving_box(self) -> tuple[float, float, float, float]:
+        """``(left, right, bottom, top)`` of the area the carriage sweeps on the board [m]."""
+        half_x, half_z = self.swept_half_extents()
+        return (
+            self.track_x - half_x, self.track_x + half_x, self.track_z - half_z,
+            self.track_z + half_z,
+        )  # fmt: skip
+
+    def position(self, q: float) -> np.ndarray:
+        """(3,) the grasp point at joint coordinate ``q`` [m], in the world frame [m]."""
+        return self.rest_point + q * self.axis
 
     def swept_half_extents(self) -> tuple[float, float]:
         """Half extents along ``x`` and ``z`` of the area the carriage sweeps over the board [m],

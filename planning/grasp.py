@@ -45,7 +45,8 @@ class GripperConstants:
     settle_time: float = 1.0
     """Longest time the door is left to come to rest after the path ends [s]."""
     rest_speed: float = 1e-3
-    """Door angular speed below which it counts as at rest [rad/s]."""
+    """Joint speed below which the mechanism counts as at rest [rad/s for a door's hinge, m/s for
+    a slider's slide]."""
 
     def hand_mass(self, params: doors.Mechanism) -> float:
         """The hand's mass [kg]: ``hand_mass_ratio`` times what the joint carries."""

@@ -14,7 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from doors.errors import RenderError
+from doors.mechanism import Mechanism
 from doors.params import DoorParams, get_preset
+from doors.slider import SliderParams
 
 Range = tuple[float, float]
 
@@ -79,17 +81,18 @@ class Camera:
         )
 
 
+def _door_size(name: str) -> float:
+    """The mean of a door preset's mid width and mid height [m]."""
+    p = get_preset(name)
+    return 0.25 * (sum(p.width) + sum(p.height))
+
+
 def preset_scale(preset: str) -> float:
     """How much larger the preset's doors are than BusyBox's (mean of mid width and mid height).
 
     Camera distances are given for ``busybox`` and multiplied by this factor for other presets.
     """
-
-    def size(name: str) -> float:
-        p = get_preset(name)
-        return 0.25 * (sum(p.width) + sum(p.height))
-
-    return size(preset) / size("busybox")
+    return _door_size(preset) / _door_size("busybox")
 
 
 @dataclass(frozen=True)
@@ -116,10 +119,13 @@ class ViewDistribution:
     """Vertical field of view [rad]."""
 
     def sample(
-        self, rng: np.random.Generator, params: DoorParams, angle: float, scale: float = 1.0
+        self, rng: np.random.Generator, params: Mechanism, angle: float, scale: float = 1.0
     ) -> Camera:
-        """A camera for ``params`` at hinge angle ``angle`` [rad]; ``scale`` multiplies the
-        distance (see :func:`preset_scale`)."""
+        """A camera for ``params`` at joint coordinate ``angle`` (a door's hinge angle [rad], a
+        slider's displacement [m]); ``scale`` multiplies the distance (see
+        :func:`preset_scale`)."""
+        if isinstance(params, SliderParams):
+            return self._sample_slider(rng, params, angle, scale)
         distance = scale * rng.uniform(*self.distance)
         azimuth = rng.uniform(*self.azimuth)
         elevation = rng.uniform(*self.elevation)
@@ -152,17 +158,56 @@ class ViewDistribution:
         eye = target + distance * direction
         return Camera(tuple(eye), tuple(target), self.yfov)
 
+    def _sample_slider(
+        self, rng: np.random.Generator, params: SliderParams, q: float, scale: float
+    ) -> Camera:
+        """A slider's camera: it looks at the middle between the track's centre and the handle
+        at ``q``, jittered by ``target_jitter`` times the carriage's sweep, from a distance
+        scaled by how much larger that sweep is than the preset's typical door, turned by
+        ``azimuth`` towards either side (a slider has no hinge side) and raised by
+        ``elevation``."""
+        left, right, bottom, top = params.moving_box
+        sweep = max(right - left, top - bottom)
+        preset = scale * _door_size("busybox")  # the typical door of the store's preset [m]
+        distance = scale * rng.uniform(*self.distance) * sweep / preset
+        azimuth = rng.uniform(*self.azimuth)
+        elevation = rng.uniform(*self.elevation)
+        jitter = rng.uniform(-self.target_jitter, self.target_jitter, size=2)
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        middle = 0.5 * (params.track_centre + params.position(q))
+        target = np.array(
+            [
+                middle[0] + jitter[0] * (right - left),
+                -0.5 * params.carriage_front,
+                middle[2] + jitter[1] * (top - bottom),
+            ]
+        )
+        direction = np.array(
+            [
+                side * math.sin(azimuth) * math.cos(elevation),
+                -math.cos(azimuth) * math.cos(elevation),
+                math.sin(elevation),
+            ]
+        )
+        eye = target + distance * direction
+        return Camera(tuple(eye), tuple(target), self.yfov)
+
 
 def sample_views(
     rng: np.random.Generator,
-    params: DoorParams,
+    params: Mechanism,
     n: int,
     preset: str = "busybox",
     views: ViewDistribution | None = None,
 ) -> tuple[np.ndarray, list[Camera]]:
-    """``n`` door angles, uniform between closed and the opening limit [rad], and their cameras."""
+    """``n`` joint coordinates, uniform over the joint's range (a door's angles from closed to the
+    opening limit [rad], a slider's displacements from its lower to its upper limit [m]), and
+    their cameras."""
     views = views or ViewDistribution()
     scale = preset_scale(preset)
-    angles = rng.uniform(0.0, params.opening_limit, size=n)
+    if isinstance(params, DoorParams):
+        angles = rng.uniform(0.0, params.opening_limit, size=n)
+    else:
+        angles = rng.uniform(params.lower, params.upper, size=n)
     cameras = [views.sample(rng, params, angle, scale) for angle in angles]
     return angles, cameras

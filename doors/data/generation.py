@@ -34,7 +34,8 @@ import planning
 from doors import engine as engines
 from doors.cli import needs_extra
 from doors.errors import GenerateError
-from doors.params import DoorParams, get_preset
+from doors.mechanism import MECHANISMS, Mechanism, sample_mechanism
+from planning.actions import ARC
 
 with needs_extra(__name__, "data"):  # without it, MissingExtra names the data extra
     import zarr
@@ -47,10 +48,10 @@ with needs_extra(__name__, "data"):  # without it, MissingExtra names the data e
     from doors.data.render import DoorRenderer, shared_renderer
     from doors.data.store import (
         COMPLETE_ARRAY,
-        PARAM_FIELDS,
         SPLITS,
         GenerateConfig,
         array_specs,
+        param_fields,
         pending_blocks,
         prepare_store,
         write_block,
@@ -82,14 +83,15 @@ def door_streams(seed: int, split: str, index: int) -> dict[str, np.random.Gener
 
 def door_views(
     config: GenerateConfig, split: str, index: int
-) -> tuple[DoorParams, np.ndarray, list[Camera]]:
-    """One door's parameters, its images' hinge angles [rad] (float32, as stored) and cameras:
-    what its images and keypoint labels are computed from, without rendering."""
-    return _door_views(config, door_streams(config.seed, split, index))
+) -> tuple[Mechanism, np.ndarray, list[Camera]]:
+    """One item's parameters (a door's or a slider's), its images' joint coordinates (float32, as
+    stored) and cameras: what its images and keypoint labels are computed from, without
+    rendering."""
+    return _door_views(config, index, door_streams(config.seed, split, index))
 
 
-def _door_views(config: GenerateConfig, streams: dict[str, np.random.Generator]):
-    params = get_preset(config.preset).sample(streams["params"])
+def _door_views(config: GenerateConfig, index: int, streams: dict[str, np.random.Generator]):
+    params = sample_mechanism(config.kind(index), streams["params"], config.preset)
     angles, cameras = sample_views(
         streams["views"], params, config.images, config.preset, config.views
     )
@@ -108,7 +110,7 @@ def generate_block(config: GenerateConfig, split: str, start: int, stop: int) ->
     if not 0 <= start < stop <= config.n_doors(split):
         raise GenerateError(f"bad door range [{start}, {stop}) for {split}")
     renderer = shared_renderer(config.resolution, config.resolution, config.shading == "lit")
-    space = planning.ActionSpace(config.preset)
+    space = config.action_space()
     specs = array_specs(config, split)
     out: dict[str, Any] = {
         name: np.empty((stop - start, *shape), dtype=object if dtype is str else dtype)
@@ -124,11 +126,13 @@ def generate_block(config: GenerateConfig, split: str, start: int, stop: int) ->
 def _generate_door(
     config: GenerateConfig, split: str, index: int, renderer: DoorRenderer, space
 ) -> dict[str, Any]:
-    """One door's entries of every array of :func:`array_specs`."""
+    """One item's entries of every array of :func:`array_specs`."""
     streams = door_streams(config.seed, split, index)
-    params, angles, cameras = _door_views(config, streams)
+    params, angles, cameras = _door_views(config, index, streams)
     actions = space.sample(streams["actions"], config.actions)
     optimal = planning.optimal_action(params)
+    if len(optimal) < space.width:  # a door's arc, in the layout of both primitives
+        optimal = np.append(optimal, ARC)
     batch = [actions, optimal[None]]
     if split == "test":
         candidates = space.sample(streams["candidates"], config.candidates)
@@ -156,9 +160,15 @@ def _generate_door(
         "optimal_reward": rewards[n],
         "params/json": json.dumps(params.to_dict()),
     }
-    for name in PARAM_FIELDS:
-        value = getattr(params, name)
-        door[f"params/{name}"] = float(value == "right") if name == "hinge_side" else value
+    if not config.doors_only:
+        door["kind"] = MECHANISMS.index(config.kind(index))
+    for name in param_fields(config.mechanisms):
+        value = getattr(params, name, None)
+        if value is None:  # a field of another kind
+            value = np.full(3, np.nan) if name.endswith("_color") else np.nan
+        elif name == "hinge_side":
+            value = float(value == "right")
+        door[f"params/{name}"] = value
     if split == "test":
         door["candidates"] = batch[n + 1 :]
         door["candidate_rewards"] = rewards[n + 1 :]

@@ -11,6 +11,7 @@ Statistics cover the complete blocks only; without ``verify`` images are not dec
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,7 @@ import numpy as np
 
 from doors.cli import needs_extra
 from doors.errors import DamagedStore
+from doors.mechanism import MECHANISM_CLASSES, MECHANISMS
 from planning.contact import OUTCOMES
 
 with needs_extra(__name__, "data"):  # without it, MissingExtra names the data extra
@@ -126,8 +128,28 @@ def _split_report(
             return None
         return values[rows]
 
+    if config.doors_only:
+        report.update(_action_stats(read, split))
+        report["params"] = _param_ranges(read, PARAM_FIELDS)
+        return report
+    # A store of several kinds: the statistics pooled, then of each kind's items alone.
     report.update(_action_stats(read, split))
-    report["params"] = _param_ranges(read)
+    codes = read("kind")
+    report["kinds"] = {}
+    for kind in config.mechanisms:
+        code = MECHANISMS.index(kind)
+        mine = None if codes is None else codes == code
+
+        def read_kind(name: str, mine=mine) -> np.ndarray | None:
+            values = read(name)
+            return None if values is None or mine is None else values[mine]
+
+        fields = tuple(f.name for f in dataclasses.fields(MECHANISM_CLASSES[kind]))
+        report["kinds"][kind] = {
+            "items": None if mine is None else int(mine.sum()),
+            **_action_stats(read_kind, split),
+            "params": _param_ranges(read_kind, fields),
+        }
     return report
 
 
@@ -164,10 +186,10 @@ def _action_stats(read: Reader, split: str) -> dict[str, Any]:
     return stats
 
 
-def _param_ranges(read: Reader) -> dict[str, Any]:
+def _param_ranges(read: Reader, fields: tuple[str, ...]) -> dict[str, Any]:
     """Each parameter's range ``[min, max]`` (``hinge_side``: the share of right hinges)."""
     ranges: dict[str, Any] = {}
-    for name in PARAM_FIELDS:
+    for name in fields:
         values = read(f"params/{name}")
         if values is None or not values.size:
             continue
@@ -263,7 +285,8 @@ def format_report(report: dict[str, Any]) -> str:
 
 
 def _split_lines(split: str, part: dict[str, Any]) -> list[str]:
-    """The lines of one split's report: its sizes, statistics and parameter ranges."""
+    """The lines of one split's report: its sizes, statistics and parameter ranges (and, in a
+    store of several kinds, those of each kind)."""
     lines = [
         f"[{split}] {part['doors']} doors ({part.get('complete_doors', 0)} in complete "
         f"blocks), {part['images_per_door']} images of {part['resolution']}x"
@@ -275,29 +298,43 @@ def _split_lines(split: str, part: dict[str, Any]) -> list[str]:
             if not name.startswith("params/")
         ),
     ]
+    lines += _stat_lines(part, "  ")
+    for kind, stats in part.get("kinds", {}).items():
+        lines.append(f"  [{kind}] {stats['items']} items")
+        lines += _stat_lines(stats, "    ")
+    return lines
+
+
+def _stat_lines(part: dict[str, Any], indent: str) -> list[str]:
+    """Reward, action and outcome statistics and parameter ranges, indented."""
+    lines: list[str] = []
     if "rewards" in part:
-        lines.append(f"  rewards [m]: {_fmt(part['rewards'])}")
+        lines.append(f"{indent}rewards [m]: {_fmt(part['rewards'])}")
     if "optimal_reward" in part:
-        lines.append(f"  optimal reward [m]: {_fmt(part['optimal_reward'])}")
+        lines.append(f"{indent}optimal reward [m]: {_fmt(part['optimal_reward'])}")
     if "best_action_over_optimal" in part:
-        lines.append(f"  best stored action / optimum: {_fmt(part['best_action_over_optimal'])}")
+        lines.append(
+            f"{indent}best stored action / optimum: {_fmt(part['best_action_over_optimal'])}"
+        )
     if "optimal_action" in part:
         for name, stats in part["optimal_action"].items():
-            lines.append(f"  optimal {name}: {_fmt(stats)}")
+            lines.append(f"{indent}optimal {name}: {_fmt(stats)}")
     if "outcomes" in part:
-        lines.append(f"  outcomes of the actions: {_fmt_shares(part['outcomes'])}")
+        lines.append(f"{indent}outcomes of the actions: {_fmt_shares(part['outcomes'])}")
     if "candidate_rewards" in part:
-        lines.append(f"  candidate rewards [m]: {_fmt(part['candidate_rewards'])}")
+        lines.append(f"{indent}candidate rewards [m]: {_fmt(part['candidate_rewards'])}")
     if "candidate_outcomes" in part:
-        lines.append(f"  outcomes of the candidates: {_fmt_shares(part['candidate_outcomes'])}")
+        lines.append(
+            f"{indent}outcomes of the candidates: {_fmt_shares(part['candidate_outcomes'])}"
+        )
     if part.get("params"):
-        lines.append("  parameters (min .. max):")
+        lines.append(f"{indent}parameters (min .. max):")
         for name, span in part["params"].items():
             if name == "hinge_side":
-                lines.append(f"    hinge_side: {span['right_fraction']:.1%} right")
+                lines.append(f"{indent}  hinge_side: {span['right_fraction']:.1%} right")
             else:
                 low, high = (np.round(np.asarray(v, dtype=float), 4).tolist() for v in span)
-                lines.append(f"    {name}: {low} .. {high}")
+                lines.append(f"{indent}  {name}: {low} .. {high}")
     return lines
 
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from doors.data.cameras import Camera
-from doors.params import DoorParams
+from doors.mechanism import Mechanism
 
 RGB = tuple[float, float, float]
 Vector = tuple[float, float, float]
@@ -155,7 +155,7 @@ LIT_SHARE = 0.15
 
 
 def varied_appearance(
-    rng: np.random.Generator, params: DoorParams, cameras: Sequence[Camera]
+    rng: np.random.Generator, params: Mechanism, cameras: Sequence[Camera]
 ) -> list[Appearance]:
     """The looks of one door's images seen by ``cameras``, drawn from ``rng`` (the ranges are in
     docs/dataset.md). The scene's look is the door's, drawn once:
@@ -175,7 +175,7 @@ def varied_appearance(
     size = max(params.board_width, params.board_height)
     backdrop = _texture(rng, size, vivid=True) if rng.uniform() < 1 / 3 else None
     board = _texture(rng, params.board_width) if rng.uniform() < 0.5 else None
-    leaf = _texture(rng, params.width) if rng.uniform() < 0.5 else None
+    leaf = _texture(rng, params.moving_width) if rng.uniform() < 0.5 else None
     lit = bool(rng.uniform() < LIT_SHARE)
     lights = tuple(_light(rng, cameras[0], lit) for _ in range(rng.integers(0, 3)))
     door = Appearance(
@@ -294,19 +294,19 @@ def _texture(rng: np.random.Generator, extent: float, vivid: bool = False) -> Te
     )
 
 
-def _distractors(rng: np.random.Generator, params: DoorParams, n: int) -> tuple[Distractor, ...]:
-    """``n`` shapes in front of the board's plane, around the board but clear of the leaf's
-    sweep by a margin (so they do not hide its keypoints)."""
+def _distractors(rng: np.random.Generator, params: Mechanism, n: int) -> tuple[Distractor, ...]:
+    """``n`` shapes in front of the board's plane, around the board but clear of the moving
+    part's area (a door's closed leaf, a slider's sweep) by a margin (so they do not hide its
+    keypoints)."""
     scale = max(params.board_width, params.board_height)
-    left = params.door_x - 0.5 * params.width
-    bottom, top = params.door_z, params.door_z + params.height
+    left, right, bottom, top = params.moving_box
     out: list[Distractor] = []
     while len(out) < n:
         size = float(rng.uniform(0.04, 0.12) * scale)
         x = rng.uniform(-0.8, 0.8) * params.board_width
         z = rng.uniform(-0.3, 1.3) * params.board_height
         margin = 1.5 * size
-        if left - margin < x < left + params.width + margin and bottom - margin < z < top + margin:
+        if left - margin < x < right + margin and bottom - margin < z < top + margin:
             continue
         out.append(
             Distractor(

@@ -2,7 +2,8 @@
 door, at the same camera poses, size and field of view as :class:`doors.data.render.DoorRenderer`.
 
 ``MujocoRenderer(width, height).render_views(params, angles, cameras)`` returns (m, H, W, 3)
-uint8, as ``DoorRenderer.render_views`` does, from the project's MJCF (:func:`doors.door_mjcf`):
+uint8, as ``DoorRenderer.render_views`` does, from the project's MJCF
+(:func:`doors.mechanism_mjcf`):
 the geometry, the colours and the hinge angle are the door's; the lighting and the background are
 MuJoCo's (its head light, a black sky), which is the point: a model trained on pyrender's images
 meets the images of another renderer. :meth:`~MujocoRenderer.render_doors` renders many doors at
@@ -29,10 +30,10 @@ import numpy as np
 from doors.data.cameras import Camera
 from doors.data.store import GenerateConfig
 from doors.errors import RenderError, require
-from doors.mjcf import door_mjcf
-from doors.params import DoorParams
+from doors.mechanism import Mechanism
+from doors.mjcf import mechanism_mjcf
 
-View = tuple[DoorParams, "np.ndarray | Sequence[float]", Sequence[Camera]]
+View = tuple[Mechanism, "np.ndarray | Sequence[float]", Sequence[Camera]]
 """One door's parameters, hinge angles [rad] and cameras, as ``door_views`` gives them."""
 
 
@@ -63,10 +64,10 @@ class MujocoRenderer:
         self.width, self.height = int(width), int(height)
 
     def render_views(
-        self, params: DoorParams, angles: np.ndarray | Sequence[float], cameras: Sequence[Camera]
+        self, params: Mechanism, angles: np.ndarray | Sequence[float], cameras: Sequence[Camera]
     ) -> np.ndarray:
-        """Images (m, height, width, 3) uint8 of one door at hinge ``angles`` [rad] seen by
-        ``cameras``, as ``DoorRenderer.render_views`` gives them."""
+        """Images (m, height, width, 3) uint8 of one door (or slider) at joint coordinates
+        ``angles`` seen by ``cameras``, as ``DoorRenderer.render_views`` gives them."""
         return self.render_doors([(params, angles, cameras)])[0]
 
     def render_doors(self, views: Sequence[View]) -> list[np.ndarray]:
@@ -99,9 +100,9 @@ def _render_in_child(views: list[View], width: int, height: int) -> list[np.ndar
     mujoco = require("mujoco", "physics")
     out = []
     for params, angles, cameras in views:
-        model = mujoco.MjModel.from_xml_string(door_mjcf(params))
+        model = mujoco.MjModel.from_xml_string(mechanism_mjcf(params))
         data = mujoco.MjData(model)
-        hinge = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "hinge")]
+        hinge = model.jnt_qposadr[0]  # the one joint: a door's hinge, a slider's slide
         images = np.empty((len(angles), height, width, 3), dtype=np.uint8)
         with mujoco.Renderer(model, height, width) as renderer:
             for i, (angle, camera) in enumerate(zip(angles, cameras, strict=True)):

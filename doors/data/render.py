@@ -55,8 +55,8 @@ from doors.data.looks import (  # noqa: E402, F401  (the look's names had their 
     texture_image,
 )
 from doors.errors import RenderError, require  # noqa: E402
-from doors.params import DoorParams  # noqa: E402
-from doors.urdf import door_urdf  # noqa: E402
+from doors.mechanism import Mechanism, mechanism_kind  # noqa: E402
+from doors.urdf import mechanism_urdf  # noqa: E402
 
 pyrender = require("pyrender", "render")
 trimesh = require("trimesh", "render")
@@ -168,7 +168,7 @@ def _unit_shape(shape: str) -> tuple[np.ndarray, np.ndarray]:
     return _UNIT_SHAPES[shape]
 
 
-def _extras_soup(params: DoorParams, appearance: Appearance) -> _Soup | None:
+def _extras_soup(params: Mechanism, appearance: Appearance) -> _Soup | None:
     """The world-frame faces of what is not the door: the backdrop (a wall behind the board,
     when it is textured) and the distractors."""
     positions, colors = [], []
@@ -199,26 +199,28 @@ def _extras_soup(params: DoorParams, appearance: Appearance) -> _Soup | None:
 
 
 class DoorScene:
-    """The pyrender scene of one door, built once and re-posed for every image.
+    """The pyrender scene of one door (or slider), built once and re-posed for every image.
 
-    Two meshes: the static part (the ``base`` link) and the moving part (every link downstream of
-    the ``hinge``), the latter expressed in the hinge's child frame and posed at each angle by the
-    hinge's URDF origin and axis (as read by yourdfpy). :meth:`set_appearance` re-colours them
-    (and adds the backdrop, the distractors and the lights a look asks for) for the next image.
+    Two meshes: the static part (the ``base`` link) and the moving part (every link downstream
+    of the ``hinge``, or the ``slide``), the latter expressed in the joint's child frame and
+    posed at each joint coordinate by the joint's URDF origin and axis (as read by yourdfpy).
+    :meth:`set_appearance` re-colours them (and adds the backdrop, the distractors and the
+    lights a look asks for) for the next image.
     """
 
-    def __init__(self, params: DoorParams, lit: bool = False, appearance: Appearance | None = None):
-        if not isinstance(params, DoorParams):
-            raise TypeError(f"DoorScene expects DoorParams, got {type(params).__name__}")
+    def __init__(self, params: Mechanism, lit: bool = False, appearance: Appearance | None = None):
+        mechanism_kind(params)  # a TypeError for anything but a door's or a slider's parameters
         self.params = params
         self.renderer_lit = bool(lit)
-        self.urdf = yourdfpy.URDF.load(io.StringIO(door_urdf(params)))
+        self.urdf = yourdfpy.URDF.load(io.StringIO(mechanism_urdf(params)))
         (joint_name,) = self.urdf.actuated_joint_names
         self.joint = self.urdf.joint_map[joint_name]
         self.moving_frame = self.joint.child
         base = self.urdf.base_link
-        if self.joint.parent != base or self.joint.type != "revolute":
-            raise RenderError(f"expected a revolute joint on {base!r}, got {self.joint}")
+        if self.joint.parent != base or self.joint.type not in ("revolute", "prismatic"):
+            raise RenderError(
+                f"expected a revolute or prismatic joint on {base!r}, got {self.joint}"
+            )
         moving_links = _moving_links(self.urdf)
         graph = self.urdf.scene.graph
         groups: dict[str, list[str]] = {base: [], self.moving_frame: []}
@@ -298,7 +300,7 @@ class DoorScene:
         distance (as bright as a directional one at the door's centre)."""
         lights = [(appearance.light_direction, appearance.light_color, 1.0, None)]
         lights += [(x.direction, x.color, x.intensity, x.position) for x in appearance.lights]
-        centre = np.array([self.params.door_x, 0.0, self.params.door_z + 0.5 * self.params.height])
+        centre = self.params.centre
         nodes = []
         for direction, color, intensity, position in lights:
             if position is None:
@@ -316,12 +318,16 @@ class DoorScene:
         return nodes
 
     def set_angle(self, angle: float) -> None:
-        """Pose the leaf and handle at hinge angle ``angle`` [rad] (0 closed)."""
+        """Pose the moving part at joint coordinate ``angle``: a door's hinge angle [rad] (0
+        closed), a slider's displacement [m] (0 at rest)."""
         # The joint's own forward kinematics, as yourdfpy computes it in update_cfg, without
         # the scene-graph bookkeeping that makes update_cfg ten times slower.
         self.angle = float(angle)
-        rotation = trimesh.transformations.rotation_matrix(self.angle, self.joint.axis)
-        pose = self.joint.origin @ rotation
+        if self.joint.type == "prismatic":
+            motion = trimesh.transformations.translation_matrix(self.angle * self.joint.axis)
+        else:
+            motion = trimesh.transformations.rotation_matrix(self.angle, self.joint.axis)
+        pose = self.joint.origin @ motion
         self.scene.set_pose(self.door_node, pose)
         for label, node in (self._segmentation_nodes or {}).items():
             if label != "board":
@@ -336,10 +342,11 @@ class DoorScene:
             parents = self.urdf.scene.graph.transforms.parents
             handle = [n for n in self._groups[moving] if parents[n] == _HANDLE_LINK]
             leaf = [n for n in self._groups[moving] if n not in handle]
-            soups = {
-                "board": self._base_soup,
-                "leaf": _triangle_soup(self.urdf, leaf, moving),
-                "handle": _triangle_soup(self.urdf, handle, moving),
+            parts = {"leaf": leaf, "handle": handle}  # a slider's one moving link is its handle
+            soups = {"board": self._base_soup} | {
+                label: _triangle_soup(self.urdf, nodes, moving)
+                for label, nodes in parts.items()
+                if nodes
             }
             self._segmentation_nodes = {
                 label: self._mask_node(soup) for label, soup in soups.items()
@@ -463,13 +470,13 @@ class DoorRenderer:
                 "rendering needs Mesa's EGL (libegl1, libgl1-mesa-dri) or a GPU driver"
             ) from error
 
-    def scene(self, params: DoorParams, appearance: Appearance | None = None) -> DoorScene:
+    def scene(self, params: Mechanism, appearance: Appearance | None = None) -> DoorScene:
         """The scene of one door, shaded to match this renderer (``appearance``: the dataset's
         fixed look if None)."""
         return DoorScene(params, lit=self.lit, appearance=appearance)
 
     def render(self, scene: DoorScene, angle: float, camera: Camera) -> np.ndarray:
-        """The image (height, width, 3) uint8 of ``scene`` at hinge angle ``angle`` [rad], under
+        """The image (height, width, 3) uint8 of ``scene`` at joint coordinate ``angle``, under
         the scene's current appearance (its shader and its sensor)."""
         if self._offscreen is None:
             raise RenderError("this renderer has been closed")
@@ -519,7 +526,7 @@ class DoorRenderer:
 
     def render_views(
         self,
-        params: DoorParams,
+        params: Mechanism,
         angles,
         cameras: list[Camera],
         appearance: Appearance | Sequence[Appearance] | None = None,
@@ -530,7 +537,7 @@ class DoorRenderer:
 
     def render_view_channels(
         self,
-        params: DoorParams,
+        params: Mechanism,
         angles,
         cameras: list[Camera],
         appearance: Appearance | Sequence[Appearance] | None = None,

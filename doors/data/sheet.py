@@ -1,8 +1,8 @@
 """A contact sheet of a door store (what ``python -m doors.show`` draws).
 
-One row per door: its images side by side (each labelled with its door angle), and above them
-the door's parameters and the rewards of its stored actions next to the optimum's. Only doors of
-complete blocks are shown.
+One row per item: its images side by side (each labelled with its joint coordinate: a door's
+angle, a slider's displacement), and above them its kind, its parameters and the rewards of its
+stored actions next to the optimum's. Only items of complete blocks are shown.
 """
 
 from __future__ import annotations
@@ -44,6 +44,33 @@ def door_caption(
         f"limit {math.degrees(params['opening_limit']):.0f}°, door "
         f"{100 * params['width']:.1f}×{100 * params['height']:.1f} cm"
     )
+    return _with_rewards(kinematics, rewards, optimal_reward, outcomes)
+
+
+def slider_caption(
+    params: dict, rewards: np.ndarray, optimal_reward: float, outcomes: np.ndarray
+) -> str:
+    """:func:`door_caption` of a slider: its track's direction, travel and rest, then rewards."""
+    rest = params["rest_fraction"]
+    kinematics = (
+        f"slider at {math.degrees(params['axis_angle']):.0f}°, travel "
+        f"{100 * params['travel']:.1f} cm, resting "
+        + ("in the middle" if rest == 0.5 else f"at {100 * rest:.0f} % of it")
+    )
+    return _with_rewards(kinematics, rewards, optimal_reward, outcomes)
+
+
+CAPTIONS = {"door": door_caption, "slider": slider_caption}
+"""Each kind's caption, and the unit its images' joint coordinates are labelled in."""
+COORDINATE_LABELS = {
+    "door": lambda q: f"q = {math.degrees(q):.0f}°",
+    "slider": lambda q: f"q = {100 * q:.1f} cm",
+}
+
+
+def _with_rewards(
+    kinematics: str, rewards: np.ndarray, optimal_reward: float, outcomes: np.ndarray
+) -> str:
     shown = " ".join(
         f"{100 * r:.1f}{OUTCOMES[o][0]}" for r, o in zip(rewards, outcomes, strict=True)
     )
@@ -94,11 +121,12 @@ def contact_sheet(
     for row, index in enumerate(doors):
         top = height - gap - row * row_height
         params = json.loads(str(texts[row]))
+        kind = config.kind(index)
         fig.text(
             gap / width,
             (top - 0.02) / height,
-            f"{split} door {index}: "
-            + door_caption(params, rewards[row], float(optimal[row]), outcomes[row]),
+            f"{split} {kind} {index}: "
+            + CAPTIONS[kind](params, rewards[row], float(optimal[row]), outcomes[row]),
             fontsize=7,
             va="top",
             ha="left",
@@ -112,7 +140,7 @@ def contact_sheet(
             ax.imshow(images[row, k], interpolation="nearest")
             ax.set_xticks([])
             ax.set_yticks([])
-            ax.set_xlabel(f"q = {math.degrees(angles[row, k]):.0f}°", fontsize=6, labelpad=1)
+            ax.set_xlabel(COORDINATE_LABELS[kind](float(angles[row, k])), fontsize=6, labelpad=1)
     out = Path(out)
     save_figure(fig, out, dpi=150, bbox_inches=None)
     return out

@@ -34,17 +34,27 @@ from doors import __version__
 from doors.data.cameras import ViewDistribution
 from doors.data.channels import CHANNELS
 from doors.data.keypoints import KEYPOINTS
-from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownPreset
+from doors.errors import DatasetError, GenerateError, InvalidConfig, UnknownMechanism, UnknownPreset
+from doors.mechanism import MECHANISM_CLASSES, MECHANISMS
 from doors.params import PRESETS, DoorParams
+from doors.slider import SLIDER_PRESETS
+from planning.actions import ActionSpace, primitives_for
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """2 added ``outcomes`` and ``test/candidate_outcomes``; 3 added the renderer's keypoint labels
-``keypoints`` and ``keypoint_visible`` (:mod:`doors.data.keypoints`). Older stores must be
-regenerated (``python -m doors.generate ... --overwrite``)."""
+``keypoints`` and ``keypoint_visible`` (:mod:`doors.data.keypoints`); 4 added sliders: the
+``kind`` of each item, the parameters of every kind, and actions of both primitives. A store of
+doors alone is written as version 3, which its arrays are to the byte (:data:`DOORS_ONLY_VERSION`),
+so that it stays what readers of version 3 read. Older stores must be regenerated
+(``python -m doors.generate ... --overwrite``)."""
+DOORS_ONLY_VERSION = 3
+"""The schema version of a store of doors alone."""
+READ_VERSIONS = (DOORS_ONLY_VERSION, SCHEMA_VERSION)
+"""The versions :func:`open_store` reads."""
 SPLITS = ("train", "test")
 PARAM_FIELDS = tuple(f.name for f in dataclasses.fields(DoorParams))
-"""The ``{split}/params/<field>`` arrays: every parameter (``hinge_side`` 0 left, 1 right;
-colours (N, 3) RGB)."""
+"""The ``{split}/params/<field>`` arrays of a store of doors: every parameter (``hinge_side`` 0
+left, 1 right; colours (N, 3) RGB). A store with sliders has :func:`param_fields`."""
 TEST_ARRAYS = (
     "images",
     "actions",
@@ -113,6 +123,10 @@ class GenerateConfig:
     ``images``, always), and on request ``depth`` [m] and ``segmentation`` (arrays of those
     names). A store of images only does not record the field, so its attributes are those of a
     store written before it existed."""
+    mechanisms: tuple[str, ...] = ("door",)
+    """The kinds of its items (``doors.MECHANISMS``): item ``i`` is of kind
+    ``mechanisms[i % len(mechanisms)]``, so a store of doors and sliders holds half of each. A
+    store of doors alone does not record the field (as ``channels``)."""
 
     def __post_init__(self) -> None:
         for name, low in (
@@ -145,16 +159,42 @@ class GenerateConfig:
             )
         # one spelling per set of channels: rgb first, then the others in CHANNELS' order
         object.__setattr__(self, "channels", tuple(c for c in CHANNELS if c in channels))
+        mechanisms = tuple(self.mechanisms)
+        for kind in mechanisms:
+            if kind not in MECHANISMS:
+                raise UnknownMechanism(kind, MECHANISMS)
+        if not mechanisms or len(set(mechanisms)) != len(mechanisms):
+            raise InvalidConfig("mechanisms", f"must name each kind once, got {mechanisms!r}")
+        if "slider" in mechanisms and self.preset not in SLIDER_PRESETS:
+            raise InvalidConfig(
+                "mechanisms", f"preset {self.preset!r} has no slider (sliders: "
+                f"{', '.join(SLIDER_PRESETS)})",
+            )  # fmt: skip
+        object.__setattr__(self, "mechanisms", tuple(k for k in MECHANISMS if k in mechanisms))
         if isinstance(self.views, dict):  # from a stored config
             object.__setattr__(self, "views", ViewDistribution(**_tuples(self.views)))
 
     def n_doors(self, split: str) -> int:
         return self.n if split == "train" else self.n_test
 
+    @property
+    def doors_only(self) -> bool:
+        """Whether every item is a door (the paper's store, schema version 3)."""
+        return self.mechanisms == ("door",)
+
+    def kind(self, index: int) -> str:
+        """The mechanism kind of item ``index`` (of either split)."""
+        return self.mechanisms[index % len(self.mechanisms)]
+
+    def action_space(self) -> ActionSpace:
+        """The space the store's actions are drawn from: each kind's own primitive (arcs alone,
+        three columns, for doors; with sliders, lines too and the ``primitive`` column)."""
+        return ActionSpace(self.preset, primitives=primitives_for(self.mechanisms))
+
     def same_doors(self, other: GenerateConfig) -> bool:
         """Whether a store of ``other`` holds this one's doors, hinge angles, camera poses, actions
         and rewards: every field equal but the look's (:data:`LOOK_FIELDS`)."""
-        mine, theirs = self.to_dict(), other.to_dict()
+        mine, theirs = dataclasses.asdict(self), dataclasses.asdict(other)
         return all(mine[k] == theirs[k] for k in mine if k not in LOOK_FIELDS)
 
     def n_blocks(self, split: str) -> int:
@@ -171,6 +211,8 @@ class GenerateConfig:
         data = json.loads(json.dumps(dataclasses.asdict(self)))
         if self.channels == ("rgb",):
             del data["channels"]
+        if self.doors_only:
+            del data["mechanisms"]
         return data
 
     @classmethod
@@ -184,18 +226,31 @@ def _tuples(data: dict[str, Any]) -> dict[str, Any]:
 
 
 # Arrays ----------------------------------------------------------------------------------------
+def param_fields(mechanisms: tuple[str, ...]) -> tuple[str, ...]:
+    """The ``params/<field>`` columns of a store of these kinds: every kind's fields, in the
+    order of :data:`doors.MECHANISMS` and of each record (a door's alone: :data:`PARAM_FIELDS`).
+    An item's entry of a field its kind lacks is NaN."""
+    names: list[str] = []
+    for kind in mechanisms:
+        names += [
+            f.name for f in dataclasses.fields(MECHANISM_CLASSES[kind]) if f.name not in names
+        ]
+    return tuple(names)
+
+
 def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int, ...], Any]]:
-    """Name -> (shape of one door's entry, dtype) of every per-door array of a split."""
+    """Name -> (shape of one item's entry, dtype) of every per-item array of a split."""
     m, n, res = config.images, config.actions, config.resolution
+    width = config.action_space().width
     specs: dict[str, tuple[tuple[int, ...], Any]] = {
         "images": ((m, res, res, 3), np.uint8),
         "image_angles": ((m,), np.float32),
         "keypoints": ((m, len(KEYPOINTS), 2), np.float32),
         "keypoint_visible": ((m, len(KEYPOINTS)), np.bool_),
-        "actions": ((n, 3), np.float32),
+        "actions": ((n, width), np.float32),
         "rewards": ((n,), np.float32),
         "outcomes": ((n,), np.int8),
-        "optimal_action": ((3,), np.float32),
+        "optimal_action": ((width,), np.float32),
         "optimal_reward": ((), np.float32),
         "params/json": ((), str),
     }
@@ -203,10 +258,12 @@ def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int
         specs["depth"] = ((m, res, res), np.float32)
     if "segmentation" in config.channels:
         specs["segmentation"] = ((m, res, res), np.uint8)
-    for name in PARAM_FIELDS:
+    if not config.doors_only:
+        specs["kind"] = ((), np.int8)
+    for name in param_fields(config.mechanisms):
         specs[f"params/{name}"] = ((3,) if name.endswith("_color") else (), np.float64)
     if split == "test":
-        specs["candidates"] = ((config.candidates, 3), np.float32)
+        specs["candidates"] = ((config.candidates, width), np.float32)
         specs["candidate_rewards"] = ((config.candidates,), np.float32)
         specs["candidate_outcomes"] = ((config.candidates,), np.int8)
     return specs
@@ -238,7 +295,7 @@ def _create_store(path: Path, config: GenerateConfig) -> None:
     root = zarr.open_group(str(path), mode="w", zarr_format=3)
     root.attrs.update(
         {
-            "schema_version": SCHEMA_VERSION,
+            "schema_version": DOORS_ONLY_VERSION if config.doors_only else SCHEMA_VERSION,
             "config": config.to_dict(),
             "seed": config.seed,
             "package_version": __version__,
@@ -290,7 +347,7 @@ def open_store(path: str | os.PathLike, mode: str = "r") -> zarr.Group:
     except (FileNotFoundError, ValueError, TypeError, zarr.errors.BaseZarrError) as err:
         raise DatasetError(f"{path} is not a zarr door store ({err})") from err
     version = root.attrs.get("schema_version")
-    if version != SCHEMA_VERSION:
+    if version not in READ_VERSIONS:
         older = isinstance(version, int) and version < SCHEMA_VERSION
         remedy = (
             f"regenerate it: python -m doors.generate --out {path} --overwrite ..."
@@ -298,7 +355,8 @@ def open_store(path: str | os.PathLike, mode: str = "r") -> zarr.Group:
             else "read it with the newer ssnp-doors that wrote it"
         )
         raise DatasetError(
-            f"{path} has schema_version {version!r}, this ssnp-doors reads {SCHEMA_VERSION} "
+            f"{path} has schema_version {version!r}, this ssnp-doors reads "
+            f"{' and '.join(map(str, READ_VERSIONS))} "
             f"({'an older' if older else 'a newer'} store format); {remedy}"
         )
     return root

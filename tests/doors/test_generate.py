@@ -19,7 +19,13 @@ import planning
 from doors import DoorParams, __version__
 from doors.data.generation import generate, generate_block
 from doors.data.keypoints import KEYPOINTS
-from doors.data.store import PARAM_FIELDS, SCHEMA_VERSION, GenerateConfig, array_specs, read_config
+from doors.data.store import (
+    DOORS_ONLY_VERSION,
+    PARAM_FIELDS,
+    GenerateConfig,
+    array_specs,
+    read_config,
+)
 from doors.errors import GenerateError, InvalidConfig
 from doors.generate import main
 
@@ -43,7 +49,7 @@ def assert_same_store(a: Path, b: Path) -> None:
 
 def test_schema_and_attributes(rendered_config, rendered_store):
     root = zarr.open_group(str(rendered_store), mode="r")
-    assert root.attrs["schema_version"] == SCHEMA_VERSION == 3
+    assert root.attrs["schema_version"] == DOORS_ONLY_VERSION == 3  # doors alone: as before sliders
     assert root.attrs["config"] == rendered_config.to_dict()
     assert GenerateConfig.from_dict(root.attrs["config"]) == rendered_config
     assert root.attrs["seed"] == 7 and root.attrs["block_size"] == 2
@@ -161,7 +167,7 @@ def test_varied_appearance_changes_the_images_and_moves_the_keypoints_with_the_c
     # the labels are the jittered camera's: off the fixed ones by at most the jitter's few pixels
     shift = np.abs(a["keypoints"] - fixed["keypoints"])
     assert 0.0 < np.median(shift) < 0.15 * rendered_config.resolution
-    params, angles, cameras = gen._door_views(varied, gen.door_streams(7, "train", 1))
+    params, angles, cameras = gen.door_views(varied, "train", 1)
     keypoints, _ = view_keypoints(params, angles, cameras, rendered_config.resolution)
     np.testing.assert_allclose(a["keypoints"][1], keypoints, atol=1e-4)
     np.testing.assert_array_equal(generate_block(varied, "train", 1, 2)["images"], a["images"][1:2])
@@ -340,6 +346,8 @@ def test_overwrite_replaces_and_resume_checks_the_config(rendered_config, render
         (["--workers", "many"], "--workers"),
         (["--block-size", "0"], "--block-size"),
         (["--resume", "--overwrite"], "--overwrite"),
+        (["--mechanisms", "lever"], "--mechanisms"),
+        (["--mechanisms", "slider", "slider"], "--mechanisms"),
     ],
 )
 def test_bad_arguments_are_one_line_errors(args, flag, tmp_path, capsys):
@@ -431,3 +439,114 @@ def test_every_generate_config_field_but_the_views_is_a_flag_that_sets_it(tmp_pa
         shading="lit",
     )
     assert seen["config"] == expected
+
+
+# Sliders ---------------------------------------------------------------------------------------
+MIXED = {"n": 6, "n_test": 4, "images": 2, "actions": 4, "candidates": 5, "resolution": 24}
+
+
+def mixed_config(**changes) -> GenerateConfig:
+    return GenerateConfig(**{**MIXED, "block_size": 2, "mechanisms": ("door", "slider"), **changes})
+
+
+@pytest.fixture(scope="module")
+def mixed_store(tmp_path_factory):
+    path = tmp_path_factory.mktemp("mixed") / "store"
+    generate(path, mixed_config(), workers=1, progress=False)
+    return path
+
+
+def test_a_mixed_store_alternates_the_kinds_and_holds_each_ones_parameters(mixed_store):
+    from doors import MECHANISMS, SliderParams
+    from doors.data.keypoints import SLIDER_KEYPOINTS, slider_points
+    from doors.data.store import SCHEMA_VERSION, param_fields
+
+    root = zarr.open_group(str(mixed_store), mode="r")
+    assert root.attrs["schema_version"] == SCHEMA_VERSION == 4
+    assert root.attrs["config"]["mechanisms"] == ["door", "slider"]
+    config = read_config(root)
+    for split in ("train", "test"):
+        kinds = root[f"{split}/kind"][:]
+        expected = [MECHANISMS.index(config.kind(i)) for i in range(config.n_doors(split))]
+        assert kinds.tolist() == expected == [0, 1] * (len(kinds) // 2)
+        actions = root[f"{split}/actions"][:]
+        assert actions.shape[-1] == 4 and set(np.unique(actions[..., 3])) == {0.0, 1.0}
+        texts = root[f"{split}/params/json"][:]
+        for index, text in enumerate(texts):
+            data = json.loads(str(text))
+            kind = config.kind(index)
+            assert ("travel" in data) == (kind == "slider")
+            for name in param_fields(config.mechanisms):
+                value = np.asarray(root[f"{split}/params/{name}"][index])
+                assert np.all(np.isnan(value)) == (name not in data), (kind, name)
+    # a slider's labels: its rewards, optimum and keypoints are the simulator's
+    slider = SliderParams.from_dict(json.loads(str(root["test/params/json"][1])))
+    optimal = root["test/optimal_action"][1]
+    np.testing.assert_allclose(optimal, planning.optimal_action(slider), rtol=1e-6, atol=1e-7)
+    assert root["test/optimal_reward"][1] == pytest.approx(slider.reach, rel=1e-5)
+    candidates = root["test/candidates"][1].astype(np.float64)
+    np.testing.assert_allclose(
+        root["test/candidate_rewards"][1], planning.rewards(slider, candidates), rtol=1e-5,
+        atol=1e-7,
+    )  # fmt: skip
+    params, angles, cameras = gen.door_views(config, "test", 1)
+    assert params == slider and np.all((slider.lower <= angles) & (angles <= slider.upper))
+    world = slider_points(slider, float(angles[0]))
+    np.testing.assert_allclose(
+        root["test/keypoints"][1, 0], cameras[0].project(world, 24, 24), atol=1e-3
+    )
+    assert SLIDER_KEYPOINTS[-1] == KEYPOINTS[-1] == "handle"
+
+
+def test_a_mixed_store_is_the_same_with_two_workers_and_after_a_resume(mixed_store, tmp_path):
+    generate(tmp_path / "two", mixed_config(), workers=2, progress=False)
+    assert_same_store(mixed_store, tmp_path / "two")
+    partial = generate(
+        tmp_path / "resumed", mixed_config(), workers=1, max_blocks=2, progress=False
+    )
+    assert partial.remaining_blocks > 0
+    generate(tmp_path / "resumed", mixed_config(), workers=1, resume=True, progress=False)
+    assert_same_store(mixed_store, tmp_path / "resumed")
+    with pytest.raises(GenerateError, match="mechanisms"):
+        generate(tmp_path / "resumed", mixed_config(mechanisms=("door",)), resume=True)
+
+
+def test_a_mixed_stores_doors_are_the_door_stores_and_a_slider_store_holds_lines(mixed_store):
+    doors_only = GenerateConfig(**MIXED, block_size=2)
+    for index in (0, 2):
+        mixed_door, door = (
+            gen.door_views(mixed_config(), "train", index),
+            gen.door_views(doors_only, "train", index),
+        )
+        assert mixed_door[0] == door[0]
+        np.testing.assert_array_equal(mixed_door[1], door[1])
+    sliders = generate_block(mixed_config(mechanisms=("slider",)), "train", 0, 2)
+    assert sliders["actions"].shape == (2, 4, 4) and np.all(sliders["actions"][..., 3] == 1)
+    assert "kind" in sliders and np.all(sliders["kind"] == 1)
+
+
+def test_the_mechanisms_need_a_slider_preset_and_name_each_kind_once():
+    from doors.errors import UnknownMechanism
+
+    with pytest.raises(UnknownMechanism, match="lever"):
+        mixed_config(mechanisms=("door", "lever"))
+    with pytest.raises(InvalidConfig, match="each kind once"):
+        mixed_config(mechanisms=())
+    assert mixed_config(mechanisms=("slider", "door")).mechanisms == ("door", "slider")
+    assert "mechanisms" not in GenerateConfig().to_dict()  # a door store's config is unchanged
+
+
+def test_inspect_reports_each_kind_and_show_draws_sliders(mixed_store, tmp_path):
+    from doors.data.inspection import format_report, inspect_store
+    from doors.data.sheet import contact_sheet
+
+    report = inspect_store(mixed_store, verify=True)
+    assert report["whole"]
+    kinds = report["splits"]["train"]["kinds"]
+    assert {kind: part["items"] for kind, part in kinds.items()} == {"door": 3, "slider": 3}
+    assert "travel" in kinds["slider"]["params"] and "travel" not in kinds["door"]["params"]
+    assert kinds["slider"]["optimal_action"]["radius"]["max"] == 0.0
+    text = format_report(report)
+    assert "[slider] 3 items" in text and "[door] 3 items" in text
+    out = contact_sheet(mixed_store, "train", 2, tmp_path / "sheet.png")
+    assert out.stat().st_size > 1000

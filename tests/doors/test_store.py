@@ -11,6 +11,7 @@ from _tiny_store import write_splits, write_store
 
 from doors.data.inspection import inspect_store
 from doors.data.store import (
+    DOORS_ONLY_VERSION,
     SCHEMA_VERSION,
     GenerateConfig,
     open_store,
@@ -50,20 +51,20 @@ def test_open_store_names_what_is_wrong(store, tmp_path):
             with pytest.raises(DatasetError, match=f"schema_version {SCHEMA_VERSION + 1}"):
                 reader(store)
     finally:
-        zarr.open_group(str(store), mode="r+").attrs["schema_version"] = SCHEMA_VERSION
+        zarr.open_group(str(store), mode="r+").attrs["schema_version"] = DOORS_ONLY_VERSION
 
 
 def test_a_store_of_another_schema_version_says_what_to_do(store):
     root = zarr.open_group(str(store), mode="r+")
     try:
-        root.attrs["schema_version"] = SCHEMA_VERSION - 1
+        root.attrs["schema_version"] = DOORS_ONLY_VERSION - 1
         with pytest.raises(DatasetError, match=r"older store format\); regenerate it"):
             open_store(store)
         root.attrs["schema_version"] = SCHEMA_VERSION + 1
         with pytest.raises(DatasetError, match="a newer store format"):
             open_store(store)
     finally:
-        root.attrs["schema_version"] = SCHEMA_VERSION
+        root.attrs["schema_version"] = DOORS_ONLY_VERSION
 
 
 def test_the_writer_refuses_arrays_the_schema_does_not_have(tmp_path):
@@ -113,6 +114,7 @@ def test_same_doors_ignores_the_look_and_nothing_else():
         assert base.same_doors(look) and look.same_doors(base)
     changed = {"n": 11, "n_test": 3, "images": 3, "actions": 4, "candidates": 5, "seed": 1}
     changed |= {"resolution": 32, "preset": "cabinet", "block_size": 5}
+    changed |= {"mechanisms": ("door", "slider")}
     for name, value in changed.items():
         assert not base.same_doors(replace(base, **{name: value})), name
     # every field is either a look field or one that decides the doors

@@ -247,7 +247,9 @@ def test_the_wrong_primitive_mostly_jams_or_slips_and_earns_little(preset):
     assert np.isin(door_codes[line], list(failed)).mean() > 0.95
     assert np.isin(slider_codes[~line], list(failed)).mean() > 0.95
     assert on_door[line].max() < 0.05 * rewards(door, optimal_action(door)[None])[0]
-    assert on_slider[~line].max() < 0.2 * slider.reach
+    # An arc leaves the board's plane, but may drag a slider a little before it slips.
+    assert on_slider[~line].mean() < 0.05 * slider.reach
+    assert on_slider[~line].max() < 0.5 * slider.reach
 
 
 def test_mixed_rewards_equal_each_primitive_alone_and_the_rollouts():
