@@ -251,6 +251,9 @@ def build_parser() -> ArgumentParser:
     parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
     parser.add_argument("--skip-generator", action="store_true")
     parser.add_argument(
+        "--generator-only", action="store_true", help="time the whole generator part alone"
+    )
+    parser.add_argument(
         "--appearances",
         default="fixed",
         help="comma-separated looks (GenerateConfig.appearance) of the generator part, each "
@@ -288,17 +291,18 @@ def main(argv: list[str] | None = None) -> int:
         f"load average {os.getloadavg()[0]:.2f} at start; {config.resolution}x"
         f"{config.resolution}, {config.images} images per door"
     )
-    print_render_options(config)
-    print_rendering(config, args.doors, counts)
-    if args.picture:
-        write_picture(config, Path(args.picture))
-        print(f"\n(pictures of both renderers' images: {args.picture})")
-    block, digest = bench_digest(config)
-    print(
-        f"\nBlock digest (doors.data.integrity): {1000 * digest:.1f} ms per "
-        f"{config.block_size}-door block against {block:.2f} s to generate it: "
-        f"{100 * digest / block:.2f} %"
-    )
+    if not args.generator_only:
+        print_render_options(config)
+        print_rendering(config, args.doors, counts)
+        if args.picture:
+            write_picture(config, Path(args.picture))
+            print(f"\n(pictures of both renderers' images: {args.picture})")
+        block, digest = bench_digest(config)
+        print(
+            f"\nBlock digest (doors.data.integrity): {1000 * digest:.1f} ms per "
+            f"{config.block_size}-door block against {block:.2f} s to generate it: "
+            f"{100 * digest / block:.2f} %"
+        )
     if not args.skip_generator:
         print_generator(config, counts, variants)
         print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
