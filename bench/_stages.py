@@ -67,6 +67,8 @@ class Sizes:
     """Epochs of SSNP training and of NS pretraining (NS finetuning: 5×, as by default)."""
     learning_repeats: int
     """Training steps timed by ``bench.bench_training`` (``predict`` calls: ten times as many)."""
+    env_doors: int = 1000
+    """Doors of the native vector env whose tries are timed (``bench.bench_env``)."""
 
 
 QUICK = Sizes(
@@ -82,6 +84,7 @@ QUICK = Sizes(
     train_doors=200,
     train_epochs=2,
     learning_repeats=10,
+    env_doors=256,
 )
 FULL = Sizes(
     repeats=5,
@@ -110,6 +113,7 @@ TINY = Sizes(
     train_doors=4,
     train_epochs=1,
     learning_repeats=1,
+    env_doors=2,
 )
 """For the smoke test: every code path, no meaningful figure."""
 
@@ -513,6 +517,30 @@ def _generate_in_child(path: str, config: dict) -> None:
     write_store(path, GenerateConfig.from_dict(config), workers=1, overwrite=True, progress=False)
 
 
+def _env_in_child(n_envs: int, steps: int, resets: int) -> dict:
+    """``bench.bench_env``'s figures, in a child (it renders)."""
+    module = importlib.import_module("bench.bench_env")
+    reset, render = module.reset_seconds(resets)
+    return {"tries": module.tries_per_second(n_envs, steps), "reset": reset, "render": render}
+
+
+def env(sizes: Sizes, workdir: Path) -> list[Figure]:
+    """The gymnasium environments (``bench.bench_env``): the native vector env's tries per
+    CPU-second with the analytic model, and a reset's cost against the store's rendering of the
+    same door, in one fresh process."""
+    _require("doors.env")
+    run = in_fresh_process(_env_in_child, sizes.env_doors, 10, max(2, sizes.render_doors))
+    value = run.value
+    return [
+        Figure("native vector env: tries per CPU-second", value["tries"], "1/s",
+               f"{sizes.env_doors} BusyBox doors, 10 steps of actions uniform in the box, "
+               "resets not counted; target 20,000"),
+        Figure("one reset (10 views)", 1000 * value["reset"], "ms"),
+        Figure("reset / the store's rendering of the same door", value["reset"] / value["render"],
+               "×", "same process and GL context; target 1.5"),
+    ]  # fmt: skip
+
+
 STAGES: dict[str, tuple[str, Callable[[Sizes, Path], list[Figure]]]] = {
     "urdf": ("URDF generation", urdf),
     "kinematics": ("Pinocchio forward kinematics", kinematics),
@@ -520,6 +548,7 @@ STAGES: dict[str, tuple[str, Callable[[Sizes, Path], list[Figure]]]] = {
     "render": ("Rendering", render),
     "generate": ("Dataset generation end to end", generate),
     "training": ("Training and prediction", training),
+    "env": ("The gymnasium environments", env),
 }
 """Stage name -> (title, function), in pipeline order."""
 

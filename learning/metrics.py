@@ -13,15 +13,10 @@ from typing import Any
 import numpy as np
 
 from learning.errors import EvaluationError
+from planning.regret import regret_against  # noqa: F401  (its home is planning; read here too)
 
 CI_Z = 1.96
 """Normal quantile of a two-sided 95 % confidence interval."""
-
-
-def regret_against(optimum: np.ndarray, reward: np.ndarray) -> np.ndarray:
-    """``(r* - r) / r*`` elementwise, 0 where the optimum ``r*`` is not positive (every choice
-    is then optimal); negative where ``r`` beats ``r*``."""
-    return np.where(optimum > 0, (optimum - reward) / np.where(optimum > 0, optimum, 1.0), 0.0)
 
 
 def regret(

@@ -94,7 +94,7 @@ class ActionSpace:
                 f"primitives must be distinct names among {', '.join(PRIMITIVES)}, got {primitives}"
             )
         object.__setattr__(self, "primitives", tuple(p for p in PRIMITIVES if p in primitives))
-        bounds = self._bounds()
+        bounds = self.primitive_bounds()
         low = np.min([low for _, low, _ in bounds], axis=0)
         high = np.max([high for _, _, high in bounds], axis=0)
         if self.width > ARC_COLUMNS:
@@ -161,7 +161,7 @@ class ActionSpace:
                     f"({', '.join(self.primitives)})"
                 )
             codes = a[..., 3].astype(np.int64)
-        for code, low, high in self._bounds():
+        for code, low, high in self.primitive_bounds():
             rows = codes == code
             tol = 1e-6 * np.maximum(1.0, np.abs(high))
             for i, name in enumerate(("psi", "radius", "goal")):
@@ -174,7 +174,7 @@ class ActionSpace:
                     )
         return a
 
-    def _bounds(self) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    def primitive_bounds(self) -> list[tuple[int, np.ndarray, np.ndarray]]:
         """(code, low (3,), high (3,)) of each primitive's ``psi, radius, goal``."""
         bounds = []
         if "arc" in self.primitives:
@@ -241,7 +241,7 @@ class ActionSpace:
         a = self.validate(actions)
         codes = self.primitive_codes(a)
         scaled = np.zeros(a.shape[:-1] + (2,))
-        for code, low, high in self._bounds():
+        for code, low, high in self.primitive_bounds():
             rows = codes == code
             span = np.where(high[1:] > low[1:], high[1:] - low[1:], 1.0)
             values = 2.0 * (a[..., 1:3][rows] - low[1:]) / span - 1.0

@@ -30,7 +30,9 @@ held), slips past the grasp tolerance, jams when a step leaves the friction cone
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
@@ -120,13 +122,15 @@ class HandleCircle:
 
     @property
     def frame(self) -> np.ndarray:
-        """(3, 3) rows ``e1, e2, axis``: world vectors to circle coordinates."""
-        return np.stack([self.e1, self.e2, self.axis])
+        """(3, 3) rows ``e1, e2, axis``: world vectors to circle coordinates ((N, 3, 3) for
+        stacked circles)."""
+        return np.stack([self.e1, self.e2, self.axis], axis=-2)
 
     def position(self, q: np.ndarray | float) -> np.ndarray:
-        """Grasp point at ``q``, shape ``q.shape + (3,)`` [m]."""
+        """Grasp point at ``q``, shape ``q.shape + (3,)`` [m] (stacked circles: ``q`` (N,))."""
         q = np.asarray(q, dtype=np.float64)[..., None]
-        return self.centre + self.radius * (np.cos(q) * self.e1 + np.sin(q) * self.e2)
+        radius = np.asarray(self.radius)[..., None]
+        return self.centre + radius * (np.cos(q) * self.e1 + np.sin(q) * self.e2)
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """d position / dq, shape ``q.shape + (3,)`` [m/rad]."""
@@ -146,12 +150,16 @@ class HandleCircle:
         """The model on gripper paths given in the circle's frame: coordinates along ``e1``,
         ``e2`` and ``axis`` from its centre, each (N, T) [m]."""
         n, steps = u.shape
+        # Per-path columns: one value for every path, or each its own (stacked circles).
+        lower, upper, radius = (
+            np.reshape(v, (-1, 1)) for v in (self.lower, self.upper, self.radius)
+        )
         demanded = np.arctan2(w, u)
-        demanded[:, 0] = self.lower  # the door starts closed
+        demanded[:, 0] = lower[:, 0]  # the door starts closed
         demanded = np.maximum.accumulate(demanded, axis=1)
-        q = np.clip(demanded, self.lower, self.upper)
+        q = np.clip(demanded, lower, upper)
         cos_q, sin_q = np.cos(q), np.sin(q)
-        separation = np.sqrt((u - self.radius * cos_q) ** 2 + (w - self.radius * sin_q) ** 2 + z**2)
+        separation = np.sqrt((u - radius * cos_q) ** 2 + (w - radius * sin_q) ** 2 + z**2)
         # Direction cosine of step k (sample k-1 -> k) with the feasible direction at q_{k-1}.
         du, dw = np.diff(u, axis=1), np.diff(w, axis=1)
         length = np.sqrt(du**2 + dw**2 + np.diff(z, axis=1) ** 2)
@@ -162,9 +170,9 @@ class HandleCircle:
         tests = (
             (separation > model.grasp_tolerance, separation, model.grasp_tolerance),
             (cosine < model.jam_cosine, cosine, model.jam_cosine),
-            (demanded > self.upper + _LIMIT_SLACK, demanded, self.upper),
+            (demanded > upper + _LIMIT_SLACK, demanded, upper[:, 0]),
         )
-        return _first_event(tests, q, self.upper)
+        return _first_event(tests, q, upper[:, 0])
 
 
 @dataclass(frozen=True)
@@ -218,8 +226,9 @@ class HandleTrack:
 
     @property
     def frame(self) -> np.ndarray:
-        """(3, 3) rows ``axis, across, normal``: world vectors to track coordinates."""
-        return np.stack([self.axis, self.across, self.normal])
+        """(3, 3) rows ``axis, across, normal``: world vectors to track coordinates ((N, 3, 3)
+        for stacked tracks)."""
+        return np.stack([self.axis, self.across, self.normal], axis=-2)
 
     def position(self, q: np.ndarray | float) -> np.ndarray:
         """Grasp point at ``q``, shape ``q.shape + (3,)`` [m]."""
@@ -242,18 +251,19 @@ class HandleTrack:
         with the axis (either way) wider than the friction cone's; the limit is either end.
         """
         n, steps = s.shape
+        lower, upper = (np.reshape(v, (-1, 1)) for v in (self.lower, self.upper))
         demanded = s.copy()
         demanded[:, 0] = 0.0  # the handle starts at rest
-        q = np.clip(demanded, self.lower, self.upper)
+        q = np.clip(demanded, lower, upper)
         separation = np.sqrt((s - q) ** 2 + t**2 + y**2)
         ds = np.diff(s, axis=1)
         length = np.sqrt(ds**2 + np.diff(t, axis=1) ** 2 + np.diff(y, axis=1) ** 2)
         cosine = np.ones((n, steps))
         np.divide(np.abs(ds), length, out=cosine[:, 1:], where=length > _MIN_STEP)
-        excess = np.maximum(demanded - self.upper, self.lower - demanded)
+        excess = np.maximum(demanded - upper, lower - demanded)
         beyond = excess > _LIMIT_SLACK
         k = np.argmax(beyond, axis=1)
-        limit_stop = np.where(demanded[np.arange(n), k] > self.upper, self.upper, self.lower)
+        limit_stop = np.where(demanded[np.arange(n), k] > upper[:, 0], upper[:, 0], lower[:, 0])
         tests = (
             (separation > model.grasp_tolerance, separation, model.grasp_tolerance),
             (cosine < model.jam_cosine, cosine, model.jam_cosine),
@@ -266,6 +276,23 @@ Handle = HandleCircle | HandleTrack
 """The grasp point's path of either mechanism: a door's circle or a slider's track."""
 
 
+def stack_handles(handles: list[Handle]) -> Handle:
+    """Handles of one kind as one whose every field has a leading axis, one row per handle: it
+    runs :meth:`~HandleCircle.contact` on one path per handle at once (``planning.rollout``'s
+    :func:`~planning.rollout.batch_rewards`)."""
+    kind = type(handles[0])
+    if any(type(h) is not kind for h in handles):
+        raise ContactError("stacked handles must all be circles or all be tracks")
+    fields = [f.name for f in dataclasses.fields(kind)]
+    stacked = (np.stack([np.asarray(getattr(h, name)) for h in handles]) for name in fields)
+    return cast(Any, kind)(*stacked)
+
+
+def take_handles(handle: Handle, index: np.ndarray) -> Handle:
+    """The rows ``index`` of stacked handles."""
+    return type(handle)(*(getattr(handle, f.name)[index] for f in dataclasses.fields(handle)))
+
+
 def simulate(handle: Handle, gripper: np.ndarray, model: ContactModel) -> Contact:
     """Run the model on gripper paths (N, T, 3) [m] (world frame) that start at the grasp point."""
     local = (gripper - handle.origin) @ handle.frame.T
@@ -273,7 +300,7 @@ def simulate(handle: Handle, gripper: np.ndarray, model: ContactModel) -> Contac
 
 
 def _first_event(
-    tests: tuple[tuple[np.ndarray, np.ndarray, float], ...],
+    tests: tuple[tuple[np.ndarray, np.ndarray, float | np.ndarray], ...],
     q: np.ndarray,
     limit_stop: np.ndarray | float,
 ) -> Contact:

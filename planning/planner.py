@@ -199,17 +199,27 @@ class Arcs(_Batch):
         return np.stack(self.components(phi), axis=-1)
 
     def in_frame(self, origin: np.ndarray, rotation: np.ndarray) -> Arcs:
-        """The same arcs in the frame at ``origin`` (3,) with the rows of ``rotation`` as axes."""
+        """The same arcs in the frame at ``origin`` (3,) with the rows of ``rotation`` (3, 3) as
+        axes; or each arc in its own frame: ``origin`` (N, 3), ``rotation`` (N, 3, 3)."""
         return Arcs(
-            (self.centre - origin) @ rotation.T,
-            self.radial @ rotation.T,
-            self.tangent @ rotation.T,
-            self.axis @ rotation.T,
+            rotate(self.centre - origin, rotation),
+            rotate(self.radial, rotation),
+            rotate(self.tangent, rotation),
+            rotate(self.axis, rotation),
         )
 
 
+def rotate(vectors: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """``vectors`` (N, 3) in the frame whose axes are the rows of ``rotation``: one frame (3, 3),
+    or one per vector (N, 3, 3)."""
+    if rotation.ndim == 2:
+        return vectors @ rotation.T
+    return np.einsum("nij,nj->ni", rotation, vectors)
+
+
 def arcs(actions: np.ndarray, grasp_point: np.ndarray, handle_base: np.ndarray) -> Arcs:
-    """The arcs of ``actions`` (N, 3) from a grasp point (3,) standing off its base (3,) [m].
+    """The arcs of ``actions`` (N, 3) from a grasp point (3,) standing off its base (3,) [m]
+    (or each from its own, (N, 3) each).
 
     The base is on the door plane, so ``radial = -radius d + (grasp_point - handle_base)`` is
     perpendicular to ``omega``, and ``radial`` turns rigidly: the standoff is carried along.
@@ -245,13 +255,14 @@ class Lines(_Batch):
         return np.stack(self.components(s), axis=-1)
 
     def in_frame(self, origin: np.ndarray, rotation: np.ndarray) -> Lines:
-        """The same lines in the frame at ``origin`` (3,) with the rows of ``rotation`` as axes."""
-        return Lines((self.start - origin) @ rotation.T, self.direction @ rotation.T)
+        """The same lines in the frame at ``origin`` with the rows of ``rotation`` as axes (one
+        frame, or one per line, as :meth:`Arcs.in_frame`)."""
+        return Lines(rotate(self.start - origin, rotation), rotate(self.direction, rotation))
 
 
 def lines(actions: np.ndarray, grasp_point: np.ndarray) -> Lines:
-    """The lines of ``actions`` (N, >= 1) from a grasp point (3,): along ``(cos psi, 0, sin psi)``
-    [m], where ``psi`` is the actions' first column."""
+    """The lines of ``actions`` (N, >= 1) from a grasp point (3,) (or each from its own, (N, 3)):
+    along ``(cos psi, 0, sin psi)`` [m], where ``psi`` is the actions' first column."""
     psi = actions[:, 0]
     direction = np.stack([np.cos(psi), np.zeros_like(psi), np.sin(psi)], axis=-1)
     return Lines(np.broadcast_to(grasp_point, direction.shape).copy(), direction)

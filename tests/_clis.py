@@ -21,6 +21,7 @@ CLIS = {
     "bench.renderers": ([], "data", "torch", "learning"),
     "bench.bench_generate": ([], "sim", "zarr", "data"),
     "bench.bench_rewards": ([], "core", "pinocchio", "sim"),
+    "bench.bench_env": ([], "data", "gymnasium", "gym"),
     "bench.bench_training": ([], "data", "torch", "learning"),
     "bench.probe_encoders": ([], "data", "torch", "learning"),
     "bench.grid_schedule": ([], "data", "torch", "learning"),
@@ -29,5 +30,8 @@ CLIS = {
     "bench.grid_projection": ([], "data", "torch", "learning"),
 }
 
-HEAVY = ("pinocchio", "ruckig", "torch", "pyrender", "trimesh", "yourdfpy", "zarr", "matplotlib")
+HEAVY = (
+    "pinocchio", "ruckig", "torch", "pyrender", "trimesh", "yourdfpy", "zarr", "matplotlib",
+    "gymnasium",
+)  # fmt: skip
 """Modules of the extras, none of which the core install may bring."""

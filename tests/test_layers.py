@@ -31,7 +31,7 @@ BELOW = {
     BENCH: {LIBRARY, PLANNING, PIPELINE, LEARNING},
 }
 """Each layer and the layers it may import besides its own: those below it."""
-PIPELINE_MODULES = ("doors.data", "doors.generate", "doors.inspect", "doors.show")
+PIPELINE_MODULES = ("doors.data", "doors.env", "doors.generate", "doors.inspect", "doors.show")
 """The pipeline's modules in ``doors``: the subpackage, and the CLIs that keep their names."""
 
 

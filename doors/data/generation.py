@@ -128,7 +128,7 @@ def _generate_door(
 ) -> dict[str, Any]:
     """One item's entries of every array of :func:`array_specs`."""
     streams = door_streams(config.seed, split, index)
-    params, angles, cameras = _door_views(config, index, streams)
+    params, angles, cameras, views = render_door(config, split, index, renderer)
     actions = space.sample(streams["actions"], config.actions)
     optimal = planning.optimal_action(params)
     if len(optimal) < space.width:  # a door's arc, in the layout of both primitives
@@ -144,9 +144,6 @@ def _generate_door(
     rewards = rewards.astype(np.float32)
     n = config.actions
     keypoints, visible = view_keypoints(params, angles, cameras, config.resolution)
-    views = renderer.render_view_channels(
-        params, angles, cameras, _appearance(config, streams, params, cameras), config.channels
-    )
     door: dict[str, Any] = {
         "images": views.pop("rgb"),
         **views,  # depth and segmentation, where the store asks for them
@@ -174,6 +171,19 @@ def _generate_door(
         door["candidate_rewards"] = rewards[n + 1 :]
         door["candidate_outcomes"] = outcomes[n + 1 :]
     return door
+
+
+def render_door(
+    config: GenerateConfig, split: str, index: int, renderer: DoorRenderer
+) -> tuple[Mechanism, np.ndarray, list[Camera], dict[str, np.ndarray]]:
+    """One item's parameters, its images' joint coordinates and cameras (:func:`door_views`),
+    and its views rendered by ``renderer``: channel -> (m, ...) array, the channels of
+    ``config.channels`` (``rgb`` the images), in its look, exactly as the store holds them."""
+    streams = door_streams(config.seed, split, index)
+    params, angles, cameras = _door_views(config, index, streams)
+    look = _appearance(config, streams, params, cameras)
+    views = renderer.render_view_channels(params, angles, cameras, look, config.channels)
+    return params, angles, cameras, views
 
 
 def _appearance(config: GenerateConfig, streams: dict[str, np.random.Generator], params, cameras):

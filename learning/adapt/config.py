@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from learning.errors import ConfigError
 from learning.residual_gp import Kernel
 from planning.executors import EXECUTORS
+from planning.regret import OPENED_REGRET, TRY_CAP
 
 STRATEGIES = ("greedy", "ucb", "thompson", "random")
 DEFAULT_STRATEGY = "ucb"
@@ -30,9 +31,9 @@ class AdaptConfig:
 
     steps: int = 10
     """Interactions per door reported step by step (the paper's x = 0..10)."""
-    cap: int = 100
+    cap: int = TRY_CAP
     """Attempts after which a door counts as unsolved, at this value (Moses et al. 2020)."""
-    threshold: float = 0.05
+    threshold: float = OPENED_REGRET
     """Regret below which an interaction counts as a success (Moses et al. 2020)."""
     candidates: int = 100
     """Fresh random candidate actions each strategy chooses from at each interaction."""

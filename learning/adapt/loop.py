@@ -36,6 +36,10 @@ with needs_extra(__name__, "learning"):  # torch, tqdm: a library import names t
     from learning.predictor import derive_seed
     from learning.residual_gp import Kernel, ResidualGP
 
+STEP_SEED = 1_000_003
+"""Step ``t`` of a deployment of seed ``s`` seeds its Thompson draws with ``s * STEP_SEED + t``
+(each door's own derived from it, ``learning.predictor.derive_seed``)."""
+
 Simulator = Callable[[Any, np.ndarray], np.ndarray]
 """``simulate(params, actions (k, 3)) -> rewards (k,)`` [m] of one door."""
 Sampler = Callable[[np.random.Generator, int], np.ndarray]
@@ -169,7 +173,7 @@ def run_episodes(
         if len(active) == 0:
             break
         candidates = _step_candidates(sample_candidates, seed, t, n, config.candidates)
-        step_seed = seed * 1_000_003 + t
+        step_seed = seed * STEP_SEED + t
         choice = _choose_active(
             strategy,
             model,

@@ -10,13 +10,24 @@ what the contact model gives it (mostly a jam or a slip).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 import doors
 from planning.actions import ARC, LINE, ActionSpace
-from planning.contact import OUTCOMES, ContactModel, Handle, HandleCircle, HandleTrack, simulate
+from planning.contact import (
+    OUTCOMES,
+    ContactModel,
+    Handle,
+    HandleCircle,
+    HandleTrack,
+    simulate,
+    stack_handles,
+    take_handles,
+)
+from planning.errors import ActionError, PlanningError
 from planning.planner import (
     DOOR_NORMAL,
     ArcProfiles,
@@ -158,6 +169,101 @@ def rewards(
     q_final, codes = setup.final_states(actions)
     reward = setup.displacement(q_final)
     return (reward, codes) if outcomes else reward
+
+
+@dataclass(frozen=True)
+class SetupBatch:
+    """Many mechanisms' setups, their handles stacked, to execute one action on each at once
+    (:meth:`rewards`). Build it once for a set of mechanisms (``SetupBatch.of``) and reuse it:
+    stacking costs about what one step of a thousand mechanisms does."""
+
+    setups: tuple[Setup, ...]
+    tracks: np.ndarray
+    """(N,) whether each mechanism is a slider (its handle a track)."""
+    row: np.ndarray
+    """(N,) each mechanism's row in the stack of its kind's handles."""
+    stacks: dict[bool, Handle]
+    """Slider or not -> the handles of that kind, stacked (``planning.contact.stack_handles``)."""
+    grasp_point: np.ndarray
+    """(N, 3) [m]."""
+    handle_base: np.ndarray
+    """(N, 3) [m]."""
+
+    @classmethod
+    def of(cls, setups: Sequence[Setup]) -> SetupBatch:
+        """The batch of ``setups``, which must share their action space, gripper limits and
+        contact model (one preset's defaults: ``Setup.build(params, preset, space=...)``)."""
+        if not setups:
+            raise PlanningError("a batch needs at least one setup")
+        first = setups[0]
+        shared = (first.space, first.limits, first.contact)
+        if any((s.space, s.limits, s.contact) != shared for s in setups[1:]):
+            raise PlanningError("a batch needs setups of one action space, limits and model")
+        tracks = np.array([isinstance(s.handle, HandleTrack) for s in setups])
+        row = np.empty(len(setups), dtype=np.int64)
+        stacks = {}
+        for kind in np.unique(tracks):
+            members = np.flatnonzero(tracks == kind)
+            row[members] = np.arange(len(members))
+            stacks[bool(kind)] = stack_handles([setups[i].handle for i in members.tolist()])
+        return cls(
+            tuple(setups), tracks, row, stacks,
+            np.stack([s.grasp_point for s in setups]), np.stack([s.handle_base for s in setups]),
+        )  # fmt: skip
+
+    def rewards(
+        self, actions: np.ndarray, rows: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Rewards (K,) [m] and outcome codes (K,) int8 of raw actions (K, width), action ``k``
+        executed on mechanism ``rows[k]`` (default: one action per mechanism, in order).
+
+        The mechanisms of one kind and the actions of one primitive are planned and simulated
+        together, each path in its own handle's frame, so the cost is that of ``rewards`` on
+        one door with K actions; each result is what :func:`rewards` gives that try alone, to
+        rounding (tests hold them to 1e-12 m).
+        """
+        first = self.setups[0]
+        rows = np.arange(len(self.setups)) if rows is None else np.asarray(rows)
+        actions = first.space.validate(actions, ndim=2)
+        if len(actions) != len(rows):
+            raise ActionError(f"{len(rows)} mechanisms but {len(actions)} actions: one each")
+        codes = first.space.primitive_codes(actions)
+        tracks = self.tracks[rows]
+        values = np.empty(len(actions))
+        outcomes = np.empty(len(actions), dtype=np.int8)
+        for kind in np.unique(tracks):
+            stack = self.stacks[bool(kind)]
+            for primitive in np.unique(codes[tracks == kind]):
+                group = np.flatnonzero((tracks == kind) & (codes == primitive))
+                mechanisms = rows[group]
+                handle = take_handles(stack, self.row[mechanisms])
+                grasp, part = self.grasp_point[mechanisms], actions[group]
+                if primitive == LINE:
+                    path: Arcs | Lines = lines(part, grasp)
+                else:
+                    path = arcs(part, grasp, self.handle_base[mechanisms])
+                profiles = plan_profiles(part[:, 2], path.arm, first.limits)
+                local = path.in_frame(handle.origin, handle.frame)
+                q_final = np.empty(len(group))
+                order = np.argsort(profiles.total, kind="stable")
+                for start in range(0, len(group), CHUNK):
+                    index = order[start : start + CHUNK]
+                    chunk = profiles.select(index)
+                    phi = chunk.at(sample_times(chunk.total, first.limits))
+                    a, b, c = local.select(index).components(phi)
+                    contact = take_handles(handle, index).contact(a, b, c, first.contact)
+                    q_final[index] = contact.q_final
+                    outcomes[group[index]] = contact.outcome
+                values[group] = handle.displacement(q_final)
+        return values, outcomes
+
+
+def batch_rewards(setups: Sequence[Setup], actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One action on each of many mechanisms at once: rewards (N,) [m] and outcome codes (N,)
+    int8 of raw actions (N, width), row ``i`` executed on ``setups[i]``
+    (``SetupBatch.of(setups).rewards(actions)``; keep the batch to step the same mechanisms
+    again)."""
+    return SetupBatch.of(setups).rewards(actions)
 
 
 @dataclass(frozen=True)

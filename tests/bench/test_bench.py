@@ -105,3 +105,8 @@ def test_out_alone_keeps_the_tracked_report_untouched():
     assert output_paths(None, None) == (Path("docs/benchmarks.json"), Path("docs/benchmarks.md"))
     assert output_paths("/tmp/b.json", None) == (Path("/tmp/b.json"), Path("/tmp/b.md"))
     assert output_paths("/tmp/b.json", "r.md") == (Path("/tmp/b.json"), Path("r.md"))
+
+
+def test_the_env_stage_measures_tries_and_a_resets_cost(tmp_path):
+    record = run(["env"], TINY, "tiny", tmp_path / "b.json", tmp_path / "b.md", "test")
+    _check_stage(record["stages"]["env"])

@@ -27,6 +27,7 @@ EXTRA_MODULES = {
     "physics": ("pybullet", "mujoco"),
     "dev": ("scipy",),
     "ray": ("ray",),
+    "gym": ("gymnasium",),
 }
 """The modules each extra brings (pyproject.toml's optional dependencies, by import name)."""
 INSTALLS = {
