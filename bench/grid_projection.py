@@ -85,7 +85,7 @@ def time_phases(
                           images_per_door=images_per_door, epochs=epochs)  # fmt: skip
         plan = prepare(cfg, overwrite=True)
         torch.manual_seed(0)
-        run = _start(plan, Featurizer(plan.dataset.preset))
+        run = _start(plan, Featurizer(plan.dataset.preset, plan.dataset.primitives))
         costs, first = {}, 0
         for phase in phases(run.model, plan.cfg):
             training = PhaseTraining(run, phase, first, None)

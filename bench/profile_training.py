@@ -70,7 +70,7 @@ def first_phase(model_name: str, data: str, threads: int, out: Path):
     cfg = TrainConfig(model=model_name, data=data, out=str(out), device="cpu", threads=threads)
     plan = prepare(cfg, overwrite=True)
     torch.manual_seed(0)
-    run = _start(plan, Featurizer(plan.dataset.preset))
+    run = _start(plan, Featurizer(plan.dataset.preset, plan.dataset.primitives))
     phase = phases(run.model, plan.cfg)[0]
     training = PhaseTraining(run, phase, 0, None)
     generator = torch.Generator().manual_seed(0)

@@ -115,10 +115,11 @@ def epoch_doors(splits: DoorSplits, labeled_repeat: int) -> np.ndarray:
 
 
 class Featurizer:
-    """Raw actions (..., 3) -> the action space's normalised features, as float32 tensors."""
+    """Raw actions (..., width) -> the action space's normalised features, as float32 tensors
+    (``primitives``: the store's, arcs alone for a store of doors)."""
 
-    def __init__(self, preset: str):
-        self.space = ActionSpace(preset=preset)
+    def __init__(self, preset: str, primitives: tuple[str, ...] = ("arc",)):
+        self.space = ActionSpace(preset=preset, primitives=tuple(primitives))
         self.dim = self.space.feature_dim
 
     def __call__(self, actions: np.ndarray | Tensor, device: torch.device | str = "cpu") -> Tensor:

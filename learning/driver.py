@@ -63,5 +63,12 @@ def open_run(
         raise EvaluationError(f"{run} is not a complete run (no summary.json); train it first")
     split = open_test_split(data_dir)
     model: Any = learning.load(run)
+    width = getattr(getattr(model, "featurize", None), "space", None)
+    stored = array_shape(split, "actions")[-1]
+    if width is not None and width.width != stored:
+        raise EvaluationError(
+            f"{run} was trained on actions of {width.width} columns ({', '.join(width.primitives)}"
+            f"), but {data_dir} holds actions of {stored}: evaluate it on a store of its kinds"
+        )
     m = images_per_door(model, split, requested_images)
     return OpenRun(run, str(data_dir), model, split, m)

@@ -38,6 +38,7 @@ from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.config_flags import add_flags, flag_message, given_values
 from doors.errors import DatasetError
+from doors.mechanism import MECHANISMS
 from learning.errors import ConfigError, EvaluationError, LearningError
 from learning.metrics import ci95, regret, rmse
 from learning.registry import info, models
@@ -258,9 +259,29 @@ def evaluate(
             if estimates_params(model.model_name)
             else {}
         ),
+        **by_kind(split, scores, n_doors),
         "eval_seconds": seconds,
         "tie_rule": "mean reward of the candidates tied at the highest predicted mean",
     }
+
+
+def by_kind(split: zarr.Group, scores: DoorScores, n_doors: int) -> dict[str, Any]:
+    """On a store of several kinds (its ``kind`` array): each test item's kind (``kinds``) and
+    the summary of each kind's items alone (``by_kind``); nothing on a store of doors alone."""
+    if "kind" not in split:
+        return {}
+    codes = read_split(split, "kind", slice(n_doors)).astype(np.int64)
+    kinds = [MECHANISMS[code] for code in codes]
+    parts = {}
+    for code in np.unique(codes):
+        rows = codes == code
+        fields = [f.name for f in dataclasses.fields(DoorScores)]
+        mine = DoorScores(*(getattr(scores, name)[rows] for name in fields))
+        summary = summarise(mine)
+        parts[MECHANISMS[code]] = {"n_test_doors": int(rows.sum())} | {
+            k: v for k, v in summary.items() if not k.endswith("_doors")
+        }
+    return {"kinds": kinds, "by_kind": parts}
 
 
 def estimates_params(name: str) -> bool:

@@ -83,6 +83,7 @@ class Predictor:
         preset: str,
         device: str = "cpu",
         param_names: Sequence[str] = (),
+        primitives: Sequence[str] = ("arc",),
     ):
         self.model = model.eval()
         self.param_names = tuple(param_names)
@@ -92,7 +93,7 @@ class Predictor:
         self.labeled: float = config["labeled"]
         self.seed: int = config["seed"]
         self.device = torch.device(device)
-        self.featurize = Featurizer(preset)
+        self.featurize = Featurizer(preset, tuple(primitives))
         self.n_samples: int = config["model_config"]["predict_samples"]
         self._contexts: OrderedDict[bytes, Tensor] = OrderedDict()
         """Each door's image context by the digest of its images, the most recent last: a
@@ -212,13 +213,16 @@ class Predictor:
         ctx_actions = np.asarray(ctx_actions, dtype=np.float32)
         ctx_rewards = np.asarray(ctx_rewards, dtype=np.float32)
         query_actions = np.asarray(query_actions, dtype=np.float32)
-        if ctx_actions.ndim != 3 or ctx_actions.shape[-1] != 3:
-            raise InputError(f"ctx_actions must be (B, k, 3), got {ctx_actions.shape}")
+        width = self.featurize.space.width  # 3 for arcs alone, 4 with lines too
+        if ctx_actions.ndim != 3 or ctx_actions.shape[-1] != width:
+            raise InputError(f"ctx_actions must be (B, k, {width}), got {ctx_actions.shape}")
         batch, k = ctx_actions.shape[:2]
         if ctx_rewards.shape != (batch, k):
             raise InputError(f"ctx_rewards must be {(batch, k)}, got {ctx_rewards.shape}")
-        if query_actions.ndim != 3 or query_actions.shape[::2] != (batch, 3):
-            raise InputError(f"query_actions must be ({batch}, q, 3), got {query_actions.shape}")
+        if query_actions.ndim != 3 or query_actions.shape[::2] != (batch, width):
+            raise InputError(
+                f"query_actions must be ({batch}, q, {width}), got {query_actions.shape}"
+            )
         context = None
         if self.model.uses_images:
             context = self._image_contexts(images, batch)
@@ -248,4 +252,5 @@ def load(run_dir: str | os.PathLike, device: str = "cpu") -> Predictor:
     model = build_model(config.model, config.model_config, data["feature_dim"], len(param_names))
     model.load_state_dict(checkpoint["model"])
     model.to(device)
-    return Predictor(model, config.to_dict(), data["preset"], device, param_names)
+    primitives = data.get("primitives", ["arc"])
+    return Predictor(model, config.to_dict(), data["preset"], device, param_names, primitives)

@@ -354,7 +354,7 @@ class Run:
 def execute(plan: Plan, progress: bool = True) -> Path:
     """Run a prepared plan: train phase by phase, checkpoint each epoch, write the summary."""
     cfg, ckpt = plan.cfg, plan.checkpoint
-    featurize = Featurizer(plan.dataset.preset)
+    featurize = Featurizer(plan.dataset.preset, plan.dataset.primitives)
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)  # the initial weights
@@ -404,6 +404,8 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
         state["reused_phases"] = ckpt.get("reused_phases", [])
     data_info = {
         "preset": dataset.preset,
+        # a store of doors keeps the record of the runs before sliders: no primitives
+        **({"primitives": list(dataset.primitives)} if dataset.primitives != ("arc",) else {}),
         "feature_dim": featurize.dim,
         "resolution": list(dataset.resolution),
         "images_per_door": dataset.images_per_door,

@@ -35,6 +35,7 @@ from torch.utils.data import Dataset, Sampler
 from doors.data.integrity import read_rows
 from doors.data.store import COMPLETE_ARRAY, SPLITS, open_store
 from doors.errors import DatasetError
+from planning.actions import primitives_for
 
 _PER_DOOR_ARRAYS = ("images", "actions", "rewards", COMPLETE_ARRAY)
 # Salt that separates the labeled-subset stream from every other use of the same seed.
@@ -137,6 +138,8 @@ class DoorDataset(Dataset):
             )
         config = root.attrs.get("config", {})
         self.preset: str = config.get("preset", "busybox")
+        self.primitives: tuple[str, ...] = primitives_for(config.get("mechanisms", ["door"]))
+        """The primitives of the store's actions (arcs alone for doors: three columns)."""
         self.block_size = int(root.attrs.get("block_size", images.chunks[0]))
         self.images_per_door = int(images_per_door)
         self.n_actions = int(root[f"{split}/actions"].shape[1])

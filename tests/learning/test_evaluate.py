@@ -203,3 +203,52 @@ def test_read_doors_reads_the_same_arrays_as_the_batches(store):
         assert np.array_equal(
             np.concatenate([getattr(p, name) for p in parts]), getattr(whole, name)
         )
+
+
+# A store of doors and sliders --------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def mixed_run(tmp_path_factory):
+    from learning_fakes import tiny_config
+
+    from doors.data.generation import generate
+    from doors.data.store import GenerateConfig
+    from learning.train import train
+
+    root = tmp_path_factory.mktemp("mixed")
+    config = GenerateConfig(
+        n=24, n_test=6, images=2, actions=4, candidates=8, resolution=16, block_size=6,
+        mechanisms=("door", "slider"),
+    )  # fmt: skip
+    generate(root / "mixed", config, workers=1, progress=False)
+    run = train(tiny_config(root / "mixed", root / "ssnp", model="ssnp", epochs=1), progress=False)
+    return root / "mixed", run
+
+
+def test_a_run_on_a_mixed_store_reads_both_primitives_and_is_judged_per_kind(mixed_run):
+    store, run = mixed_run
+    model = learning.load(run)
+    assert model.featurize.space.primitives == ("arc", "line") and model.featurize.dim == 5
+    metrics = ev.evaluate_run(run, store)
+    assert metrics["kinds"] == ["door", "slider"] * 3
+    for kind, part in metrics["by_kind"].items():
+        assert part["n_test_doors"] == 3 and len(part["regret"]) == len(metrics["x"])
+        rows = [i for i, k in enumerate(metrics["kinds"]) if k == kind]
+        per_door = np.asarray(metrics["regret_doors"])[rows]
+        np.testing.assert_allclose(part["regret"], per_door.mean(axis=0), atol=1e-6)
+
+
+def test_a_run_is_refused_on_a_store_of_another_action_layout(mixed_run, tmp_path):
+    _, run = mixed_run
+    doors_only = tmp_path / "doors"
+    write_store(doors_only, real_doors=True)
+    with pytest.raises(
+        EvaluationError, match="4 columns \\(arc, line\\), but .* holds actions of 3"
+    ):
+        open_run(run, doors_only)
+
+
+def test_a_store_of_doors_alone_keeps_its_metrics_as_they_were(store):
+    # no kinds, no per-kind summaries: a doors-only record's files are unchanged
+    path, params = store
+    metrics = ev.evaluate(StubModel(params, "perfect"), open_test_split(path))
+    assert "kinds" not in metrics and "by_kind" not in metrics

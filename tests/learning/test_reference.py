@@ -185,7 +185,7 @@ def test_ssnp_trains_with_the_new_options_and_each_changes_what_it_says(store, t
 
     # The training options, each against the same weights, batch and random stream without it.
     dataset = DoorDataset(store, "train", 0.5, 0)
-    featurize = Featurizer(dataset.preset)
+    featurize = Featurizer(dataset.preset, dataset.primitives)
     batch = load_doors(dataset, range(8), featurize, torch.device("cpu"))
     assert batch.labeled.any() and not batch.labeled.all()
 
