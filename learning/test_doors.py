@@ -18,6 +18,7 @@ import zarr
 from doors import DoorParams
 from doors.data.integrity import read_split
 from doors.data.store import array_shape
+from doors.mechanism import MECHANISMS, Mechanism, mechanism_from_dict
 
 
 @dataclasses.dataclass(frozen=True)
@@ -31,7 +32,7 @@ class DoorBatch:
     candidate_rewards: np.ndarray  # (B, C) [m]
     optimal_reward: np.ndarray  # (B,) [m], as stored (float32)
     params: dict[str, np.ndarray]  # params/<name> columns (B,) the model reads, or none
-    door_params: tuple[DoorParams, ...] | None  # each door's, for the simulator, if asked for
+    door_params: tuple[Mechanism, ...] | None  # each item's, for the simulator, if asked for
 
 
 def n_test_doors(split: zarr.Group, max_doors: int | None = None) -> int:
@@ -58,7 +59,7 @@ def read_doors(
         candidate_rewards=read_split(split, "candidate_rewards", doors).astype(np.float32),
         optimal_reward=read_split(split, "optimal_reward", doors),
         params={name: read_split(split, f"params/{name}", doors) for name in param_names},
-        door_params=_door_params(read_split(split, "params/json", doors)) if door_params else None,
+        door_params=_door_params(split, doors) if door_params else None,
     )
 
 
@@ -81,5 +82,14 @@ def iter_batches(
         yield batch
 
 
-def _door_params(texts: np.ndarray) -> tuple[DoorParams, ...]:
-    return tuple(DoorParams.from_dict(json.loads(str(text))) for text in texts)
+def _door_params(split: zarr.Group, doors: slice) -> tuple[Mechanism, ...]:
+    """The items' parameters (``params/json``), each of its kind (the ``kind`` array of a store
+    of several kinds; doors otherwise)."""
+    texts = read_split(split, "params/json", doors)
+    if "kind" not in split:
+        return tuple(DoorParams.from_dict(json.loads(str(text))) for text in texts)
+    kinds = read_split(split, "kind", doors)
+    return tuple(
+        mechanism_from_dict(MECHANISMS[int(code)], json.loads(str(text)))
+        for code, text in zip(kinds, texts, strict=True)
+    )

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from doors import DoorParams
+from doors import DoorParams, SliderParams, mechanism_kind
 from doors.cli import needs_extra
 from learning.adapt.config import (
     DEFAULT_STRATEGY,
@@ -27,6 +27,7 @@ from learning.adapt.config import (
 )
 from learning.errors import EvaluationError
 from learning.metrics import regret_against, summarise_episodes
+from planning.actions import MECHANISM_PRIMITIVES, PRIMITIVES
 from planning.errors import EngineRunError
 
 with needs_extra(__name__, "learning"):  # torch, tqdm: a library import names the extra
@@ -71,6 +72,8 @@ class Episodes:
     failed: np.ndarray | None = None
     """(N,) the doors whose engine run failed (``planning.errors.EngineRunError``, or no
     optimum could be found): neither solved nor unsolved, left out of every statistic."""
+    first_actions: np.ndarray | None = None
+    """(N, width) each door's first executed action (NaN for a door that never tried)."""
 
 
 def choose(
@@ -138,7 +141,7 @@ def next_action(
         strategy,
         deployed,
         np.asarray(images)[None],
-        np.asarray(tried_actions, np.float32).reshape(1, -1, 3),
+        np.asarray(tried_actions, np.float32).reshape(1, -1, candidates.shape[-1]),
         np.asarray(tried_rewards, np.float32).reshape(1, -1),
         candidates[None],
         np.random.default_rng(seed),
@@ -165,7 +168,9 @@ def run_episodes(
     steps, cap, seed = config.steps, config.cap, config.seed
     n = len(doors.params)
     optimum = np.asarray(doors.optimal_reward, dtype=np.float64)
-    loop = _Loop.start(n, steps, cap, failed=~np.isfinite(optimum))
+    # The actions' width (3 for arcs alone, 4 with lines), from a draw of a stream of its own.
+    width = len(sample_candidates(np.random.default_rng(0), 1)[0])
+    loop = _Loop.start(n, steps, cap, failed=~np.isfinite(optimum), width=width)
     pick_rng = np.random.default_rng([seed, 1])
     horizon = max(steps, cap)
     for t in tqdm(range(horizon), desc=strategy, unit="step", disable=not progress, leave=False):
@@ -192,8 +197,9 @@ def run_episodes(
         loop.record(
             t, active, executed, reward, regret_against(optimum[active], reward), config.threshold
         )
+    first = loop.ctx_actions[:, 0] if loop.ctx_actions.shape[1] else None
     return Episodes(
-        strategy, loop.rewards, loop.regret, loop.interactions, loop.solved, loop.failed
+        strategy, loop.rewards, loop.regret, loop.interactions, loop.solved, loop.failed, first
     )
 
 
@@ -214,13 +220,15 @@ class _Loop:
     failed: np.ndarray
 
     @classmethod
-    def start(cls, n: int, steps: int, cap: int, failed: np.ndarray | None = None) -> _Loop:
-        """``n`` doors before their first try: empty contexts, nothing solved; ``failed``: the
-        doors left out from the start (no optimum)."""
+    def start(
+        cls, n: int, steps: int, cap: int, failed: np.ndarray | None = None, width: int = 3
+    ) -> _Loop:
+        """``n`` doors before their first try: empty contexts (of actions of ``width``
+        columns), nothing solved; ``failed``: the doors left out from the start (no optimum)."""
         return cls(
             steps,
             cap,
-            ctx_actions=np.zeros((n, 0, 3), np.float32),
+            ctx_actions=np.zeros((n, 0, width), np.float32),
             ctx_rewards=np.zeros((n, 0), np.float32),
             rewards=np.full((n, steps), np.nan),
             regret=np.full((n, steps), np.nan),
@@ -266,7 +274,7 @@ def _step_candidates(
     """Step ``t``'s candidates (n, n_candidates, 3), from the stream ``[seed, 0, t]``: drawn for
     every door whatever is active, so all strategies see the same candidates."""
     candidates = sample_candidates(np.random.default_rng([seed, 0, t]), n * n_candidates)
-    return np.asarray(candidates, np.float32).reshape(n, n_candidates, 3)
+    return np.asarray(candidates, np.float32).reshape(n, n_candidates, -1)
 
 
 def _execute(
@@ -342,6 +350,8 @@ def adapt_run(
     start = time.perf_counter()
     deployed = deploy(model, config.residual, config.kernel)
     strategies_out = {}
+    kinds = door_kinds(doors.params)
+    per_kind: dict[str, dict[str, Any]] = {kind: {} for kind in dict.fromkeys(kinds or ())}
     for strategy in strategies:
         episodes = run_episodes(
             deployed,
@@ -358,6 +368,8 @@ def adapt_run(
             "solved": episodes.solved.tolist(),
             "failed": [] if episodes.failed is None else np.flatnonzero(episodes.failed).tolist(),
         }
+        for kind in per_kind:
+            per_kind[kind][strategy] = kind_summary(episodes, kinds or [], kind, config.cap)
     return {
         "model": model.model_name,
         "labeled": float(model.labeled),
@@ -374,10 +386,42 @@ def adapt_run(
         "renderer": config.renderer,
         "kernel": None if config.residual == "none" else dataclasses.asdict(config.kernel),
         "strategies": strategies_out,
+        **({"kinds": kinds, "by_kind": per_kind} if kinds else {}),
         "doors": door_table(doors.params),
         "reference_moses_2020": dict(MOSES_REFERENCE),
         "seconds": time.perf_counter() - start,
     }
+
+
+def door_kinds(params: Sequence[Any]) -> list[str] | None:
+    """Each test item's mechanism kind, where the items are of several kinds; else None (doors
+    alone, or the tests' closed-form doors), and ``adapt.json`` stays as it was."""
+    if not all(isinstance(p, DoorParams | SliderParams) for p in params):
+        return None
+    kinds = [mechanism_kind(p) for p in params]
+    return kinds if len(set(kinds)) > 1 else None
+
+
+def kind_summary(episodes: Episodes, kinds: Sequence[str], kind: str, cap: int) -> dict[str, Any]:
+    """:func:`~learning.metrics.summarise_episodes` of the items of ``kind``, and the share of
+    their first tries whose primitive is the kind's own (``first_primitive_match``: an arc on
+    a door, a line on a slider)."""
+    rows = np.array([k == kind for k in kinds])
+    fields = [f.name for f in dataclasses.fields(Episodes)]
+    mine = Episodes(
+        *(
+            value[rows] if isinstance(value, np.ndarray) else value
+            for value in (getattr(episodes, name) for name in fields)
+        )
+    )
+    out = summarise_episodes(mine, cap) | {"n_doors": int(rows.sum())}
+    if mine.first_actions is not None:
+        first = mine.first_actions
+        tried = ~np.isnan(first).any(axis=1)
+        codes = first[tried, 3] if first.shape[1] > 3 else np.zeros(int(tried.sum()))
+        own = PRIMITIVES.index(MECHANISM_PRIMITIVES[kind][0])
+        out["first_primitive_match"] = float(np.mean(codes == own)) if tried.any() else None
+    return out
 
 
 DOOR_FIELDS = ("handle_offset", "hinge_side", "width", "opening_limit")

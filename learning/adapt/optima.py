@@ -25,9 +25,11 @@ from typing import Any
 import numpy as np
 
 import planning
-from doors import DoorParams
+from doors import Mechanism, mechanism_kind
 from doors.atomic import write_json
 from doors.engine import Engine
+from doors.mechanism import mechanism_from_dict
+from planning.actions import primitives_for
 from planning.errors import EngineRunError
 from planning.executors import Executor, make_executor
 
@@ -37,20 +39,22 @@ EXECUTED = 30
 """The analytic model's best of them that the engine executes (with the optimal action)."""
 
 
-def door_digest(params: DoorParams) -> str:
+def door_digest(params: Mechanism) -> str:
     """A door's identity in the cache: the SHA-256 of its parameters."""
     return hashlib.sha256(json.dumps(params.to_dict(), sort_keys=True).encode()).hexdigest()
 
 
-def sweep_actions(params: DoorParams, preset: str) -> np.ndarray:
-    """The (EXECUTED + 1, 3) actions the engine executes on one door (see the module)."""
+def sweep_actions(params: Mechanism, preset: str) -> np.ndarray:
+    """The (EXECUTED + 1, width) actions the engine executes on one door (see the module), of
+    its own primitive (a slider's lines)."""
     rng = np.random.default_rng(int(door_digest(params)[:15], 16))
-    drawn = planning.ActionSpace(preset).sample(rng, SCREENED)
+    space = planning.ActionSpace(preset, primitives=primitives_for((mechanism_kind(params),)))
+    drawn = space.sample(rng, SCREENED)
     best = np.argsort(planning.rewards(params, drawn, preset=preset))[::-1][:EXECUTED]
     return np.vstack([drawn[best], planning.optimal_action(params)[None]])
 
 
-def sweep(executor: Executor, door: DoorParams, preset: str) -> dict[str, Any]:
+def sweep(executor: Executor, door: Mechanism, preset: str) -> dict[str, Any]:
     """One door's cache entry: the best of its sweep under ``executor``, or the engine's error."""
     actions = sweep_actions(door, preset)
     try:
@@ -69,22 +73,22 @@ _WORKER_EXECUTORS: dict[tuple[str, str], Executor] = {}
 """Each worker process's executors, opened on its first door and kept for the others."""
 
 
-def sweep_in_worker(task: tuple[str, str, dict[str, Any]]) -> dict[str, Any]:
-    """:func:`sweep` of one door ``(executor name, preset, the door's parameters as a dict)``,
+def sweep_in_worker(task: tuple[str, str, dict[str, Any], str]) -> dict[str, Any]:
+    """:func:`sweep` of one door ``(executor name, preset, its parameters as a dict, its kind)``,
     in whichever process an engine runs it (a fresh world per try, as every executor does)."""
-    name, preset, door = task
+    name, preset, door, kind = task
     if (name, preset) not in _WORKER_EXECUTORS:
         _WORKER_EXECUTORS[(name, preset)] = make_executor(name, preset)
-    return sweep(_WORKER_EXECUTORS[(name, preset)], DoorParams.from_dict(door), preset)
+    return sweep(_WORKER_EXECUTORS[(name, preset)], mechanism_from_dict(kind, door), preset)
 
 
-def _sweep_item(item: tuple[int, tuple[str, str, dict[str, Any]]]) -> dict[str, Any]:
+def _sweep_item(item: tuple[int, tuple[str, str, dict[str, Any], str]]) -> dict[str, Any]:
     return sweep_in_worker(item[1])
 
 
 def engine_optima(
     executor: Executor,
-    params: Sequence[DoorParams],
+    params: Sequence[Mechanism],
     preset: str,
     cache: str | Path,
     progress: Any = None,
@@ -103,7 +107,10 @@ def engine_optima(
             (i, sweep(executor, params[i], preset)) for i in missing
         )
     else:
-        tasks = {i: (executor.name, preset, params[i].to_dict()) for i in missing}
+        tasks = {
+            i: (executor.name, preset, params[i].to_dict(), mechanism_kind(params[i]))
+            for i in missing
+        }
         finished = (
             (i, entry)
             for (i, _), entry in engine.map_unordered(

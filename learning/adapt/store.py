@@ -108,7 +108,8 @@ def adapt_run_dir(
     rendered_by = read_config(open_store(data_dir)) if config.renderer == "mujoco" else None
     doors = load_test_doors(opened.split, opened.images_per_door, max_doors, rendered_by, progress)
     preset = preset or doors_preset(doors.params)
-    space = planning.ActionSpace(preset)
+    stored = read_config(open_store(data_dir))
+    space = planning.ActionSpace(preset, primitives=stored.action_space().primitives)
     with make_executor(config.executor, preset) as executor:
         optimum: dict[str, Any] = {"source": "the store's test/optimal_reward (analytic)"}
         if config.executor != "analytic":

@@ -370,3 +370,30 @@ def test_engine_optima_swept_by_worker_processes_are_the_same(tmp_path):
     assert np.array_equal(swept, here[:2]) and np.array_equal(more, here)
     cached = json.loads((tmp_path / "pool" / "analytic.json").read_text())
     assert set(cached) == {optima.door_digest(p) for p in params}
+
+
+def test_a_deployment_on_a_mixed_store_reports_each_kind_and_its_first_primitives(tmp_path):
+    from learning_fakes import tiny_config
+
+    from doors.data.generation import generate
+    from doors.data.store import GenerateConfig
+    from learning.train import train
+
+    config = GenerateConfig(
+        n=24, n_test=6, images=2, actions=4, candidates=8, resolution=16, block_size=6,
+        mechanisms=("door", "slider"),
+    )  # fmt: skip
+    generate(tmp_path / "mixed", config, workers=1, progress=False)
+    run = train(tiny_config(tmp_path / "mixed", tmp_path / "ssnp", epochs=1), progress=False)
+    result = adapt.adapt_run_dir(
+        run, tmp_path / "mixed", tmp_path / "adapt", ["ucb"],
+        adapt.AdaptConfig(steps=2, cap=3, candidates=10),
+    )  # fmt: skip
+    assert result["kinds"] == ["door", "slider"] * 3
+    for kind, strategies in result["by_kind"].items():
+        part = strategies["ucb"]
+        assert part["n_doors"] == 3 and 0.0 <= part["first_primitive_match"] <= 1.0
+        rows = [i for i, k in enumerate(result["kinds"]) if k == kind]
+        solved = np.asarray(result["strategies"]["ucb"]["solved"])[rows]
+        assert part["solved_fraction"] == pytest.approx(solved.mean())
+    assert "by_kind" in json.loads((tmp_path / "adapt" / "adapt.json").read_text())
