@@ -215,6 +215,13 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         images_per_door=cfg.images_per_door if model_class(cfg.model).uses_images else 0,
         with_params=info(cfg.model).params,
     )
+    model_info = info(cfg.model)
+    if dataset.primitives != ("arc",) and (model_info.params or model_info.frontend):
+        # Their inputs (every door parameter, the front-end's door geometry) have no slider's.
+        raise ConfigError(
+            f"{cfg.model} reads the doors' parameters, which a store with sliders leaves "
+            f"NaN for its sliders; train it on a store of doors (the paper's models train here)"
+        )
     splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
     if len(splits.labeled) == 0:
         raise ConfigError(

@@ -252,3 +252,15 @@ def test_a_store_of_doors_alone_keeps_its_metrics_as_they_were(store):
     path, params = store
     metrics = ev.evaluate(StubModel(params, "perfect"), open_test_split(path))
     assert "kinds" not in metrics and "by_kind" not in metrics
+
+
+@pytest.mark.parametrize("model", ["oracle", "probe", "ssnp-geo"])
+def test_the_models_that_read_door_parameters_refuse_a_store_with_sliders(mixed_run, model):
+    from learning_fakes import tiny_config
+
+    from learning.errors import ConfigError
+    from learning.train import prepare
+
+    store, run = mixed_run
+    with pytest.raises(ConfigError, match="store with sliders"):
+        prepare(tiny_config(store, run.parent / model, model=model))
