@@ -48,7 +48,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.evalua
     from tqdm import tqdm
 
     from doors.data.integrity import read_split
-    from doors.data.store import GenerateConfig, array_shape, open_store, read_config
+    from doors.data.store import GenerateConfig, array_shape, open_store, param_array, read_config
     from learning.adapt.config import RENDERERS
     from learning.driver import images_per_door, open_run
     from learning.test_doors import DoorBatch, iter_batches, n_test_doors
@@ -310,7 +310,7 @@ def param_errors(
     errors = {
         name: float(np.sqrt(np.mean(np.concatenate(estimates[name]) ** 2)) / spread[name])
         for name in names
-        if spread[name] > 0 and np.ptp(read_split(split, f"params/{name}", slice(n_doors))) > 0
+        if spread[name] > 0 and np.ptp(read_split(split, param_array(name), slice(n_doors))) > 0
     }
     return {"param_error": errors}
 

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch import Tensor, nn
 
-from doors.data.dataset import param_columns
+from doors.data.dataset import param_columns, param_matrix
 from learning.config import TrainConfig
 from learning.data import Featurizer
 from learning.errors import InputError, RunDirError
@@ -204,7 +204,7 @@ class Predictor:
         missing = [name for name in self.param_names if name not in params]
         if missing:
             raise InputError(f"params lack {', '.join(missing)}")
-        matrix = np.stack([np.asarray(params[n], np.float32) for n in self.param_names], -1)
+        matrix = param_matrix(np.asarray(params[n], np.float32) for n in self.param_names)
         if matrix.shape != (batch, len(self.param_names)):
             raise InputError(f"params must hold {batch} doors, got {matrix.shape[0]}")
         return torch.from_numpy(matrix).to(self.device)

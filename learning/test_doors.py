@@ -17,7 +17,7 @@ import zarr
 
 from doors import DoorParams
 from doors.data.integrity import read_split
-from doors.data.store import array_shape
+from doors.data.store import array_shape, param_array
 from doors.mechanism import MECHANISMS, Mechanism, mechanism_from_dict
 
 
@@ -58,7 +58,7 @@ def read_doors(
         candidates=read_split(split, "candidates", doors).astype(np.float32),
         candidate_rewards=read_split(split, "candidate_rewards", doors).astype(np.float32),
         optimal_reward=read_split(split, "optimal_reward", doors),
-        params={name: read_split(split, f"params/{name}", doors) for name in param_names},
+        params={name: read_split(split, param_array(name), doors) for name in param_names},
         door_params=_door_params(split, doors) if door_params else None,
     )
 

@@ -216,11 +216,11 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         with_params=info(cfg.model).params,
     )
     model_info = info(cfg.model)
-    if dataset.primitives != ("arc",) and (model_info.params or model_info.frontend):
-        # Their inputs (every door parameter, the front-end's door geometry) have no slider's.
+    if dataset.primitives != ("arc",) and model_info.frontend:
+        # The front-end reads a door's geometry (learning.frontend.GEOMETRY); a slider has none.
         raise ConfigError(
-            f"{cfg.model} reads the doors' parameters, which a store with sliders leaves "
-            f"NaN for its sliders; train it on a store of doors (the paper's models train here)"
+            f"{cfg.model} reads the geometry front-end, which knows doors only; train it on a "
+            "store of doors (every other model trains on a store with sliders)"
         )
     splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
     if len(splits.labeled) == 0:

@@ -33,8 +33,9 @@ import zarr
 from torch.utils.data import Dataset, Sampler
 
 from doors.data.integrity import read_rows
-from doors.data.store import COMPLETE_ARRAY, SPLITS, open_store
+from doors.data.store import COMPLETE_ARRAY, KIND, SPLITS, open_store, param_array
 from doors.errors import DatasetError
+from doors.mechanism import MECHANISMS, mechanism_kind
 from planning.actions import primitives_for
 
 _PER_DOOR_ARRAYS = ("images", "actions", "rewards", COMPLETE_ARRAY)
@@ -63,29 +64,41 @@ def labeled_mask(n_doors: int, fraction: float, seed: int) -> np.ndarray:
 
 def param_names(root: zarr.Group, split: str) -> tuple[str, ...]:
     """The scalar parameters a store holds for ``split``: its 1-D numeric ``params/<field>``
-    arrays (``hinge_side`` 0 left, 1 right), sorted; colours and ``json`` are left out."""
+    arrays (``hinge_side`` 0 left, 1 right), and in a store with sliders :data:`KIND`, sorted;
+    colours and ``json`` are left out."""
     group = root.get(f"{split}/params")
     if group is None:
         return ()
-    return tuple(
-        sorted(
-            name
-            for name, array in group.arrays()
-            if array.ndim == 1 and np.dtype(array.dtype).kind == "f"
-        )
-    )
+    names = [
+        name
+        for name, array in group.arrays()
+        if array.ndim == 1 and np.dtype(array.dtype).kind == "f"
+    ]
+    return tuple(sorted(names + ([KIND] if f"{split}/{KIND}" in root else [])))
 
 
 def param_columns(params: Iterable[Any], names: Iterable[str]) -> dict[str, np.ndarray]:
-    """``doors.DoorParams`` as the store's ``params/<field>`` columns: float64 (N,) each,
-    ``hinge_side`` encoded 0 left, 1 right."""
+    """Doors' (or sliders') parameters as the store's ``params/<field>`` columns: float64 (N,)
+    each, ``hinge_side`` encoded 0 left, 1 right, :data:`KIND` 0 door, 1 slider, NaN for a field
+    the item's kind lacks."""
     params = list(params)
 
     def value(p: Any, name: str) -> float:
-        raw = getattr(p, name)
+        if name == KIND:
+            return float(MECHANISMS.index(mechanism_kind(p)))
+        raw = getattr(p, name, None)
+        if raw is None:
+            return float("nan")
         return float(raw == "right") if name == "hinge_side" else float(raw)
 
     return {name: np.array([value(p, name) for p in params]) for name in names}
+
+
+def param_matrix(columns: Iterable[np.ndarray]) -> np.ndarray:
+    """Parameter columns (N,) each as the (N, P) float32 matrix a reference model reads: NaN
+    (the field of another kind, in a store with sliders) as 0, the kind column telling which
+    fields an item has."""
+    return np.nan_to_num(np.stack(list(columns), -1).astype(np.float32), nan=0.0)
 
 
 class DoorDataset(Dataset):
@@ -219,8 +232,8 @@ class _ProcessState:
         self.reward_row = np.full(len(dataset.labeled), -1, dtype=np.int64)
         self.reward_row[labeled_rows] = np.arange(len(labeled_rows))
         if dataset.with_params:
-            columns = [self._read(root[f"{split}/params/{name}"]) for name in dataset.param_names]
-            self.params = np.stack(columns, -1).astype(np.float32)
+            names = dataset.param_names
+            self.params = param_matrix(self._read(root[f"{split}/{param_array(n)}"]) for n in names)
         self._block: int | None = None
         self._block_images: np.ndarray | None = None
 

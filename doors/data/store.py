@@ -226,6 +226,17 @@ def _tuples(data: dict[str, Any]) -> dict[str, Any]:
 
 
 # Arrays ----------------------------------------------------------------------------------------
+KIND = "kind"
+"""A store with sliders: the per-item array of its mechanism kind (0 door, 1 slider), which
+readers of the parameters take as one more parameter beside the ``params/<field>`` columns."""
+
+
+def param_array(name: str) -> str:
+    """The array of a split that holds the parameter ``name``: :data:`KIND`, or
+    ``params/<name>``."""
+    return KIND if name == KIND else f"params/{name}"
+
+
 def param_fields(mechanisms: tuple[str, ...]) -> tuple[str, ...]:
     """The ``params/<field>`` columns of a store of these kinds: every kind's fields, in the
     order of :data:`doors.MECHANISMS` and of each record (a door's alone: :data:`PARAM_FIELDS`).
@@ -259,7 +270,7 @@ def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int
     if "segmentation" in config.channels:
         specs["segmentation"] = ((m, res, res), np.uint8)
     if not config.doors_only:
-        specs["kind"] = ((), np.int8)
+        specs[KIND] = ((), np.int8)
     for name in param_fields(config.mechanisms):
         specs[f"params/{name}"] = ((3,) if name.endswith("_color") else (), np.float64)
     if split == "test":

@@ -254,13 +254,28 @@ def test_a_store_of_doors_alone_keeps_its_metrics_as_they_were(store):
     assert "kinds" not in metrics and "by_kind" not in metrics
 
 
-@pytest.mark.parametrize("model", ["oracle", "probe", "ssnp-geo"])
-def test_the_models_that_read_door_parameters_refuse_a_store_with_sliders(mixed_run, model):
+@pytest.mark.parametrize("model", ["ssnp-geo", "ns-geo", "probe-geo"])
+def test_the_front_ends_models_refuse_a_store_with_sliders(mixed_run, model):
     from learning_fakes import tiny_config
 
     from learning.errors import ConfigError
     from learning.train import prepare
 
     store, run = mixed_run
-    with pytest.raises(ConfigError, match="store with sliders"):
+    with pytest.raises(ConfigError, match="geometry front-end, which knows doors only"):
         prepare(tiny_config(store, run.parent / model, model=model))
+
+
+def test_the_oracle_reads_each_items_kind_and_its_own_parameters(mixed_run):
+    from learning_fakes import tiny_config
+
+    from learning.train import train
+
+    store, run = mixed_run
+    oracle = train(
+        tiny_config(store, run.parent / "oracle", model="oracle", epochs=2), progress=False
+    )
+    model = learning.load(oracle)
+    assert "kind" in model.param_names and "travel" in model.param_names
+    metrics = ev.evaluate_run(oracle, store)
+    assert np.all(np.isfinite(metrics["regret"])) and set(metrics["by_kind"]) == {"door", "slider"}
