@@ -51,10 +51,21 @@ def write_report(
     """Write the figures, ``report.md`` and ``summary.json`` into ``out``; returns the summary.
 
     ``adapt_section`` is markdown appended as the adaptive-deployment section, and
-    ``adapt_summary`` its numbers for ``summary.json``.
+    ``adapt_summary`` its numbers for ``summary.json``. On a store with sliders the same report
+    is also written for each kind's test items alone, into ``out/<kind>/`` (its figures, claims
+    and ``summary.json``), and ``report.md`` links them.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    kinds = list(dict.fromkeys(kind for r in results for kind in r.kinds()))
+    for kind in kinds:
+        write_report([r.for_kind(kind) for r in results], out / kind, command=command)
+    if kinds:
+        links = ", ".join(f"[{kind}]({kind}/report.md)" for kind in kinds)
+        adapt_section = (
+            f"\n## Per kind\n\nThe test items are of several kinds; the same report of each "
+            f"kind's items alone: {links}.\n" + adapt_section
+        )
     g = Grid(results)
     write_figures(g, out)
     time_rows = train_time_rows(g)

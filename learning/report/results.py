@@ -38,6 +38,27 @@ class RunResult:
         metrics, summary = (json.loads((run_dir / n).read_text()) for n in RUN_FILES)
         return cls(run_dir.name, metrics, summary)
 
+    def kinds(self) -> list[str]:
+        """The mechanism kinds of its test items (a store with sliders), else none."""
+        return list(dict.fromkeys(self.metrics.get("kinds", [])))
+
+    def for_kind(self, kind: str) -> RunResult:
+        """The same run judged on its test items of ``kind`` alone: regret and RMSE (their
+        means, bands and per-door lists) from the per-door lists of those items, the regret
+        against the optimum from ``metrics.json``'s ``by_kind``."""
+        rows = np.array([k == kind for k in self.metrics["kinds"]])
+        metrics = {k: v for k, v in self.metrics.items() if k not in ("kinds", "by_kind")}
+        for name in ("regret", "rmse"):
+            values = np.asarray(self.metrics[f"{name}_doors"])[rows]
+            metrics[name] = values.mean(axis=0).tolist()
+            metrics[f"{name}_ci"] = np.atleast_1d(ci95(values, axis=0)).tolist()
+            metrics[f"{name}_doors"] = values.tolist()
+        part = self.metrics["by_kind"][kind]
+        metrics["regret_optimum"] = part["regret_optimum"]
+        metrics["regret_optimum_ci"] = part["regret_optimum_ci"]
+        metrics["n_test_doors"] = int(rows.sum())
+        return RunResult(self.name, metrics, self.summary)
+
     @property
     def key(self) -> tuple[str, float, int]:
         """(model, labeled fraction, images per door): the group the run belongs to."""

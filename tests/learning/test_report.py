@@ -194,3 +194,38 @@ def test_a_single_seed_is_judged_over_its_test_doors():
     assert claim.verdict == "holds" and "over 20 doors" in claim.measured
     del results[0].metrics["regret_doors"]  # one run without them: over the one seed
     assert report.claims(report.Grid(results))[0].verdict.startswith("not resolved with 1 seed")
+
+
+def with_kinds(result: report.RunResult, n_doors: int = 20) -> report.RunResult:
+    """The run as if judged on a store of doors and sliders: per-door lists whose door items
+    score 0.1 lower than its sliders, and ``kinds`` and ``by_kind``."""
+    m = dict(result.metrics)
+    kinds = ["door", "slider"] * (n_doors // 2)
+    shift = np.array([-0.05 if k == "door" else 0.05 for k in kinds])[:, None]
+    for name in ("regret", "rmse"):
+        m[f"{name}_doors"] = (np.asarray(m[name])[None, :] + shift).tolist()
+    m["kinds"] = kinds
+    m["by_kind"] = {
+        k: {"regret_optimum": m["regret_optimum"], "regret_optimum_ci": m["regret_optimum_ci"]}
+        for k in ("door", "slider")
+    }
+    return report.RunResult(result.name, m, result.summary)
+
+
+def test_a_grid_on_a_store_with_sliders_also_reports_each_kind_alone(tmp_path):
+    results = [with_kinds(r) for r in fake_grid()]
+    report.write_report(results, tmp_path)
+    text = (tmp_path / "report.md").read_text()
+    assert "[door](door/report.md)" in text and "[slider](slider/report.md)" in text
+    for kind, shift in (("door", -0.05), ("slider", 0.05)):
+        part = json.loads((tmp_path / kind / "summary.json").read_text())
+        assert (tmp_path / kind / "fig4_regret.png").is_file() and part["claims"]
+        run = results[0]
+        mine = run.for_kind(kind)
+        np.testing.assert_allclose(
+            mine.metrics["regret"], np.asarray(run.metrics["regret"]) + shift
+        )
+        assert mine.metrics["n_test_doors"] == 10 and "kinds" not in mine.metrics
+    # a store of doors alone: no per-kind reports
+    report.write_report(fake_grid(), tmp_path / "doors")
+    assert not (tmp_path / "doors" / "door").exists()
