@@ -103,8 +103,9 @@ def adapt_table(result: dict[str, Any]) -> str:
 
 
 def adapt_markdown(result: dict[str, Any], image: str) -> str:
-    """One deployment's section: the strategies' table, the per-door breakdown, the figure
-    (``image``, a path relative to the Markdown file)."""
+    """One deployment's section: the strategies' table, the per-kind table (a store with
+    sliders), the per-door breakdown, the figure (``image``, a path relative to the Markdown
+    file)."""
     return "\n".join(
         [
             f"### {result['model']} at {100 * result['labeled']:g} % labeled, "
@@ -112,11 +113,36 @@ def adapt_markdown(result: dict[str, Any], image: str) -> str:
             "",
             adapt_table(result),
             "",
+            kind_table(result),
+            "",
             breakdown_markdown(result),
             "",
             f"![adaptive deployment]({image})",
         ]
     )
+
+
+def kind_table(result: dict[str, Any]) -> str:
+    """Markdown table of each kind's solved share, median tries, last regret and the share of
+    first tries of the kind's own primitive (``adapt.json``'s ``by_kind``; empty without)."""
+    by_kind = result.get("by_kind")
+    if not by_kind:
+        return ""
+    lines = [
+        "| kind | strategy | items | solved | median interactions [q25, q75] | regret, last step "
+        "| first try of its own primitive |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for kind, strategies in by_kind.items():
+        for name, s in strategies.items():
+            match = s.get("first_primitive_match")
+            lines.append(
+                f"| {kind} | {name} | {s['n_doors']} | {100 * s['solved_fraction']:.0f} % "
+                f"| {s['interactions_median']:g} [{s['interactions_q25']:g}, "
+                f"{s['interactions_q75']:g}] | {s['regret'][-1]:.3f} "
+                f"| {'–' if match is None else f'{100 * match:.0f} %'} |"
+            )
+    return "\n".join(lines)
 
 
 def load_adapt_section(adapt_dir: Path, report_dir: Path) -> tuple[str, list[dict[str, Any]]]:

@@ -397,3 +397,14 @@ def test_a_deployment_on_a_mixed_store_reports_each_kind_and_its_first_primitive
         solved = np.asarray(result["strategies"]["ucb"]["solved"])[rows]
         assert part["solved_fraction"] == pytest.approx(solved.mean())
     assert "by_kind" in json.loads((tmp_path / "adapt" / "adapt.json").read_text())
+
+
+def test_the_kind_table_shows_each_kinds_share_and_first_primitives():
+    from learning.report.adapt import kind_table
+
+    part = {"n_doors": 3, "solved_fraction": 2 / 3, "interactions_median": 4.0,
+            "interactions_q25": 2.0, "interactions_q75": 100.0, "regret": [0.5, 0.1],
+            "first_primitive_match": 1 / 3}  # fmt: skip
+    table = kind_table({"by_kind": {"door": {"ucb": part}, "slider": {"ucb": part}}})
+    assert "| door | ucb | 3 | 67 % | 4 [2, 100] | 0.100 | 33 % |" in table
+    assert kind_table({"strategies": {}}) == ""
