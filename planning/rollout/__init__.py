@@ -45,6 +45,47 @@ CHUNK = 256
 """Actions evaluated together: big enough to amortise numpy's overhead, small enough for cache."""
 
 
+def primitive_paths(
+    actions: np.ndarray, primitive: int, grasp_point: np.ndarray, handle_base: np.ndarray
+) -> Arcs | Lines:
+    """The gripper paths of actions (N, >= 3) of one ``primitive``, from a grasp point and its
+    base (3,) each, or each path from its own (N, 3)."""
+    if primitive == LINE:
+        return lines(actions, grasp_point)
+    return arcs(actions, grasp_point, handle_base)
+
+
+def simulate_paths(
+    path: Arcs | Lines,
+    profiles: ArcProfiles,
+    handle: Handle,
+    limits: GripperLimits,
+    contact: ContactModel,
+    stacked: bool = False,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joint coordinate (N,) each of N planned paths leaves the mechanism at, and its
+    outcome code (N,) int8: the contact model on every path in ``handle``'s frame, or with
+    ``stacked`` (``planning.contact.stack_handles``) path ``i`` in handle ``i``'s.
+
+    Paths are grouped by duration before they are chunked, so that little time is spent on the
+    padding of short trajectories.
+    """
+    local = path.in_frame(handle.origin, handle.frame)
+    q_final = np.empty(len(profiles.total))
+    outcomes = np.empty(len(q_final), dtype=np.int8)
+    order = np.argsort(profiles.total, kind="stable")
+    for start in range(0, len(order), CHUNK):
+        index = order[start : start + CHUNK]
+        chunk = profiles.select(index)
+        phi = chunk.at(sample_times(chunk.total, limits))
+        a, b, c = local.select(index).components(phi)
+        mine = take_handles(handle, index) if stacked else handle
+        result = mine.contact(a, b, c, contact)
+        q_final[index] = result.q_final
+        outcomes[index] = result.outcome
+    return q_final, outcomes
+
+
 @dataclass(frozen=True)
 class Setup:
     """Everything needed to execute actions on one mechanism; build once, evaluate many actions."""
@@ -93,37 +134,22 @@ class Setup:
     def plan(self, actions: np.ndarray, primitive: int = ARC) -> tuple[Arcs | Lines, ArcProfiles]:
         """The paths and their Ruckig profiles for validated actions (N, >= 3), all of one
         ``primitive`` (``planning.actions.ARC`` or ``LINE``)."""
-        path = (
-            lines(actions, self.grasp_point)
-            if primitive == LINE
-            else arcs(actions, self.grasp_point, self.handle_base)
-        )
+        path = primitive_paths(actions, primitive, self.grasp_point, self.handle_base)
         return path, plan_profiles(actions[:, 2], path.arm, self.limits)
 
     def final_states(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The joint coordinate (N,) the mechanism is left at by validated actions (N, width),
-        and each action's outcome (N,) as int8 codes into ``planning.contact.OUTCOMES``.
-
-        Each primitive's actions are grouped by duration before they are chunked, so that little
-        time is spent on the padding of short trajectories; the paths are evaluated directly in
-        the handle's frame.
-        """
+        and each action's outcome (N,) as int8 codes into ``planning.contact.OUTCOMES``
+        (:func:`simulate_paths` of each primitive's actions)."""
         q_final = np.empty(len(actions))
         outcomes = np.empty(len(actions), dtype=np.int8)
         codes = self.space.primitive_codes(actions)
         for primitive in np.unique(codes):
             group = np.flatnonzero(codes == primitive)
             path, profiles = self.plan(actions[group], int(primitive))
-            local = path.in_frame(self.handle.origin, self.handle.frame)
-            order = np.argsort(profiles.total, kind="stable")
-            for start in range(0, len(group), CHUNK):
-                index = order[start : start + CHUNK]
-                chunk = profiles.select(index)
-                phi = chunk.at(sample_times(chunk.total, self.limits))
-                a, b, c = local.select(index).components(phi)
-                contact = self.handle.contact(a, b, c, self.contact)
-                q_final[group[index]] = contact.q_final
-                outcomes[group[index]] = contact.outcome
+            q_final[group], outcomes[group] = simulate_paths(
+                path, profiles, self.handle, self.limits, self.contact
+            )
         return q_final, outcomes
 
     def displacement(self, q: np.ndarray) -> np.ndarray:
@@ -237,23 +263,15 @@ class SetupBatch:
                 group = np.flatnonzero((tracks == kind) & (codes == primitive))
                 mechanisms = rows[group]
                 handle = take_handles(stack, self.row[mechanisms])
-                grasp, part = self.grasp_point[mechanisms], actions[group]
-                if primitive == LINE:
-                    path: Arcs | Lines = lines(part, grasp)
-                else:
-                    path = arcs(part, grasp, self.handle_base[mechanisms])
+                part = actions[group]
+                path = primitive_paths(
+                    part, int(primitive), self.grasp_point[mechanisms],
+                    self.handle_base[mechanisms],
+                )  # fmt: skip
                 profiles = plan_profiles(part[:, 2], path.arm, first.limits)
-                local = path.in_frame(handle.origin, handle.frame)
-                q_final = np.empty(len(group))
-                order = np.argsort(profiles.total, kind="stable")
-                for start in range(0, len(group), CHUNK):
-                    index = order[start : start + CHUNK]
-                    chunk = profiles.select(index)
-                    phi = chunk.at(sample_times(chunk.total, first.limits))
-                    a, b, c = local.select(index).components(phi)
-                    contact = take_handles(handle, index).contact(a, b, c, first.contact)
-                    q_final[index] = contact.q_final
-                    outcomes[group[index]] = contact.outcome
+                q_final, outcomes[group] = simulate_paths(
+                    path, profiles, handle, first.limits, first.contact, stacked=True
+                )
                 values[group] = handle.displacement(q_final)
         return values, outcomes
 
