@@ -74,6 +74,17 @@ def _summary(params: doors.Mechanism, preset: str, seed: int) -> str:
 
 def _run(args: argparse.Namespace) -> None:
     # matplotlib (planning.plots) and tqdm only for the figures, imported before any output
+    if args.outcomes:
+        from planning.landscape import outcome_shares
+
+        for preset in sorted(doors.PRESETS):
+            shares = outcome_shares(
+                preset, args.doors, args.actions, args.seed, args.mechanism, args.primitive
+            )
+            best = shares.pop("best")
+            text = ", ".join(f"{name} {100 * share:.1f} %" for name, share in shares.items())
+            print(f"{preset}: {text}; best reward {100 * best:.3g} % of the optimum")
+        return
     if args.histogram:
         from planning.landscape import reward_ratios
         from planning.plots import plot_landscape
@@ -140,8 +151,22 @@ def main(argv: list[str] | None = None) -> int:
         "--actions random actions of its own primitive each, from --seed), print the fraction "
         "of actions above half the optimum and save a histogram",
     )
-    parser.add_argument("--doors", type=int, default=50, help="doors per preset (--histogram)")
-    parser.add_argument("--actions", type=int, default=400, help="actions per door (--histogram)")
+    parser.add_argument(
+        "--outcomes",
+        action="store_true",
+        help="instead: print how random actions of --primitive end on --doors mechanisms per "
+        "preset (--actions each, from --seed), and the best reward's share of the optimum",
+    )
+    parser.add_argument(
+        "--primitive", choices=PRIMITIVES, help="with --outcomes: arc or line (default: the "
+        "mechanism's own)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--doors", type=int, default=50, help="doors per preset (--histogram, --outcomes)"
+    )
+    parser.add_argument(
+        "--actions", type=int, default=400, help="actions per door (--histogram, --outcomes)"
+    )
     args = parser.parse_args(argv)
     if args.random < 0 or args.doors < 1 or args.actions < 1:
         parser.error("--random must be >= 0, --doors and --actions >= 1")

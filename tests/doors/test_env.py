@@ -136,7 +136,8 @@ def test_a_stores_test_item_by_index_is_its_views_parameters_and_optimum(store):
 def test_the_box_runs_the_nearest_valid_action():
     space = planning.ActionSpace("busybox", primitives=("arc", "line"))
     line = nearest_valid(space, np.array([1.0, 0.05, 9.0, 0.7], np.float32))
-    assert line.tolist() == pytest.approx([1.0, 0.0, space.high[2] * 0 + 0.125, 1.0], rel=1e-6)
+    reach = doors.get_slider_preset("busybox").reach[1]  # the longest line
+    assert line.tolist() == pytest.approx([1.0, 0.0, reach, 1.0], rel=1e-6)
     arc = nearest_valid(space, np.array([1.0, 0.0, 1.0, 0.2], np.float32))
     assert arc[3] == 0 and arc[1] == pytest.approx(space.primitive_bounds()[0][1][1])
     space.validate(np.stack([line, arc]))

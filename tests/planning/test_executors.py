@@ -125,3 +125,52 @@ def test_an_engine_gives_each_slider_try_a_fresh_world_and_names_a_failed_one(en
         )
         with pytest.raises(EngineRunError, match="returned nan for action .* on the slider"):
             execute.rewards(first, action)
+
+
+def _creep_speed(params: doors.SliderParams, stiffened: bool) -> float:
+    """The carriage's speed [m/s] after 1 s under gravity alone in the MJCF, with MuJoCo's
+    default slide friction or the sim's stiffened one (planning.mujoco_grasp)."""
+    import mujoco
+
+    from planning import mujoco_grasp
+
+    model = mujoco.MjModel.from_xml_string(doors.mechanism_mjcf(params))
+    model.opt.timestep = mujoco_grasp.TIME_STEP
+    if stiffened:
+        model.dof_solref[0] = mujoco_grasp.FRICTION_SOLREF
+        model.dof_solimp[0] = mujoco_grasp.FRICTION_SOLIMP
+    data = mujoco.MjData(model)
+    for _ in range(int(1.0 / mujoco_grasp.TIME_STEP)):
+        mujoco.mj_step(model, data)
+    return abs(float(data.qvel[0]))
+
+
+def test_the_sims_slide_friction_holds_a_tilted_carriage_that_mujocos_default_lets_creep():
+    from planning.grasp import GripperConstants
+
+    rest = GripperConstants().rest_speed
+    tilted = next(
+        s for s in (slider(seed) for seed in range(50)) if abs(np.sin(s.axis_angle)) > 0.7
+    )
+    assert _creep_speed(tilted, stiffened=False) > rest > 10 * _creep_speed(tilted, stiffened=True)
+
+
+def _touches_its_board(params: doors.SliderParams) -> bool:
+    """Whether MuJoCo finds a contact anywhere along the slider's travel (5 points)."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string(doors.mechanism_mjcf(params))
+    data = mujoco.MjData(model)
+    for q in np.linspace(params.lower, params.upper, 5):
+        data.qpos[0] = q
+        mujoco.mj_forward(model, data)
+        if data.ncon:
+            return True
+    return False
+
+
+def test_the_rail_keeps_every_carriage_off_its_board_which_a_flush_carriage_touches(monkeypatch):
+    sliders = [slider(seed) for seed in range(10)]
+    assert not any(_touches_its_board(s) for s in sliders)
+    monkeypatch.setattr(doors.slider, "RAIL_FRACTION", 0.0)  # the carriage flush on the board
+    assert any(_touches_its_board(s) for s in sliders)

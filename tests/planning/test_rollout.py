@@ -280,3 +280,16 @@ def test_sampled_sliders_are_assigned_their_own_preset():
 def test_an_action_of_the_wrong_width_is_one_action_error():
     with pytest.raises(ActionError, match="3 columns"):
         rewards(_sliders("busybox", 1)[0], np.zeros((2, 5)))
+
+
+def test_outcome_shares_count_how_the_wrong_primitive_ends(capsys):
+    from planning.landscape import outcome_shares
+
+    lines_on_doors = outcome_shares("busybox", 3, 100, mechanism="door", primitive="line")
+    assert lines_on_doors["jammed"] == 1.0 and lines_on_doors["best"] < 1e-4
+    own = outcome_shares("busybox", 3, 100, mechanism="slider")
+    assert sum(v for k, v in own.items() if k != "best") == pytest.approx(1.0)
+    assert 0.5 < own["best"] <= 1.0 + 1e-9
+    assert main(["--outcomes", "--mechanism", "slider", "--doors", "2", "--actions", "20"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split(":")[0] for line in out] == ["busybox", "cabinet", "room"]
