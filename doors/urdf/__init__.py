@@ -19,12 +19,12 @@ import json
 import math
 import os
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import jinja2
 import numpy as np
@@ -286,9 +286,22 @@ def is_xml_name(name: object) -> bool:
     return isinstance(name, str) and XML_NAME.fullmatch(name) is not None
 
 
-def _render(template: str, context: dict) -> str:
+def _render(
+    function: str,
+    params: Any,
+    cls: type,
+    name: str,
+    template: str,
+    context: Callable[[Any, str], dict],
+) -> str:
+    """The URDF text of ``template`` filled by ``context(params, name)``, once ``params`` is a
+    ``cls`` (else a TypeError naming ``function``) and ``name`` an XML name."""
+    if not isinstance(params, cls):
+        raise TypeError(f"{function} expects {cls.__name__}, got {type(params).__name__}")
+    if not is_xml_name(name):
+        raise InvalidName(name)
     try:
-        return _template(template).render(**context)
+        return _template(template).render(**context(params, name))
     except jinja2.TemplateError as error:
         raise URDFGenerationError(f"could not render {template}: {error}") from error
 
@@ -296,21 +309,15 @@ def _render(template: str, context: dict) -> str:
 def door_urdf(params: DoorParams, name: str = "door") -> str:
     """The URDF text of the door described by ``params``, its robot called ``name`` (an XML
     name, else :class:`doors.errors.InvalidName`)."""
-    if not isinstance(params, DoorParams):
-        raise TypeError(f"door_urdf expects DoorParams, got {type(params).__name__}")
-    if not is_xml_name(name):
-        raise InvalidName(name)
-    return _render(DOOR_TEMPLATE, template_context(params, name))
+    return _render("door_urdf", params, DoorParams, name, DOOR_TEMPLATE, template_context)
 
 
 def slider_urdf(params: SliderParams, name: str = "slider") -> str:
     """The URDF text of the slider described by ``params``, its robot called ``name`` (an XML
     name, else :class:`doors.errors.InvalidName`)."""
-    if not isinstance(params, SliderParams):
-        raise TypeError(f"slider_urdf expects SliderParams, got {type(params).__name__}")
-    if not is_xml_name(name):
-        raise InvalidName(name)
-    return _render(SLIDER_TEMPLATE, slider_template_context(params, name))
+    return _render(
+        "slider_urdf", params, SliderParams, name, SLIDER_TEMPLATE, slider_template_context
+    )
 
 
 def mechanism_urdf(params: Mechanism, name: str | None = None) -> str:
