@@ -5,7 +5,8 @@ The front-end reads a door's geometry off its views (keypoint heatmaps, then a s
 was trained on the renderer's labels: simulator knowledge that the paper's setting does not
 have. Each model here holds a trained front-end, frozen (its weights are loaded from the
 front-end directory when training starts and saved with the model), and reads its standardised
-geometry estimate g (B, len(GEOMETRY)):
+geometry estimate g (B, G), G the width of the front-end's geometry (``GEOMETRY``, or
+``MIXED_GEOMETRY`` for a front-end of a store with sliders):
 
 - ``ssnp-geo``: the SSNP whose action model reads (c, g) where the paper's reads c; trained
   exactly as the ``ssnp`` (same loss, phase, labeled fractions);
@@ -81,8 +82,8 @@ class SSNPGeo(_HoldsFrontEnd, _ImagesAndGeometry, SSNP):
 
     name = "ssnp-geo"
 
-    def __init__(self, cfg: ModelConfig, feature_dim: int):
-        super().__init__(cfg, feature_dim, extra_context=len(GEOMETRY))
+    def __init__(self, cfg: ModelConfig, feature_dim: int, geometry_dim: int = len(GEOMETRY)):
+        super().__init__(cfg, feature_dim, extra_context=geometry_dim)
         self.frontend = FrontEnd().requires_grad_(False)
 
     def reward_context(self, batch: Any, c: Tensor) -> Tensor:
@@ -94,8 +95,8 @@ class NSGeo(_HoldsFrontEnd, _ImagesAndGeometry, NSBaseline):
 
     name = "ns-geo"
 
-    def __init__(self, cfg: ModelConfig, feature_dim: int):
-        super().__init__(cfg, feature_dim, extra_context=len(GEOMETRY))
+    def __init__(self, cfg: ModelConfig, feature_dim: int, geometry_dim: int = len(GEOMETRY)):
+        super().__init__(cfg, feature_dim, extra_context=geometry_dim)
         self.frontend = FrontEnd().requires_grad_(False)
 
 
@@ -106,10 +107,10 @@ class ProbeGeo(_HoldsFrontEnd, RewardModel):
     uses_images = True
     uses_params = False
 
-    def __init__(self, cfg: ModelConfig, feature_dim: int):
+    def __init__(self, cfg: ModelConfig, feature_dim: int, geometry_dim: int = len(GEOMETRY)):
         super().__init__()
         self.frontend = FrontEnd().requires_grad_(False)
-        self.actions = ActionModel(cfg, feature_dim, context_dim=len(GEOMETRY))
+        self.actions = ActionModel(cfg, feature_dim, context_dim=geometry_dim)
 
     def context(self, images: Tensor) -> Tensor:
         return read_geometry(self.frontend, images)

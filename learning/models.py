@@ -58,8 +58,10 @@ def registered_model(model: ModelInfo, cls: type[DoorModel]) -> Iterator[None]:
 
 
 def build_model(name: str, cfg: ModelConfig, feature_dim: int, param_dim: int = 0) -> DoorModel:
-    """A freshly initialised model of the given name; ``param_dim`` is the number of door
-    parameters the models that read them (``ModelInfo.params``) take."""
-    if info(name).params:
+    """A freshly initialised model of the given name; ``param_dim`` is the width of what the
+    models that read a door's description take: its parameters (``ModelInfo.params``) or the
+    geometry front-end's reading (``ModelInfo.frontend``; 0: ``GEOMETRY``'s width)."""
+    about = info(name)
+    if about.params or (about.frontend and param_dim):
         return _CLASSES[name](cfg, feature_dim, param_dim)
     return _CLASSES[name](cfg, feature_dim)

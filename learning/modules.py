@@ -81,7 +81,7 @@ class Standardiser(nn.Module):
     """Affine map of vectors (..., dim) to zero mean and unit spread per entry (buffers).
 
     Fitted once on training values and saved with the model; an entry that never varies
-    (spread 0) maps to 0.
+    (spread 0) maps to 0. NaN entries (a field an item's kind lacks) are left out of the fit.
     """
 
     def __init__(self, dim: int) -> None:
@@ -90,8 +90,16 @@ class Standardiser(nn.Module):
         self.register_buffer("std", torch.ones(dim))
 
     def fit(self, values: Tensor) -> None:
-        self.mean.copy_(values.mean(0))
-        spread = values.std(0) if len(values) > 1 else torch.zeros_like(self.std)
+        known = ~torch.isnan(values)
+        if bool(known.all()):
+            mean = values.mean(0)
+            spread = values.std(0) if len(values) > 1 else torch.zeros_like(self.std)
+        else:
+            count = known.sum(0)
+            mean = values.nan_to_num(0.0).sum(0) / count.clamp_min(1)
+            square = torch.where(known, values - mean, torch.zeros_like(values)).square().sum(0)
+            spread = (square / (count - 1).clamp_min(1)).sqrt() * (count > 1)
+        self.mean.copy_(mean)
         self.std.copy_(torch.where(spread > 0, spread, torch.ones_like(spread)))
 
     def normalise(self, values: Tensor) -> Tensor:

@@ -249,7 +249,9 @@ def load(run_dir: str | os.PathLike, device: str = "cpu") -> Predictor:
     config = TrainConfig.from_dict(checkpoint["config"])
     data = checkpoint["data"]
     param_names = data.get("param_names", [])
-    model = build_model(config.model, config.model_config, data["feature_dim"], len(param_names))
+    # a -geo model of a store with sliders records its front-end's geometry (0: GEOMETRY's)
+    width = len(data.get("geometry", param_names))
+    model = build_model(config.model, config.model_config, data["feature_dim"], width)
     model.load_state_dict(checkpoint["model"])
     model.to(device)
     primitives = data.get("primitives", ["arc"])

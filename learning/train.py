@@ -56,7 +56,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.train 
         to_batch,
         with_context,
     )
-    from learning.frontend import load_frontend
+    from learning.frontend import GEOMETRY, geometry_names, load_frontend
     from learning.models import build_model, model_class
     from learning.phase_cache import held_phase
     from learning.predictor import predictive_moments
@@ -215,13 +215,6 @@ def prepare(cfg: TrainConfig, resume: bool = False, overwrite: bool = False) -> 
         images_per_door=cfg.images_per_door if model_class(cfg.model).uses_images else 0,
         with_params=info(cfg.model).params,
     )
-    model_info = info(cfg.model)
-    if dataset.primitives != ("arc",) and model_info.frontend:
-        # The front-end reads a door's geometry (learning.frontend.GEOMETRY); a slider has none.
-        raise ConfigError(
-            f"{cfg.model} reads the geometry front-end, which knows doors only; train it on a "
-            "store of doors (every other model trains on a store with sliders)"
-        )
     splits = split_doors(dataset.labeled, cfg.val_fraction, cfg.seed, cfg.max_doors)
     if len(splits.labeled) == 0:
         raise ConfigError(
@@ -250,6 +243,14 @@ def frontend_readings(cfg: TrainConfig, n_doors: int) -> Tensor:
             f"--out {directory}"
         )
     readings = np.load(directory / "train_geometry.npy")
+    store_doors_only = read_config(open_store(cfg.data)).doors_only
+    if readings.shape[1] != len(geometry_names(store_doors_only)):
+        kinds = "doors alone" if store_doors_only else "doors and sliders"
+        raise ConfigError(
+            f"the front-end in {directory} reads {readings.shape[1]} geometry entries, a front-end "
+            f"of a store of {kinds} reads {len(geometry_names(store_doors_only))}: train a "
+            "front-end on this store"
+        )
     if readings.shape[0] != n_doors:
         raise ConfigError(
             f"the front-end in {directory} read {readings.shape[0]} training doors, the store "
@@ -386,7 +387,9 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
     being resumed, with the validation doors and the training state."""
     cfg, out, device, dataset, ckpt = plan.cfg, plan.out, plan.device, plan.dataset, plan.checkpoint
     param_names = dataset.param_names if dataset.with_params else ()
-    model = build_model(cfg.model, cfg.model_config, featurize.dim, len(param_names)).to(device)
+    # what the model reads of a door besides its images: its parameters or the front-end's geometry
+    width = len(param_names) if plan.readings is None else plan.readings.shape[1]
+    model = build_model(cfg.model, cfg.model_config, featurize.dim, width).to(device)
     if ckpt is None:
         _start_run_dir(out, cfg)
         if plan.readings is not None:  # the trained front-end, frozen inside the model
@@ -409,6 +412,7 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
         (out / "summary.json").unlink(missing_ok=True)
         state = {k: ckpt[k] for k in ("epoch", "best_val_rmse", "best_epoch", "seconds")}
         state["reused_phases"] = ckpt.get("reused_phases", [])
+    geometry = model.frontend.geometry if plan.readings is not None else ()
     data_info = {
         "preset": dataset.preset,
         # a store of doors keeps the record of the runs before sliders: no primitives
@@ -422,6 +426,8 @@ def _start(plan: Plan, featurize: Featurizer) -> Run:
         "n_val_doors": len(plan.splits.val),
         "param_names": list(param_names),
         **({"frontend": cfg.run_frontend} if plan.readings is not None else {}),
+        # a -geo model of a store of doors keeps the record of the runs before sliders
+        **({"geometry": list(geometry)} if geometry not in ((), GEOMETRY) else {}),
     }
     val = (
         load_doors(dataset, plan.splits.val, featurize, device, readings=plan.readings)

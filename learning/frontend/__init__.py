@@ -12,6 +12,7 @@ simulation (DOPE, Tremblay et al., 2018). Only the models named for it (``ssnp-g
     reading.keypoints                      # (B, m, 5, 2) (column, row) [pixels]
     reading.visible                        # (B, m, 5) probability of each keypoint's visibility
     reading.geometry["handle_offset"]      # (B,) [m], and every name of GEOMETRY
+                                           # (MIXED_GEOMETRY on a store with sliders)
 
 The networks are in :mod:`learning.frontend.model`, training and its report in
 :mod:`learning.frontend.train`, the reader in :mod:`learning.frontend.reader`. The names that
@@ -27,7 +28,7 @@ from doors.data.keypoints import KEYPOINTS
 from doors.lazy import lazy_getattr
 
 if TYPE_CHECKING:
-    from learning.frontend.model import GEOMETRY
+    from learning.frontend.model import GEOMETRY, MIXED_GEOMETRY, geometry_names
     from learning.frontend.reader import (
         GeometryReader,
         GeometryReading,
@@ -38,14 +39,18 @@ if TYPE_CHECKING:
 __all__ = [
     "GEOMETRY",
     "KEYPOINTS",
+    "MIXED_GEOMETRY",
     "GeometryReader",
     "GeometryReading",
     "load_frontend",
+    "geometry_names",
     "load_reader",
 ]
 
 _LAZY = {
     "GEOMETRY": "learning.frontend.model",
+    "MIXED_GEOMETRY": "learning.frontend.model",
+    "geometry_names": "learning.frontend.model",
     "GeometryReader": "learning.frontend.reader",
     "GeometryReading": "learning.frontend.reader",
     "load_frontend": "learning.frontend.reader",

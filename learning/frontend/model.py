@@ -27,6 +27,7 @@ import torch
 from torch import Tensor, nn
 
 from doors.data.keypoints import KEYPOINTS
+from doors.data.store import KIND
 from learning.modules import Standardiser, coordinate_channels, floored_std, mlp
 
 IMAGE_SIZE = 64
@@ -54,6 +55,35 @@ GEOMETRY = (
 """The door parameters the head reads (the store's ``params/<field>``; ``hinge_side`` 0 left, 1
 right): what a view shows. Damping, friction, densities, thicknesses and the handle's length,
 standoff and radius leave no trace a 64 px view can resolve, so the head is not asked for them."""
+SLIDER_GEOMETRY = (
+    KIND,
+    "travel",
+    "axis_cos2",
+    "axis_sin2",
+    "rest_fraction",
+    "track_x",
+    "track_z",
+)
+"""What the head reads besides :data:`GEOMETRY` on a store with sliders: the item's kind (the
+store's ``kind``, 0 door, 1 slider) and a slider's travel, rest and track centre (its
+``params/<field>``) and the direction of its track as ``cos 2a`` and ``sin 2a`` of its
+``axis_angle`` a: a view shows the track's line, whose two directions a and a + π look alike.
+An item's entry of a field its kind lacks is NaN in the targets and not trained on."""
+MIXED_GEOMETRY = GEOMETRY + SLIDER_GEOMETRY
+"""The head's geometry on a store with sliders; on a store of doors it is :data:`GEOMETRY`."""
+
+
+def geometry_names(doors_only: bool) -> tuple[str, ...]:
+    """The geometry a front-end reads off a store of doors alone (``GenerateConfig.doors_only``),
+    :data:`GEOMETRY`, or off a store with sliders, :data:`MIXED_GEOMETRY`."""
+    return GEOMETRY if doors_only else MIXED_GEOMETRY
+
+
+def _geometry_of_width(width: int) -> tuple[str, ...]:
+    for names in (GEOMETRY, MIXED_GEOMETRY):
+        if len(names) == width:
+            return names
+    raise ValueError(f"no front-end geometry has {width} entries")
 
 
 def view_features(channels: int) -> int:
@@ -134,12 +164,12 @@ def soft_argmax(logits: Tensor, image_size: int) -> tuple[Tensor, Tensor]:
 
 class GeometryHead(nn.Module):
     """A set of view descriptors (B, m, ``features``) -> Normal over standardised geometry
-    (B, len(GEOMETRY)): its loc and scale."""
+    (B, ``outputs``): its loc and scale."""
 
-    def __init__(self, features: int = view_features(CHANNELS)) -> None:
+    def __init__(self, features: int = view_features(CHANNELS), outputs: int = len(GEOMETRY)):
         super().__init__()
         self.per_view = nn.Sequential(mlp([features, HIDDEN, HIDDEN]), nn.SiLU())
-        self.out = mlp([2 * HIDDEN, HIDDEN, HIDDEN, 2 * len(GEOMETRY)])
+        self.out = mlp([2 * HIDDEN, HIDDEN, HIDDEN, 2 * outputs])
 
     def forward(self, views: Tensor, mask: Tensor | None = None) -> tuple[Tensor, Tensor]:
         h = self.per_view(views)
@@ -162,17 +192,21 @@ class FrontEnd(nn.Module):
     inputs); the models built on it call :meth:`standard_geometry` on tensors.
     """
 
-    def __init__(self, channels: int = CHANNELS) -> None:
+    def __init__(self, channels: int = CHANNELS, geometry: tuple[str, ...] = GEOMETRY) -> None:
         super().__init__()
+        self.geometry = tuple(geometry)
+        """The names of the head's outputs, in order: :data:`GEOMETRY` or
+        :data:`MIXED_GEOMETRY` (``geometry_names`` of its store)."""
         self.keypoints = KeypointNet(channels)
-        self.head = GeometryHead(view_features(channels))
-        self.scale = Standardiser(len(GEOMETRY))
+        self.head = GeometryHead(view_features(channels), len(self.geometry))
+        self.scale = Standardiser(len(self.geometry))
 
     @classmethod
     def for_state(cls, state: Mapping[str, Tensor], prefix: str = "") -> FrontEnd:
-        """An untrained front-end of the width whose weights ``state`` holds (under
-        ``prefix``), for ``load_state_dict(state)`` to fill."""
-        return cls(int(state[f"{prefix}keypoints.body.0.weight"].shape[0]))
+        """An untrained front-end of the width and the geometry whose weights ``state`` holds
+        (under ``prefix``), for ``load_state_dict(state)`` to fill."""
+        channels = int(state[f"{prefix}keypoints.body.0.weight"].shape[0])
+        return cls(channels, _geometry_of_width(int(state[f"{prefix}scale.mean"].shape[0])))
 
     def view_descriptors(self, images: Tensor, chunk: int = 512) -> tuple[ViewReadings, Tensor]:
         """Views uint8 (B, m, 64, 64, 3) -> their readings (flattened over B x m) and
@@ -187,6 +221,7 @@ class FrontEnd(nn.Module):
         return readings, readings.descriptor().view(batch, m, -1)
 
     def standard_geometry(self, images: Tensor) -> Tensor:
-        """Views uint8 (B, m, 64, 64, 3) -> estimated standardised geometry (B, len(GEOMETRY))."""
+        """Views uint8 (B, m, 64, 64, 3) -> estimated standardised geometry
+        (B, len(self.geometry))."""
         _, descriptors = self.view_descriptors(images)
         return self.head(descriptors)[0]

@@ -12,7 +12,7 @@ import torch
 
 from doors.data.keypoints import KEYPOINTS
 from learning.errors import InputError, RunDirError
-from learning.frontend.model import GEOMETRY, IMAGE_SIZE, FrontEnd
+from learning.frontend.model import IMAGE_SIZE, FrontEnd
 
 
 @dataclass(frozen=True)
@@ -24,9 +24,10 @@ class GeometryReading:
     visible: np.ndarray
     """(B, m, K) float32: the probability that each keypoint is visible."""
     geometry: dict[str, np.ndarray]
-    """Name of :data:`GEOMETRY` -> (B,) float32 estimate in the store's units (metres;
-    ``hinge_side`` as the probability-like value between 0, left, and 1, right; the opening
-    limit in radians)."""
+    """Name of the front-end's geometry (``GEOMETRY``, or ``MIXED_GEOMETRY`` for a front-end of
+    a store with sliders) -> (B,) float32 estimate in the store's units (metres; ``hinge_side``
+    as the probability-like value between 0, left, and 1, right; the opening limit in radians;
+    ``kind`` between 0, a door, and 1, a slider)."""
     geometry_std: dict[str, np.ndarray]
     """The same names -> (B,) the head's standard deviation, in the same units."""
 
@@ -75,8 +76,8 @@ class GeometryReader:
         return GeometryReading(
             keypoints=readings.pixels.view(batch, m, len(KEYPOINTS), 2).numpy(),
             visible=torch.sigmoid(readings.visible_logit).view(batch, m, -1).numpy(),
-            geometry={name: mean[:, i] for i, name in enumerate(GEOMETRY)},
-            geometry_std={name: std[:, i] for i, name in enumerate(GEOMETRY)},
+            geometry={name: mean[:, i] for i, name in enumerate(self.frontend.geometry)},
+            geometry_std={name: std[:, i] for i, name in enumerate(self.frontend.geometry)},
         )
 
 

@@ -13,7 +13,8 @@ Two stages, both on the renderer's labels of training doors, none on interaction
 A front-end directory holds ``config.json``, ``metrics.jsonl`` (one line per epoch),
 ``partial.pt`` (the checkpoint of an unfinished keypoint stage, removed at the end),
 ``frontend.pt`` (the trained front-end), ``train_geometry.npy`` (every training door's reading,
-standardised, float32 (n, len(GEOMETRY)); what the ``-geo`` models train on) and, written last,
+standardised, float32 (n, G) for the G names of the front-end's geometry (``GEOMETRY``, or
+``MIXED_GEOMETRY`` on a store with sliders); what the ``-geo`` models train on) and, written last,
 ``report.json`` and ``report.md``: the keypoint error [pixels] per keypoint and per band of door
 angle on the test views, and each parameter's error on the training and the test doors in units
 of its spread. A killed run continues with ``--resume`` from its last keypoint epoch.
@@ -36,10 +37,11 @@ from tqdm import tqdm
 
 from doors.atomic import save_torch, write_json, write_text
 from doors.data.keypoints import KEYPOINTS
-from doors.data.store import open_store
+from doors.data.store import KIND, open_store, read_config
 from doors.errors import DatasetError
+from doors.mechanism import MECHANISMS
 from learning.errors import ConfigError, RunDirError
-from learning.frontend.model import CHANNELS, GEOMETRY, IMAGE_SIZE, FrontEnd
+from learning.frontend.model import CHANNELS, IMAGE_SIZE, FrontEnd, geometry_names
 
 FILES = ("config.json", "metrics.jsonl", "partial.pt", "frontend.pt", "train_geometry.npy")
 REPORT_FILES = ("report.json", "report.md")
@@ -127,11 +129,20 @@ def _open(path: str):
     return root
 
 
-def _geometry_columns(group, start: int, stop: int) -> np.ndarray:
-    """The doors' geometry (stop - start, len(GEOMETRY)) in the store's units, float32."""
-    return np.stack([group[f"params/{name}"][start:stop] for name in GEOMETRY], -1).astype(
-        np.float32
-    )
+def geometry_targets(group, start: int, stop: int, names: tuple[str, ...]) -> np.ndarray:
+    """Items ``start .. stop-1``'s geometry (stop - start, len(names)) in the store's units,
+    float32, NaN where an item's kind lacks the field (``MIXED_GEOMETRY``'s rules)."""
+    columns = []
+    for name in names:
+        if name == KIND:
+            column = group[KIND][start:stop].astype(np.float64)
+        elif name in ("axis_cos2", "axis_sin2"):
+            angle = 2.0 * group["params/axis_angle"][start:stop].astype(np.float64)
+            column = np.cos(angle) if name == "axis_cos2" else np.sin(angle)
+        else:
+            column = group[f"params/{name}"][start:stop]
+        columns.append(column)
+    return np.stack(columns, -1).astype(np.float32)
 
 
 def _in_frame(pixels: Tensor) -> Tensor:
@@ -231,7 +242,7 @@ def split_descriptors(frontend: FrontEnd, path: str, split: str, progress: bool)
         descriptors.append(d)
         pixels.append(readings.pixels.view(stop - start, m, len(KEYPOINTS), 2))
         visible.append(torch.sigmoid(readings.visible_logit).view(stop - start, m, -1))
-        geometry.append(torch.from_numpy(_geometry_columns(group, start, stop)))
+        geometry.append(torch.from_numpy(geometry_targets(group, start, stop, frontend.geometry)))
     return tuple(torch.cat(x) for x in (descriptors, pixels, visible, geometry))
 
 
@@ -245,6 +256,8 @@ def _train_head(
 ) -> None:
     frontend.scale.fit(geometry)
     target = frontend.scale.normalise(geometry)
+    known = None if bool(torch.isfinite(target).all()) else torch.isfinite(target)
+    target = target.nan_to_num(0.0)  # the unknown entries: out of the loss (and its gradient)
     optimizer = torch.optim.Adam(frontend.head.parameters(), lr=cfg.lr)
     steps = math.ceil(len(target) / cfg.batch_doors)
     frontend.head.train()
@@ -259,7 +272,8 @@ def _train_head(
             for group in optimizer.param_groups:
                 group["lr"] = _cosine(epoch * steps + i, cfg.head_epochs * steps, cfg.lr)
             loc, scale = frontend.head(descriptors[index])
-            nll = (((target[index] - loc) / scale).square() / 2 + scale.log()).mean()
+            terms = ((target[index] - loc) / scale).square() / 2 + scale.log()
+            nll = terms.mean() if known is None else terms[known[index]].mean()
             optimizer.zero_grad(set_to_none=True)
             nll.backward()
             optimizer.step()
@@ -270,11 +284,12 @@ def _train_head(
 
 # The report --------------------------------------------------------------------------------------
 def geometry_errors(frontend: FrontEnd, descriptors: Tensor, geometry: Tensor) -> dict[str, float]:
-    """Each parameter's RMSE in units of its spread over the training doors."""
+    """Each parameter's RMSE in units of its spread over the training doors, over the items
+    whose kind has it."""
     with torch.no_grad():
         loc, _ = frontend.head(descriptors)
-    error = (loc - frontend.scale.normalise(geometry)).square().mean(0).sqrt()
-    return {name: float(error[i]) for i, name in enumerate(GEOMETRY)}
+    error = (loc - frontend.scale.normalise(geometry)).square().nanmean(0).sqrt()
+    return {name: float(error[i]) for i, name in enumerate(frontend.geometry)}
 
 
 def keypoint_errors(
@@ -308,6 +323,15 @@ def keypoint_errors(
         report["per_keypoint"][name] = row
     report["visibility_accuracy"] = float(((visible.numpy() > 0.5) == truth_visible).mean())
     return report
+
+
+def _door_angles(group) -> np.ndarray:
+    """The views' door angles [rad], NaN for a slider's (whose ``image_angles`` are its joint
+    coordinate [m]): the angle bands are of doors."""
+    angles = group["image_angles"][:].astype(np.float64)
+    if KIND in group:
+        angles[group[KIND][:] != MECHANISMS.index("door")] = np.nan
+    return angles
 
 
 def _stat(fn, values: np.ndarray) -> float | None:
@@ -348,7 +372,7 @@ def report_markdown(report: dict[str, Any]) -> str:
         "| parameter | training doors | test doors |",
         "|---|---|---|",
     ]
-    for name in GEOMETRY:
+    for name in report["train_error"]:
         lines.append(
             f"| {name} | {report['train_error'][name]:.3f} | {report['test_error'][name]:.3f} |"
         )
@@ -386,7 +410,7 @@ def train_frontend(
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
-    frontend = FrontEnd(cfg.channels)
+    frontend = FrontEnd(cfg.channels, geometry_names(read_config(_open(cfg.data)).doors_only))
     trained = (out / "frontend.pt").is_file()
     if trained:
         frontend.load_state_dict(torch.load(out / "frontend.pt", weights_only=False)["model"])
@@ -400,7 +424,7 @@ def train_frontend(
             {
                 "model": frontend.state_dict(),
                 "config": cfg.to_dict(),
-                "geometry": list(GEOMETRY),
+                "geometry": list(frontend.geometry),
                 "keypoints": list(KEYPOINTS),
             },
             out / "frontend.pt",
@@ -431,7 +455,7 @@ def write_report(
             test[2],
             group["keypoints"][:],
             group["keypoint_visible"][:],
-            group["image_angles"][:],
+            _door_angles(group),
         ),
         "train_error": geometry_errors(frontend, train[0], train[3]),
         "test_error": geometry_errors(frontend, test[0], test[3]),

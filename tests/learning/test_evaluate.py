@@ -254,18 +254,6 @@ def test_a_store_of_doors_alone_keeps_its_metrics_as_they_were(store):
     assert "kinds" not in metrics and "by_kind" not in metrics
 
 
-@pytest.mark.parametrize("model", ["ssnp-geo", "ns-geo", "probe-geo"])
-def test_the_front_ends_models_refuse_a_store_with_sliders(mixed_run, model):
-    from learning_fakes import tiny_config
-
-    from learning.errors import ConfigError
-    from learning.train import prepare
-
-    store, run = mixed_run
-    with pytest.raises(ConfigError, match="geometry front-end, which knows doors only"):
-        prepare(tiny_config(store, run.parent / model, model=model))
-
-
 def test_the_oracle_reads_each_items_kind_and_its_own_parameters(mixed_run):
     from learning_fakes import tiny_config
 

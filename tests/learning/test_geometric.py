@@ -126,3 +126,87 @@ def test_a_front_end_of_other_doors_is_refused_and_one_of_the_same_doors_in_anot
         else:
             with pytest.raises(ConfigError, match="whose doors are not those"):
                 _run(rendered_store_64, run, "probe-geo", other)
+
+
+# A store of doors and sliders --------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def mixed_frontend(tmp_path_factory):
+    """``(store, front-end directory)``: a 64 px store of 8 doors and 8 sliders and a front-end
+    trained briefly on it."""
+    from doors.data.generation import generate
+    from doors.data.store import GenerateConfig
+    from learning.frontend.train import FrontEndConfig, train_frontend
+
+    root = tmp_path_factory.mktemp("mixed64")
+    config = GenerateConfig(
+        n=16, n_test=4, images=2, actions=4, candidates=6, resolution=64, block_size=8, seed=5,
+        mechanisms=("door", "slider"),
+    )  # fmt: skip
+    generate(root / "mixed", config, workers=1, progress=False)
+    cfg = FrontEndConfig(
+        data=str(root / "mixed"), out=str(root / "fe"), channels=8, keypoint_epochs=1,
+        head_epochs=3, batch_views=8, threads=1,
+    )  # fmt: skip
+    train_frontend(cfg, progress=False)
+    return root / "mixed", root / "fe"
+
+
+def test_a_front_end_of_a_store_with_sliders_reads_each_kinds_geometry(mixed_frontend):
+    from learning.frontend import MIXED_GEOMETRY, load_reader
+    from learning.frontend.train import geometry_targets
+
+    store, frontend_dir = mixed_frontend
+    readings = np.load(frontend_dir / "train_geometry.npy")
+    assert readings.shape == (16, len(MIXED_GEOMETRY)) and np.isfinite(readings).all()
+    report = json.loads((frontend_dir / "report.json").read_text())
+    assert list(report["train_error"]) == list(MIXED_GEOMETRY)
+    assert all(np.isfinite(v) for v in report["test_error"].values())
+
+    group = open_store(store)["train"]
+    targets = geometry_targets(group, 0, 16, MIXED_GEOMETRY)
+    kind = targets[:, MIXED_GEOMETRY.index("kind")]
+    assert kind.tolist() == [0.0, 1.0] * 8  # item i is of kind mechanisms[i % 2]
+    doors, sliders = kind == 0, kind == 1
+    # each kind's fields are known for its items only, the board's for both
+    for name in ("width", "hinge_side", "opening_limit"):
+        column = targets[:, MIXED_GEOMETRY.index(name)]
+        assert np.isfinite(column[doors]).all() and np.isnan(column[sliders]).all()
+    for name in ("travel", "axis_cos2", "track_z"):
+        column = targets[:, MIXED_GEOMETRY.index(name)]
+        assert np.isfinite(column[sliders]).all() and np.isnan(column[doors]).all()
+    assert np.isfinite(targets[:, MIXED_GEOMETRY.index("board_width")]).all()
+    angle = group["params/axis_angle"][:][sliders]
+    np.testing.assert_allclose(
+        targets[sliders, MIXED_GEOMETRY.index("axis_sin2")], np.sin(2 * angle), atol=1e-6
+    )
+    # the standardiser fitted each entry on the items that have it
+    scale = load_reader(frontend_dir).frontend.scale
+    np.testing.assert_allclose(scale.mean.numpy(), np.nanmean(targets, 0), rtol=1e-5, atol=1e-6)
+    reading = load_reader(frontend_dir).read(np.asarray(open_store(store)["test/images"][:]))
+    assert set(reading.geometry) == set(MIXED_GEOMETRY)
+
+
+@pytest.mark.parametrize("model", GEO_MODELS)
+def test_a_geo_model_trains_on_a_store_with_sliders_and_is_judged_per_kind(
+    model, mixed_frontend, tmp_path
+):
+    from learning.frontend import MIXED_GEOMETRY
+
+    store, frontend_dir = mixed_frontend
+    out = _run(store, tmp_path / model, model, frontend_dir)
+    checkpoint = torch.load(out / "last.pt", weights_only=False)
+    assert checkpoint["data"]["geometry"] == list(MIXED_GEOMETRY)
+    predictor = learning.load(out)
+    assert predictor.model.frontend.geometry == MIXED_GEOMETRY
+    metrics = evaluate_run(out, store)
+    assert set(metrics["by_kind"]) == {"door", "slider"}
+    assert np.isfinite(metrics["regret"]).all()
+
+
+def test_a_front_end_of_doors_alone_is_refused_on_a_store_with_sliders(
+    mixed_frontend, trained_frontend, tmp_path
+):
+    store, _ = mixed_frontend
+    _, doors_frontend = trained_frontend
+    with pytest.raises(ConfigError, match="reads 10 geometry entries, a front-end of a store of"):
+        _run(store, tmp_path / "run", "ssnp-geo", doors_frontend)

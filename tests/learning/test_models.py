@@ -13,7 +13,14 @@ from torch.distributions import Normal
 from learning.config import TrainConfig
 from learning.data import Batch
 from learning.models import build_model, model_class
-from learning.modules import block_mean, floored_std, kl, masked_mean, prepare_images
+from learning.modules import (
+    Standardiser,
+    block_mean,
+    floored_std,
+    kl,
+    masked_mean,
+    prepare_images,
+)
 from learning.predictor import predictive_moments
 from learning.registry import REGISTRY, models
 from learning.train import phases
@@ -146,6 +153,18 @@ def test_masked_mean_ignores_masked_rows():
 def _encoder_grad_norm(model) -> float:
     grads = [p.grad for p in model.statistician.encoder.parameters()]
     return math.sqrt(sum(float(g.square().sum()) for g in grads if g is not None))
+
+
+def test_the_standardiser_fits_each_entry_on_its_known_values():
+    values = torch.tensor([[1.0, 5.0, 2.0], [3.0, float("nan"), 2.0], [5.0, 7.0, float("nan")]])
+    scale = Standardiser(3)
+    scale.fit(values)
+    assert scale.mean.tolist() == pytest.approx([3.0, 6.0, 2.0])
+    # the sample std of (1, 3, 5) and of (5, 7); an entry that never varies keeps spread 1
+    assert scale.std.tolist() == pytest.approx([2.0, 2**0.5, 1.0])
+    full = values[:, :1].repeat(1, 3)
+    scale.fit(full)
+    assert torch.equal(scale.mean, full.mean(0)) and torch.equal(scale.std, full.std(0))
 
 
 def test_ssnp_reward_loss_reaches_the_image_encoder():
