@@ -28,6 +28,7 @@ CLIS = {
     "bench.readout": ([], "data", "torch", "learning"),
     "bench.profile_training": ([], "data", "torch", "learning"),
     "bench.grid_projection": ([], "data", "torch", "learning"),
+    "bench.mechanisms": ([], "data", "matplotlib", "learning"),
 }
 
 HEAVY = (
