@@ -26,7 +26,7 @@ import planning
 from learning.adapt.config import DEFAULTS
 from learning.adapt.loop import STEP_SEED, choose, deploy
 from learning.errors import EvaluationError
-from learning.evaluate import RewardPredictor
+from learning.interface import RewardPredictor
 from learning.predictor import derive_seed
 from learning.residual_gp import Kernel
 

@@ -18,7 +18,7 @@ from doors.data.store import array_shape, open_test_split
 from learning.errors import EvaluationError
 
 if TYPE_CHECKING:
-    from learning.evaluate import RewardPredictor
+    from learning.interface import RewardPredictor
 
 
 @dataclasses.dataclass(frozen=True)

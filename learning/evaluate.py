@@ -28,9 +28,8 @@ import argparse
 import dataclasses
 import os
 import time
-from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 
@@ -51,7 +50,8 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.evalua
     from doors.data.store import GenerateConfig, array_shape, open_store, param_array, read_config
     from learning.adapt.config import RENDERERS
     from learning.driver import images_per_door, open_run
-    from learning.test_doors import DoorBatch, iter_batches, n_test_doors
+    from learning.held_out import DoorBatch, iter_batches, n_test_doors
+    from learning.interface import RewardPredictor
 
 PROG = "python -m learning.evaluate"
 DEFAULT_MAX_CONTEXT = 10
@@ -95,35 +95,6 @@ class EvaluateConfig:
 
 
 DEFAULTS = EvaluateConfig()
-
-
-class RewardPredictor(Protocol):
-    """What evaluation needs of a trained model (``learning.load(run_dir)`` returns one)."""
-
-    model_name: str
-    labeled: float
-    seed: int
-    config: Any
-
-    def predict(
-        self,
-        images: np.ndarray,
-        ctx_actions: np.ndarray,
-        ctx_rewards: np.ndarray,
-        query_actions: np.ndarray,
-        params: Any = None,
-    ) -> tuple[np.ndarray, np.ndarray]: ...
-
-    def sample(
-        self,
-        images: np.ndarray,
-        ctx_actions: np.ndarray,
-        ctx_rewards: np.ndarray,
-        query_actions: np.ndarray,
-        n_samples: int,
-        seed: int | Sequence[int] = 0,
-        params: Any = None,
-    ) -> np.ndarray: ...
 
 
 # --------------------------------------------------------------------------- scoring

@@ -19,8 +19,10 @@ members below and the registry, never through its name:
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, Protocol
 
+import numpy as np
 from torch import Tensor, nn
 
 
@@ -45,3 +47,32 @@ class DoorModel(nn.Module):
 
     def reward_distribution(self, *inputs: Any) -> tuple[Tensor, Tensor]:
         raise NotImplementedError
+
+
+class RewardPredictor(Protocol):
+    """What evaluation needs of a trained model (``learning.load(run_dir)`` returns one)."""
+
+    model_name: str
+    labeled: float
+    seed: int
+    config: Any
+
+    def predict(
+        self,
+        images: np.ndarray,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+        params: Any = None,
+    ) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def sample(
+        self,
+        images: np.ndarray,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+        n_samples: int,
+        seed: int | Sequence[int] = 0,
+        params: Any = None,
+    ) -> np.ndarray: ...

@@ -17,7 +17,7 @@ the door's tried actions:
 The posterior mean is ``mu(a) + k(a, A) K^-1 (R - mu(A))``: exact at a tried action up to the
 noise, pulled towards the observed reward near it, the model's own prediction far from every
 try; its std falls near the tries and stays the model's elsewhere, so untried radii keep their
-uncertainty. ``predict`` and ``sample`` have the :class:`learning.evaluate.RewardPredictor`
+uncertainty. ``predict`` and ``sample`` have the :class:`learning.interface.RewardPredictor`
 signatures, so every strategy of :mod:`learning.adapt` uses it unchanged; ``sample`` draws a
 joint function over a door's queries, independently for every door.
 """
@@ -74,7 +74,7 @@ class Kernel:
 
 
 class ResidualGP:
-    """``model`` (a :class:`learning.evaluate.RewardPredictor`) with a GP on its residuals."""
+    """``model`` (a :class:`learning.interface.RewardPredictor`) with a GP on its residuals."""
 
     def __init__(self, model: Any, kernel: Kernel | None = None, conditioned: bool = True):
         self.model = model

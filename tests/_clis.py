@@ -12,7 +12,7 @@ CLIS = {
     "learning.evaluate": (["--run", "run"], "sim", "zarr", "learning"),
     "learning.adapt": (["--run", "run"], "sim", "torch", "learning"),
     "learning.experiments": ([], "sim", "tqdm", "learning"),
-    "learning.report": ([], "sim", "torch", "learning"),
+    "learning.report": ([], "sim", "matplotlib", "learning"),
     "learning.frontend": ([], "data", "torch", "learning"),
     "bench": ([], "sim", "tqdm", "data"),
     "bench.physics": ([], "learning", "scipy", "data,physics,dev"),

@@ -182,3 +182,56 @@ def test_each_kind_of_import_against_the_layers_is_named(tmp_path):
         "planning/actions.py:2: planning.actions (planning) imports doors.data.store (the data "
         "pipeline), which is not below it",
     ]
+
+
+INSIDE_LEARNING = {
+    "learning.report": ("learning.adapt",),
+    "learning.driver": ("learning.evaluate",),
+}
+"""Imports inside learning/ that go one way only: the report reads ``adapt.json`` and never
+imports the deployment; what evaluation and deployment share (learning.driver) reads the
+protocols of learning.interface, not learning.evaluate."""
+
+
+def learning_violations(root: Path) -> list[str]:
+    """``file:line: importer imports imported`` for each import of :data:`INSIDE_LEARNING`."""
+    found = []
+    for path in modules(root):
+        importer = module_name(root, path)
+        for prefix, forbidden in INSIDE_LEARNING.items():
+            if importer != prefix and not importer.startswith(prefix + "."):
+                continue
+            for line, imported in imports(root, path):
+                if any(imported == f or imported.startswith(f + ".") for f in forbidden):
+                    found.append(f"{path.relative_to(root)}:{line}: {importer} imports {imported}")
+    return found
+
+
+def test_the_report_never_imports_the_deployment_nor_the_driver_evaluation():
+    found = learning_violations(ROOT)
+    assert not found, "imports against learning's one-way rules:\n" + "\n".join(found)
+
+
+def test_the_one_way_rules_inside_learning_are_named(tmp_path):
+    write(
+        tmp_path,
+        {
+            "learning/__init__.py": "",
+            "learning/adapt/__init__.py": "",
+            "learning/adapt/config.py": "",
+            "learning/evaluate.py": "",
+            "learning/interface.py": "",
+            "learning/report/__init__.py": "",
+            "learning/report/adapt.py": "from learning.adapt.config import X\n",
+            "learning/driver.py": "from learning.interface import P\nfrom learning import evaluate\n",
+        },
+    )
+    assert learning_violations(tmp_path) == [
+        "learning/driver.py:2: learning.driver imports learning.evaluate",
+        "learning/report/adapt.py:1: learning.report.adapt imports learning.adapt.config",
+    ]
+
+
+def test_no_product_module_is_named_like_a_test():
+    named = [p for p in modules(ROOT) if p.name.startswith("test_") or p.name.endswith("_test.py")]
+    assert not named, f"product modules named like pytest's tests: {named}"

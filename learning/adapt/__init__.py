@@ -39,14 +39,7 @@ from typing import TYPE_CHECKING
 from doors.lazy import lazy_getattr
 
 if TYPE_CHECKING:  # for type checkers and editors; at run time see __getattr__ below
-    from learning.adapt.config import (
-        DEFAULT_STRATEGY,
-        DEFAULTS,
-        MOSES_REFERENCE,
-        RESIDUALS,
-        STRATEGIES,
-        AdaptConfig,
-    )
+    from learning.adapt.config import DEFAULTS, RESIDUALS, AdaptConfig
     from learning.adapt.loop import (
         DOOR_FIELDS,
         Doors,
@@ -65,6 +58,7 @@ if TYPE_CHECKING:  # for type checkers and editors; at run time see __getattr__ 
         doors_preset,
         load_test_doors,
     )
+    from learning.strategies import DEFAULT_STRATEGY, MOSES_REFERENCE, STRATEGIES
 
 __all__ = [
     "AdaptConfig",
@@ -90,11 +84,11 @@ __all__ = [
 ]
 
 _LAZY = {
-    "DEFAULT_STRATEGY": "learning.adapt.config",
+    "DEFAULT_STRATEGY": "learning.strategies",
     "DEFAULTS": "learning.adapt.config",
-    "MOSES_REFERENCE": "learning.adapt.config",
+    "MOSES_REFERENCE": "learning.strategies",
     "RESIDUALS": "learning.adapt.config",
-    "STRATEGIES": "learning.adapt.config",
+    "STRATEGIES": "learning.strategies",
     "AdaptConfig": "learning.adapt.config",
     "DOOR_FIELDS": "learning.adapt.loop",
     "Doors": "learning.adapt.loop",

@@ -14,10 +14,11 @@ from doors.errors import DoorError
 from learning.errors import LearningError
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt says so
-    from learning.adapt.config import DEFAULTS, RENDERERS, RESIDUALS, STRATEGIES, AdaptConfig
+    from learning.adapt.config import DEFAULTS, RENDERERS, RESIDUALS, AdaptConfig
     from learning.adapt.store import DEFAULT_OPTIMUM_CACHE, adapt_run_dir
     from learning.report.adapt import adapt_table
     from learning.residual_gp import Kernel
+    from learning.strategies import STRATEGIES
     from planning.executors import EXECUTORS
 
 PROG = "python -m learning.adapt"

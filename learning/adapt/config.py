@@ -1,7 +1,7 @@
 """How the robot deploys a model on new doors, and how its tries are counted: :class:`AdaptConfig`.
 
-The strategies and residual modes :mod:`learning.adapt.loop` knows, the configuration its CLI's
-flags come from, and the reference numbers ``adapt.json`` records beside the strategies.
+The residual modes :mod:`learning.adapt.loop` knows and the configuration its CLI's flags come
+from (the strategies and the reference numbers ``adapt.json`` records: :mod:`learning.strategies`).
 """
 
 from __future__ import annotations
@@ -14,10 +14,6 @@ from learning.residual_gp import Kernel
 from planning.executors import EXECUTORS
 from planning.regret import OPENED_REGRET, TRY_CAP
 
-STRATEGIES = ("greedy", "ucb", "thompson", "random")
-DEFAULT_STRATEGY = "ucb"
-"""The strategy a robot should use (:func:`learning.adapt.next_action`); the comparison that
-chose it, and its files, are in docs/learning.md."""
 RESIDUALS = ("gp", "cpp", "none")
 RENDERERS = ("pyrender", "mujoco")
 """Who renders the images the deployed model sees (:attr:`AdaptConfig.renderer`)."""
@@ -76,10 +72,3 @@ class AdaptConfig:
 
 
 DEFAULTS = AdaptConfig()
-MOSES_REFERENCE = (
-    ("GP-UCB without a learned prior", "≈ 67"),
-    ("random search", "100 (the cap)"),
-    ("learned prior, 10 labeled mechanisms", "≈ 8"),
-    ("learned prior, 40–50 labeled mechanisms", "≈ 2–3"),
-)
-"""Median interactions to regret < 0.05 on doors reported by Moses et al. (ICRA 2020)."""

@@ -17,16 +17,10 @@ import numpy as np
 
 from doors import DoorParams, SliderParams, mechanism_kind
 from doors.cli import needs_extra
-from learning.adapt.config import (
-    DEFAULT_STRATEGY,
-    DEFAULTS,
-    MOSES_REFERENCE,
-    RESIDUALS,
-    STRATEGIES,
-    AdaptConfig,
-)
+from learning.adapt.config import DEFAULTS, RESIDUALS, AdaptConfig
 from learning.errors import EvaluationError
 from learning.metrics import regret_against, summarise_episodes
+from learning.strategies import DEFAULT_STRATEGY, MOSES_REFERENCE, STRATEGIES
 from planning.actions import MECHANISM_PRIMITIVES, PRIMITIVES
 from planning.errors import EngineRunError
 

@@ -23,13 +23,14 @@ from doors.atomic import write_json, write_text
 from doors.cli import needs_extra
 from doors.data.store import GenerateConfig, open_store, read_config
 from doors.engine import Engine
-from learning.adapt.config import DEFAULTS, STRATEGIES, AdaptConfig
+from learning.adapt.config import DEFAULTS, AdaptConfig
 from learning.adapt.loop import Doors, Simulator, adapt_run
 from learning.adapt.optima import EXECUTED, SCREENED, engine_optima
 from learning.driver import open_run
 from learning.errors import EvaluationError
+from learning.held_out import n_test_doors, read_doors
 from learning.report.adapt import adapt_markdown, plot_strategies
-from learning.test_doors import n_test_doors, read_doors
+from learning.strategies import STRATEGIES
 from planning.executors import make_executor
 from planning.presets import infer_preset
 
@@ -47,7 +48,7 @@ def load_test_doors(
     rendered_by: GenerateConfig | None = None,
     progress: bool = False,
 ) -> Doors:
-    """The first ``max_doors`` test doors (:func:`learning.test_doors.read_doors`), with their
+    """The first ``max_doors`` test doors (:func:`learning.held_out.read_doors`), with their
     ``doors.DoorParams`` for the simulator; given the store's ``rendered_by`` configuration,
     their images rendered afresh by MuJoCo (``doors.data.mujoco_render.render_stored_views``)
     instead of the stored ones."""

@@ -11,6 +11,8 @@ from learning.errors import ReportError
 from learning.report import load_results, write_report
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.report says so
+    import matplotlib  # noqa: F401  (the figures' library, imported where they are drawn)
+
     from learning.report.adapt import load_adapt_section
 
 PROG = "python -m learning.report"

@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from doors.atomic import save_figure
-from learning.adapt.config import DEFAULT_STRATEGY, MOSES_REFERENCE
 from learning.metrics import breakdown
+from learning.strategies import DEFAULT_STRATEGY, MOSES_REFERENCE
 
 
 def plot_strategies(result: dict[str, Any], path: str | Path) -> None:

@@ -14,7 +14,7 @@ from doors.errors import DatasetError
 from learning import evaluate as ev
 from learning.driver import open_run
 from learning.errors import EvaluationError
-from learning.test_doors import iter_batches, read_doors
+from learning.held_out import iter_batches, read_doors
 
 
 @pytest.fixture()
