@@ -1,4 +1,7 @@
-"""The Semi-Supervised Neural Process and its baselines (``np``, ``ns``) for door rewards.
+"""The Semi-Supervised Neural Process, its baselines (``np``, ``ns``), the references that see
+the simulator's parameters (``oracle``, ``probe``) and the models on the geometry front-end
+(``ssnp-geo``, ``ns-geo``, ``probe-geo``), for the rewards of opening doors and sliders; every
+model by name in learning/registry.py.
 
 Train with ``python -m learning.train`` (see docs/learning.md); use a run with::
 

@@ -1,4 +1,5 @@
-"""Train one model: ``python -m learning.train [--model ssnp|np|ns] [--labeled 0.1] ...``.
+"""Train one model: ``python -m learning.train [--model NAME] [--labeled 0.1] ...``, NAME any
+model of learning.registry (``python -m learning.train --help`` lists them).
 
 Run bare, it trains the SSNP at 10 % labeled on ``data/doors`` into ``runs/ssnp_k0.1_s0``.
 A run directory holds ``config.json``, ``metrics.jsonl`` (one line per epoch), ``last.pt`` and
@@ -10,9 +11,10 @@ Every random choice of epoch e derives from (seed, e): the door order, the repar
 noise and the context subsets. So a run is reproducible, and a resumed run reaches the same
 state as one that was never interrupted.
 
-Models train in phases (see :func:`phases`): the SSNP in one over every training door; the NP
-in one over the labeled doors; the NS in two, pretraining on every door's images, then
-finetuning its reward MLP on the labeled doors with the statistician frozen.
+Models train in phases (see :func:`phases`), as their registry entry says: a ``joint`` model
+(the SSNP) in one over every training door; one that ``pretrains`` (the NS, the probe) in two,
+a label-free part on every door, then, with it frozen, its reward part on the labeled doors;
+any other (the NP, the oracle) in one over the labeled doors.
 """
 
 from __future__ import annotations
