@@ -49,7 +49,7 @@ from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
 from doors.config_flags import add_flags, flag_message, given_values
 from doors.errors import DatasetError, EngineError
 from learning.errors import ConfigError, ExperimentError, LearningError, RunFailed
-from learning.registry import adapting_models, grid_models, info, models
+from learning.registry import adapting_models, grid_models, info, main_model, models
 
 with needs_extra(__name__, "learning"):  # without it, python -m learning.experiments says so
     from tqdm import tqdm
@@ -224,7 +224,7 @@ def plan_grid(
         for model in models
     ]
     ablation = [
-        RunSpec("ssnp", f, seed, m)
+        RunSpec(main_model(), f, seed, m)
         for m in sorted(set(images_per_door) - {stored_images})
         for f in fractions
         for seed in (seeds if ablation_seeds is None else ablation_seeds)

@@ -69,10 +69,23 @@ class ModelInfo:
     (``Predictor.estimate_params``), so ``learning.evaluate`` reports their errors."""
     grid: bool = True
     """It is one of ``learning.experiments``' default models (``make reproduce``, the demo)."""
+    main: bool = False
+    """The paper's main model: the one the images-per-door ablation trains
+    (``learning.experiments --images-per-door``) and the report's ablation figure draws. One
+    model of the registry is."""
 
 
 REGISTRY: tuple[ModelInfo, ...] = (
-    ModelInfo("ssnp", "SSNP", "C0", epochs=12, joint=True, budget_fraction=0.1, budget_epochs=8),
+    ModelInfo(
+        "ssnp",
+        "SSNP",
+        "C0",
+        epochs=12,
+        joint=True,
+        budget_fraction=0.1,
+        budget_epochs=8,
+        main=True,
+    ),
     ModelInfo("np", "NP", "C1", epochs=200),
     ModelInfo("ns", "NS (finetuned)", "C2", epochs=12, pretrains=True, adapts=False),
     ModelInfo(
@@ -153,6 +166,11 @@ def adapting_models() -> tuple[str, ...]:
 def grid_models() -> tuple[str, ...]:
     """The models of ``learning.experiments``' default grid (:attr:`ModelInfo.grid`)."""
     return tuple(name for name, m in _MODELS.items() if m.grid)
+
+
+def main_model() -> str:
+    """The paper's main model (:attr:`ModelInfo.main`)."""
+    return next(name for name, m in _MODELS.items() if m.main)
 
 
 def info(name: str) -> ModelInfo:

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from doors.atomic import save_figure
-from learning.registry import info, models
+from learning.registry import info, main_model, models
 from learning.report.results import Curve, Grid, percent
 
 FIGURES = (
@@ -68,11 +68,12 @@ def plot_models(
 
 def plot_images_per_door(g: Grid, path: Path) -> None:
     """SSNP RMSE against x for each number of images per door, one panel per fraction."""
-    fig, axes = _panels(len(g.fractions), "SSNP: reward RMSE by images per door")
+    title = f"{info(main_model()).label}: reward RMSE by images per door"
+    fig, axes = _panels(len(g.fractions), title)
     cmap = __import__("matplotlib").colormaps["viridis"]
     for ax, f in zip(axes, g.fractions, strict=True):
         for i, m in enumerate(g.ablation_images):
-            curve = g.curve("ssnp", f, "rmse", m)
+            curve = g.curve(main_model(), f, "rmse", m)
             if curve:
                 color = cmap(i / max(1, len(g.ablation_images) - 1) * 0.85)
                 _band(ax, curve, f"{m} image{'s' if m > 1 else ''}", color)

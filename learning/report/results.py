@@ -18,7 +18,7 @@ import numpy as np
 
 from learning.errors import ReportError
 from learning.metrics import ci95
-from learning.registry import info, models
+from learning.registry import info, main_model, models
 
 RUN_FILES = ("metrics.json", "summary.json")
 """What makes a run count: its evaluation's metrics and its training's summary."""
@@ -111,7 +111,7 @@ class Grid:
         self.main_images = max(k[2] for k in self.groups)
         self.fractions = sorted({k[1] for k in self.groups})
         self.models = [m for m in models() if any(k[0] == m for k in self.groups)]
-        self.ablation_images = sorted({k[2] for k in self.groups if k[0] == "ssnp"})
+        self.ablation_images = sorted({k[2] for k in self.groups if k[0] == main_model()})
         self.reward_std = float(self.results[0].metrics["reward_std"])
         # Regret of a uniformly random candidate; runs evaluated before it was recorded lack it.
         self.random_regret: float | None = self.results[0].metrics.get("random_regret")

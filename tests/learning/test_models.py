@@ -22,7 +22,7 @@ from learning.modules import (
     prepare_images,
 )
 from learning.predictor import predictive_moments
-from learning.registry import REGISTRY, models
+from learning.registry import REGISTRY, main_model, models
 from learning.train import phases
 
 F = 4  # planning.ActionSpace.feature_dim
@@ -51,6 +51,11 @@ def test_every_registered_model_has_its_class_and_trains_as_the_registry_says():
         stages = phases(model, TrainConfig(model=about.name, finetune_epochs=7))
         expected = [("pretrain", about.epochs), ("finetune", 7)] if about.pretrains else None
         assert [(p.name, p.epochs) for p in stages] == (expected or [("train", about.epochs)])
+
+
+def test_the_registry_names_one_main_model_the_paper_s_ssnp():
+    # the ablation, the report's ablation figure and their titles take it from here
+    assert [m.name for m in REGISTRY if m.main] == ["ssnp"] == [main_model()]
 
 
 @pytest.mark.parametrize("name", ["ssnp", "np", "ns"])
