@@ -2,35 +2,37 @@
 the interface every class implements: learning/interface.py).
 
 A new model is one module (its class, a :class:`~learning.interface.DoorModel`) and one
-:class:`~learning.registry.ModelInfo`; :func:`register_model` adds both, and from then on
-``learning.train``, ``learning.evaluate``, ``learning.adapt``, ``learning.experiments`` and
-``learning.report`` take it by name.
+:class:`~learning.registry.ModelInfo`. A built-in model's entry names its class
+(``ModelInfo.implementation``), imported on first use; a plugin hands its class to
+:func:`register_model` with its entry. From then on ``learning.train``, ``learning.evaluate``,
+``learning.adapt``, ``learning.experiments`` and ``learning.report`` take it by name.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 
 from learning import registry
 from learning.config import ModelConfig
-from learning.geometric import NSGeo, ProbeGeo, SSNPGeo
 from learning.interface import DoorModel
-from learning.neural_process import NeuralProcess
-from learning.reference import Oracle, Probe
 from learning.registry import ModelInfo, info
-from learning.ssnp import SSNP
-from learning.statistician import NSBaseline
 
-_CLASSES: dict[str, type[DoorModel]] = {
-    cls.name: cls
-    for cls in (SSNP, NeuralProcess, NSBaseline, Oracle, Probe, SSNPGeo, NSGeo, ProbeGeo)
-}
+_HANDED: dict[str, type[DoorModel]] = {}
+"""The classes handed to :func:`register_model`, by name."""
 
 
 def model_class(name: str) -> type[DoorModel]:
     """The class of the model called ``name`` (a KeyError for an unknown one)."""
-    return _CLASSES[name]
+    if name in _HANDED:
+        return _HANDED[name]
+    implementation = info(name).implementation
+    if implementation is None:
+        raise KeyError(f"{name!r} names no class; register it with learning.models.register_model")
+    module, _, attribute = implementation.partition(":")
+    cls: type[DoorModel] = getattr(importlib.import_module(module), attribute)
+    return cls
 
 
 def register_model(model: ModelInfo, cls: type[DoorModel]) -> None:
@@ -38,13 +40,13 @@ def register_model(model: ModelInfo, cls: type[DoorModel]) -> None:
     if cls.name != model.name:
         raise ValueError(f"class {cls.__name__} is called {cls.name!r}, the entry {model.name!r}")
     registry.register(model)
-    _CLASSES[model.name] = cls
+    _HANDED[model.name] = cls
 
 
 def unregister_model(name: str) -> None:
     """Remove a model added by :func:`register_model`."""
     registry.unregister(name)
-    _CLASSES.pop(name, None)
+    _HANDED.pop(name, None)
 
 
 @contextmanager
@@ -62,6 +64,7 @@ def build_model(name: str, cfg: ModelConfig, feature_dim: int, param_dim: int = 
     models that read a door's description take: its parameters (``ModelInfo.params``) or the
     geometry front-end's reading (``ModelInfo.frontend``; 0: ``GEOMETRY``'s width)."""
     about = info(name)
+    cls = model_class(name)
     if about.params or (about.frontend and param_dim):
-        return _CLASSES[name](cfg, feature_dim, param_dim)
-    return _CLASSES[name](cfg, feature_dim)
+        return cls(cfg, feature_dim, param_dim)
+    return cls(cfg, feature_dim)

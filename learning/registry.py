@@ -73,6 +73,10 @@ class ModelInfo:
     """The paper's main model: the one the images-per-door ablation trains
     (``learning.experiments --images-per-door``) and the report's ablation figure draws. One
     model of the registry is."""
+    implementation: str | None = None
+    """``module:Class`` of its :class:`~learning.interface.DoorModel`, imported on first use
+    (:func:`learning.models.model_class`); None for a model whose class is handed to
+    :func:`learning.models.register_model` (a plugin's, a test's)."""
 
 
 REGISTRY: tuple[ModelInfo, ...] = (
@@ -85,9 +89,18 @@ REGISTRY: tuple[ModelInfo, ...] = (
         budget_fraction=0.1,
         budget_epochs=8,
         main=True,
+        implementation="learning.ssnp:SSNP",
     ),
-    ModelInfo("np", "NP", "C1", epochs=200),
-    ModelInfo("ns", "NS (finetuned)", "C2", epochs=12, pretrains=True, adapts=False),
+    ModelInfo("np", "NP", "C1", epochs=200, implementation="learning.neural_process:NeuralProcess"),
+    ModelInfo(
+        "ns",
+        "NS (finetuned)",
+        "C2",
+        epochs=12,
+        pretrains=True,
+        adapts=False,
+        implementation="learning.statistician:NSBaseline",
+    ),
     ModelInfo(
         "oracle",
         "oracle (true params)",
@@ -96,6 +109,7 @@ REGISTRY: tuple[ModelInfo, ...] = (
         reference=True,
         labeled_steps=7000,
         params=True,
+        implementation="learning.reference:Oracle",
     ),
     ModelInfo(
         "probe",
@@ -107,10 +121,20 @@ REGISTRY: tuple[ModelInfo, ...] = (
         labeled_steps=7000,
         params=True,
         estimates_params=True,
+        implementation="learning.reference:Probe",
     ),
     # Built on the geometry front-end (simulator supervision; 64 px stores): not in the
     # default grid, whose record (docs/results/) is of the paper's models and references.
-    ModelInfo("ssnp-geo", "SSNP-geo", "C4", epochs=12, joint=True, frontend=True, grid=False),
+    ModelInfo(
+        "ssnp-geo",
+        "SSNP-geo",
+        "C4",
+        epochs=12,
+        joint=True,
+        frontend=True,
+        grid=False,
+        implementation="learning.geometric:SSNPGeo",
+    ),
     ModelInfo(
         "ns-geo",
         "NS-geo (finetuned)",
@@ -120,6 +144,7 @@ REGISTRY: tuple[ModelInfo, ...] = (
         adapts=False,
         frontend=True,
         grid=False,
+        implementation="learning.geometric:NSGeo",
     ),
     ModelInfo(
         "probe-geo",
@@ -130,6 +155,7 @@ REGISTRY: tuple[ModelInfo, ...] = (
         labeled_steps=7000,
         frontend=True,
         grid=False,
+        implementation="learning.geometric:ProbeGeo",
     ),
 )
 """The package's own models, in the order of figures and tables."""
