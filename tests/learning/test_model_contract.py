@@ -91,3 +91,30 @@ def test_a_name_is_registered_once_and_the_packages_own_models_stay():
     with pytest.raises(ValueError, match="called 'toy'"):
         register_model(wrong, ActionRegressor)
     assert "other" not in models()
+
+
+def test_a_toy_that_reads_images_and_pretrains_goes_through_the_grid(rendered_store, tmp_path):
+    """The image and two-phase paths of the contract with a model the package never heard of:
+    trained, evaluated and reported by learning.experiments, and by the functions."""
+    from toy_model import TOY_IMAGES, ColourRegressor
+
+    from learning import experiments
+    from learning.predictor import load
+
+    out = tmp_path / "grid"
+    argv = ["--data", str(rendered_store), "--out", str(out), "--models", "toy-images"]
+    argv += ["--fractions", "0.5", "--seeds", "0", "--images-per-door", "2", "--adapt-models"]
+    with registered_model(TOY_IMAGES, ColourRegressor):
+        assert experiments.main([*argv, "--train-args", "--hidden 8 --finetune-epochs 3"]) == 0
+        run = out / "runs" / "toy-images_k0.5_s0_m2"
+        lines = [json.loads(x) for x in (run / "metrics.jsonl").read_text().splitlines()]
+        assert [line["phase"] for line in lines] == ["pretrain"] * 2 + ["finetune"] * 3
+        assert "colour_mse" in lines[0] and "reward_nll" in lines[-1]
+        # the label-free phase went to the grid's cache, for every fraction of this seed
+        assert any((out / "runs" / "phases").iterdir())
+        model = load(run)
+        assert model.model.uses_images and model.model_name == "toy-images"
+        metrics = json.loads((run / "metrics.json").read_text())
+        assert metrics["images_per_door"] == 2 and len(metrics["regret"]) == len(metrics["x"])
+        assert TOY_IMAGES.label in (out / "report.md").read_text()
+    assert "toy-images" not in models()

@@ -51,3 +51,64 @@ class ActionRegressor(DoorModel):
     ) -> tuple[Tensor, Tensor]:
         loc, scale = self.reward_scale.denormalise(*self.head(query_features))
         return loc.unsqueeze(0), scale.unsqueeze(0)
+
+
+TOY_IMAGES = ModelInfo(
+    "toy-images", "toy (images, pretrained)", "C6", epochs=2, pretrains=True, grid=False
+)
+"""A second toy's entry: it reads images and trains in two phases, a label-free part on every
+training door, then its reward part on the labeled ones."""
+
+
+class ColourRegressor(DoorModel):
+    """``toy-images``: the door's context c is a linear code of its views' mean colour,
+    pretrained to reproduce that colour (no label); then an MLP from (c, action) to a Normal
+    over the reward, with c frozen."""
+
+    name = "toy-images"
+    uses_images = True
+    uses_params = False
+
+    def __init__(self, cfg: ModelConfig, feature_dim: int):
+        super().__init__()
+        self.encoder = torch.nn.Linear(3, 4)
+        self.decoder = torch.nn.Linear(4, 3)
+        self.head = RewardHead(4 + feature_dim, cfg.hidden, cfg.reward_std_floor)
+        self.reward_scale = RewardScale()
+
+    @staticmethod
+    def _colour(images: Tensor) -> Tensor:
+        return images.float().mean((1, 2, 3)) / 255.0  # (B, 3)
+
+    def context(self, images: Tensor) -> Tensor:
+        return self.encoder(self._colour(images))
+
+    @property
+    def phase_parts(self) -> tuple[torch.nn.Module, torch.nn.Module]:
+        return torch.nn.ModuleList([self.encoder, self.decoder]), self.head
+
+    def pretrain_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+        colour = self._colour(batch.images)
+        error = (self.decoder(self.encoder(colour)) - colour).square().mean()
+        return error, {"colour_mse": error.detach()}
+
+    def finetune_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+        loc, scale = self._head(batch.context, batch.features)
+        nll = -normal(loc, scale).log_prob(self.reward_scale.normalise(batch.rewards))
+        return nll.mean(), {"reward_nll": nll.mean()}
+
+    def _head(self, context: Tensor, features: Tensor) -> tuple[Tensor, Tensor]:
+        c = context.unsqueeze(1).expand(-1, features.shape[1], -1)
+        return self.head(torch.cat([c, features], -1))
+
+    def reward_distribution(
+        self,
+        context: Tensor,
+        ctx_features: Tensor,
+        ctx_rewards: Tensor,
+        query_features: Tensor,
+        n_samples: int,
+        generator: Any,
+    ) -> tuple[Tensor, Tensor]:
+        loc, scale = self.reward_scale.denormalise(*self._head(context, query_features))
+        return loc.unsqueeze(0), scale.unsqueeze(0)
