@@ -6,6 +6,10 @@ members below and the registry, never through its name:
 
 - ``name``, ``uses_images``, ``uses_params``: what it is and which context it reads;
 - ``reward_scale``: the affine map between rewards [m] and its units;
+- ``frontend``: for a model the registry says reads the geometry front-end
+  (``ModelInfo.frontend``), the frozen block in which training loads the trained front-end of
+  ``TrainConfig.frontend`` before the first step; it is saved and loaded with the model's
+  weights. None for every other model;
 - ``context(images or params) -> c or None``: a door's context, as prediction computes it;
 - ``batch_context(batch)``: the same for a training :class:`~learning.data.Batch`, which may
   carry precomputed inputs (a frozen front-end's reading);
@@ -32,6 +36,8 @@ class DoorModel(nn.Module):
     name: str
     uses_images: bool
     uses_params: bool
+    frontend: Any = None
+    """The frozen geometry front-end of a model that reads one (see the module docstring)."""
 
     def context(self, inputs: Any) -> Tensor | None:
         raise NotImplementedError
