@@ -9,7 +9,7 @@ members below and the registry, never through its name:
 - ``frontend``: for a model the registry says reads the geometry front-end
   (``ModelInfo.frontend``), the frozen block in which training loads the trained front-end of
   ``TrainConfig.frontend`` before the first step; it is saved and loaded with the model's
-  weights. None for every other model;
+  weights. Other models have none;
 - ``context(images or params) -> c or None``: a door's context, as prediction computes it;
 - ``batch_context(batch)``: the same for a training :class:`~learning.data.Batch`, which may
   carry precomputed inputs (a frozen front-end's reading);
@@ -36,8 +36,9 @@ class DoorModel(nn.Module):
     name: str
     uses_images: bool
     uses_params: bool
-    frontend: Any = None
-    """The frozen geometry front-end of a model that reads one (see the module docstring)."""
+    frontend: Any
+    """The frozen geometry front-end of a model that reads one (see the module docstring);
+    declared only (a class value would hide the submodule ``nn.Module`` registers)."""
 
     def context(self, inputs: Any) -> Tensor | None:
         raise NotImplementedError
