@@ -31,7 +31,7 @@ with needs_extra(__name__, "data"):
     import zarr
 
     from doors.data.generation import generate, run_block
-    from doors.data.store import GenerateConfig
+    from doors.data.store import GenerateConfig, store_array
 
 
 def timed_generate(path: Path, config: GenerateConfig, workers: int, engine: str) -> float:
@@ -65,7 +65,9 @@ def warm_map(engine: Engine, config: GenerateConfig, workers: int) -> tuple[floa
 def same_arrays(a: Path, b: Path) -> bool:
     left, right = (zarr.open_group(str(p), mode="r") for p in (a, b))
     arrays = [name for name, node in left.members(max_depth=None) if isinstance(node, zarr.Array)]
-    return all(np.array_equal(left[name][:], right[name][:]) for name in arrays)
+    return all(
+        np.array_equal(store_array(left, name)[:], store_array(right, name)[:]) for name in arrays
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -76,7 +76,7 @@ def bench_step(repeats: int, threads: int) -> dict[str, float]:
     )
 
     def step() -> None:
-        loss, _ = model.loss(batch, 1.0, generator)
+        loss, _ = model.loss(batch, 1.0, generator)  # type: ignore[operator]  # the SSNP's
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
@@ -133,11 +133,11 @@ def bench_predict(repeats: int) -> dict[str, float]:
     queries = space.sample(rng, 100)[None].astype(np.float32)
     out = {}
     for k in (10, 0):
-        wall, cpu = timed(
-            lambda k=k: predictor.predict(images, context[:, :k], rewards[:, :k], queries),
-            repeats,
-            warmup=10,
-        )
+
+        def predict(k: int = k) -> None:
+            predictor.predict(images, context[:, :k], rewards[:, :k], queries)
+
+        wall, cpu = timed(predict, repeats, warmup=10)
         out[f"predict_ms_k{k}"] = 1e3 * wall
         out[f"predict_cpu_ms_k{k}"] = 1e3 * cpu
     return out

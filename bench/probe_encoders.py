@@ -26,7 +26,7 @@ with needs_extra(__name__, "learning"):
 
     from doors.data.dataset import param_names
     from doors.data.integrity import read_split
-    from doors.data.store import open_store
+    from doors.data.store import open_store, store_group
     from doors.errors import DoorError
     from doors.params import PRESETS
     from learning.config import ModelConfig
@@ -41,7 +41,7 @@ def load_split(data: str, split: str, n: int | None) -> tuple[np.ndarray, np.nda
     """Images (N, m, H, W, 3) and scalar parameters (N, P) of the first ``n`` doors."""
     root = open_store(data)
     names = list(param_names(root, split))
-    group = root[split]
+    group = store_group(root, split)
     rows = slice(None if n is None else n)
     images = read_split(group, "images", rows)
     params = np.stack([read_split(group, f"params/{name}", rows) for name in names], 1)

@@ -28,17 +28,25 @@ with needs_extra(__name__, "learning"):
     import learning
     from bench.probe_encoders import load_split
     from learning.errors import LearningError
+    from learning.interface import DoorModel
 
 SHOWN = ("handle_offset", "width", "hinge_side", "handle_height", "opening_limit")
 _CHUNK = 100
 
 
+def _context(model: DoorModel, images: torch.Tensor) -> torch.Tensor:
+    context = model.context(images)
+    if context is None:
+        raise LearningError(f"{model.name} reads no door context: nothing to read out")
+    return context
+
+
 @torch.no_grad()
-def contexts(model: torch.nn.Module, images: np.ndarray) -> np.ndarray:
+def contexts(model: DoorModel, images: np.ndarray) -> np.ndarray:
     """The model's context of every door of ``images`` (N, m, H, W, 3), float64 (N, D)."""
     model.eval()
     parts = [
-        model.context(torch.from_numpy(images[i : i + _CHUNK])).double().numpy()
+        _context(model, torch.from_numpy(images[i : i + _CHUNK])).double().numpy()
         for i in range(0, len(images), _CHUNK)
     ]
     return np.concatenate(parts)

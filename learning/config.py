@@ -97,7 +97,7 @@ class ModelConfig:
         for name in ("hidden", "c_dim", "z_dim", "ca_dim", "predict_samples", "keypoints"):
             _check(getattr(self, name) >= 1, name, "must be at least 1")
         _check(
-            all(c >= 1 for c in self.channels) and self.channels,
+            all(c >= 1 for c in self.channels) and len(self.channels) > 0,
             "channels",
             "must be a non-empty list of positive counts",
         )
@@ -288,7 +288,9 @@ def override(cfg: TrainConfig, values: dict[str, Any]) -> TrainConfig:
     names are distinct) put in; an unknown name is a ConfigError."""
     model_names = {f.name for f in dataclasses.fields(ModelConfig)}
     train = {k: v for k, v in values.items() if k not in model_names}
-    model = {k: tuple(v) if k == "channels" else v for k, v in values.items() if k in model_names}
+    model: dict[str, Any] = {
+        k: tuple(v) if k == "channels" else v for k, v in values.items() if k in model_names
+    }
     _known(TrainConfig, train)
     model_config = dataclasses.replace(cfg.model_config, **model)
     return dataclasses.replace(cfg, **train, model_config=model_config)

@@ -186,7 +186,7 @@ def load_doors(
         return None if values[0] is None else torch.cat(values)
 
     names = ("features", "rewards", "labeled", "images", "context", "params", "geometry")
-    return Batch(*(cat(name) for name in names))
+    return Batch(*(cat(name) for name in names))  # type: ignore[arg-type]  # None stays None
 
 
 def with_context(batch: Batch, context: Tensor) -> Batch:

@@ -70,11 +70,14 @@ class _ImagesAndGeometry:
 
     frontend: FrontEnd
 
+    # A mixin: super() is the base model after it in the MRO, which mypy cannot see.
     def context(self, images: Tensor) -> Tensor:
-        return torch.cat([super().context(images), read_geometry(self.frontend, images)], -1)
+        base = super().context(images)  # type: ignore[misc]
+        return torch.cat([base, read_geometry(self.frontend, images)], -1)
 
     def batch_context(self, batch: Any) -> Tensor:
-        return torch.cat([super().context(batch.images), _geometry(self.frontend, batch)], -1)
+        base = super().context(batch.images)  # type: ignore[misc]
+        return torch.cat([base, _geometry(self.frontend, batch)], -1)
 
 
 class SSNPGeo(_HoldsFrontEnd, _ImagesAndGeometry, SSNP):

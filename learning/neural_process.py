@@ -106,6 +106,7 @@ class ActionModel(nn.Module):
         h = self.pair_encoder(torch.cat([features, rewards.unsqueeze(-1)], -1))
         pooled = masked_mean(h, mask)
         if self.posterior_context_dim:
+            assert context is not None  # a posterior that reads the context is given it
             pooled = torch.cat([pooled, context], -1)
         q = self.aggregator(pooled)
         if mask is None:
@@ -182,13 +183,19 @@ class ActionModel(nn.Module):
         door: each door's own draws (Thompson sampling, independent across doors).
         """
         q = self.posterior(ctx_features, self.reward_scale.normalise(ctx_rewards), context=context)
-        like = {"device": q.loc.device, "dtype": q.loc.dtype}
+        device, dtype = q.loc.device, q.loc.dtype
         if isinstance(generator, Sequence):
             eps = torch.stack(
-                [torch.randn(n_samples, self.ca_dim, generator=g, **like) for g in generator], 1
+                [
+                    torch.randn(n_samples, self.ca_dim, generator=g, device=device, dtype=dtype)
+                    for g in generator
+                ],
+                1,
             )
         else:
-            eps = torch.randn(n_samples, 1, self.ca_dim, generator=generator, **like)
+            eps = torch.randn(
+                n_samples, 1, self.ca_dim, generator=generator, device=device, dtype=dtype
+            )
         loc, scale = self.decode(q.loc + q.scale * eps, context, query_features)
         return self.reward_scale.denormalise(loc, scale)
 

@@ -23,6 +23,7 @@ from doors.data.dataset import param_columns, param_matrix
 from learning.config import TrainConfig
 from learning.data import Featurizer
 from learning.errors import InputError, RunDirError
+from learning.interface import DoorModel
 from learning.models import build_model
 from learning.registry import info
 
@@ -78,14 +79,14 @@ class Predictor:
 
     def __init__(
         self,
-        model: nn.Module,
+        model: DoorModel,
         config: dict[str, Any],
         preset: str,
         device: str = "cpu",
         param_names: Sequence[str] = (),
         primitives: Sequence[str] = ("arc",),
     ):
-        self.model = model.eval()
+        self.model: DoorModel = model.eval()
         self.param_names = tuple(param_names)
         """The door parameters the model reads (``oracle``: as its context), in order."""
         self.config = config

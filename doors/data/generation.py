@@ -133,13 +133,13 @@ def _generate_door(
     optimal = planning.optimal_action(params)
     if len(optimal) < space.width:  # a door's arc, in the layout of both primitives
         optimal = np.append(optimal, ARC)
-    batch = [actions, optimal[None]]
+    parts = [actions, optimal[None]]
     if split == "test":
         candidates = space.sample(streams["candidates"], config.candidates)
-        batch.append(candidates)
+        parts.append(candidates)
     # Rewards of actions stored as float32 are computed from the float32 values, so that a
     # stored action and its stored reward always agree.
-    batch = np.concatenate(batch).astype(np.float32)
+    batch = np.concatenate(parts).astype(np.float32)
     rewards, outcomes = planning.rewards(params, batch.astype(np.float64), outcomes=True)
     rewards = rewards.astype(np.float32)
     n = config.actions

@@ -38,9 +38,11 @@ with needs_extra(__name__, "data"):  # without it, MissingExtra names the data e
         PARAM_FIELDS,
         SPLITS,
         GenerateConfig,
+        array_shape,
         array_specs,
         open_store,
         read_config,
+        store_array,
     )
 
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
@@ -91,10 +93,11 @@ def _split_report(
     expected = {name: (n, *shape) for name, (shape, _) in array_specs(config, split).items()}
     expected[COMPLETE_ARRAY] = (config.n_blocks(split),)
     missing = [name for name in expected if f"{split}/{name}" not in root]
+    shapes = {
+        name: array_shape(root, f"{split}/{name}") for name in expected if name not in missing
+    }
     wrong_shape = {
-        name: list(root[f"{split}/{name}"].shape)
-        for name in expected
-        if name not in missing and tuple(root[f"{split}/{name}"].shape) != expected[name]
+        name: list(shape) for name, shape in shapes.items() if tuple(shape) != expected[name]
     }
     report: dict[str, Any] = {
         "doors": n,
@@ -108,7 +111,7 @@ def _split_report(
     if COMPLETE_ARRAY in missing or COMPLETE_ARRAY in wrong_shape:
         report["incomplete_blocks"] = list(range(config.n_blocks(split)))
         return report
-    complete = np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:], dtype=bool)
+    complete = np.asarray(store_array(root, f"{split}/{COMPLETE_ARRAY}")[:], dtype=bool)
     report["incomplete_blocks"] = np.flatnonzero(~complete).tolist()
     rows = np.zeros(n, dtype=bool)
     for block in np.flatnonzero(complete):
@@ -122,7 +125,9 @@ def _split_report(
         if name in missing or name in wrong_shape:
             return None
         try:
-            values = read_rows(root[f"{split}/{name}"], slice(None), path, split, block_size)
+            values = read_rows(
+                store_array(root, f"{split}/{name}"), slice(None), path, split, block_size
+            )
         except DamagedStore as error:
             report["unreadable"].append(f"{name}: block {error.block} cannot be decoded")
             return None

@@ -17,6 +17,7 @@ that names the store, the split, the block and the repair command.
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from functools import partial
@@ -110,7 +111,7 @@ def complete_blocks(root: zarr.Group, splits: Iterable[str]) -> list[tuple[str, 
 
 
 def iter_checks(
-    path: str | Path, blocks: list[tuple[str, int]], block_size: int, workers: int = 1
+    path: str | os.PathLike, blocks: list[tuple[str, int]], block_size: int, workers: int = 1
 ) -> Iterator[BlockCheck]:
     """:func:`check_block` of each block, in this process or in ``workers`` processes (the
     decoding and hashing are CPU-bound), as they finish."""

@@ -95,7 +95,10 @@ def faces_camera(params: DoorParams, angle: float, camera: Camera) -> bool:
 
 
 def view_keypoints(
-    params: Mechanism, angles: Sequence[float], cameras: Sequence[Camera], resolution: int
+    params: Mechanism,
+    angles: Sequence[float] | np.ndarray,
+    cameras: Sequence[Camera],
+    resolution: int,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Pixel coordinates ``(column, row)`` of the keypoints in each view, (m, 5, 2) float32, and
     whether each is visible, (m, 5) bool: in front of the camera, inside the

@@ -388,16 +388,31 @@ def open_test_split(path: str | os.PathLike) -> zarr.Group:
     missing = [name for name in TEST_ARRAYS if f"test/{name}" not in root]
     if missing:
         raise DatasetError(f"dataset {path} lacks test arrays {', '.join(missing)}")
-    return root["test"]
+    return store_group(root, "test")
+
+
+def store_array(group: zarr.Group, name: str) -> zarr.Array:
+    """The array ``name`` of a store's group (a split): a :class:`~doors.errors.DatasetError`
+    if it is a group, not an array."""
+    array = group[name]
+    if not isinstance(array, zarr.Array):
+        raise DatasetError(f"{name} in the store is a group, not an array")
+    return array
+
+
+def store_group(group: zarr.Group, name: str) -> zarr.Group:
+    """The group ``name`` of a store's group (a split of the root, ``params`` of a split): a
+    :class:`~doors.errors.DatasetError` if it is an array, not a group."""
+    found = group[name]
+    if not isinstance(found, zarr.Group):
+        raise DatasetError(f"{name} in the store is an array, not a group")
+    return found
 
 
 def array_shape(group: zarr.Group, name: str) -> tuple[int, ...]:
     """The shape of the array ``name`` of a store's group (a split): a
     :class:`~doors.errors.DatasetError` if it is a group, not an array."""
-    array = group[name]
-    if not isinstance(array, zarr.Array):
-        raise DatasetError(f"{name} in the store is a group, not an array")
-    return array.shape
+    return store_array(group, name).shape
 
 
 def prepare_store(

@@ -37,7 +37,7 @@ from tqdm import tqdm
 
 from doors.atomic import save_torch, write_json, write_text
 from doors.data.keypoints import KEYPOINTS
-from doors.data.store import KIND, open_store, read_config
+from doors.data.store import KIND, array_shape, open_store, read_config
 from doors.errors import DatasetError
 from doors.mechanism import MECHANISMS
 from learning.errors import ConfigError, RunDirError
@@ -120,7 +120,7 @@ def _open(path: str):
             f"--out {path} (or pass --data)"
         )
     root = open_store(path)
-    resolution = root["train/images"].shape[2]
+    resolution = array_shape(root, "train/images")[2]
     if resolution != IMAGE_SIZE:
         raise DatasetError(
             f"{path} holds {resolution} px images; the geometry front-end reads {IMAGE_SIZE} px "
@@ -312,7 +312,7 @@ def keypoint_errors(
         report["views"].append(int(((degrees >= low) & (degrees < high)).sum()))
     for k, name in enumerate(KEYPOINTS):
         seen = truth_visible[..., k]
-        row = {
+        row: dict[str, Any] = {
             "median_px": _stat(np.median, distance[..., k][seen]),
             "mean_px": _stat(np.mean, distance[..., k][seen]),
             "median_px_by_band": [],
