@@ -9,7 +9,7 @@ figures from one run, not across runs.
 Memory peaks are the peak resident set size (``resource.getrusage(...).ru_maxrss``) of a fresh
 ``spawn`` process that runs only the measured work, so that nothing the harness did before
 counts: ``RUSAGE_SELF`` for the process itself, ``RUSAGE_CHILDREN`` for the largest of the worker
-processes it waited for. RSS includes the shared libraries (torch alone is ~300 MiB); it is what
+processes it waited for. RSS includes the shared libraries (torch's among them); it is what
 the operating system must provide, which is the question when sizing a machine.
 """
 

@@ -3,8 +3,8 @@
 A run's full configuration (a :class:`TrainConfig`, holding a :class:`ModelConfig`) is written to
 ``RUN/config.json`` and into every checkpoint; :func:`learning.load` rebuilds the model from it.
 The defaults are sized so that ``python -m learning.train`` (SSNP, 10 % labeled) on the default
-dataset (8000 training doors x 10 images of 64x64) trains in under 10 minutes on a 2-core CPU:
-see docs/learning.md and docs/benchmarks.md.
+dataset (8000 training doors x 10 images of 64x64) trains in minutes on a 2-core CPU (how many:
+docs/benchmarks.md; why each default: docs/learning.md).
 """
 
 from __future__ import annotations
@@ -139,9 +139,9 @@ class TrainConfig:
     """The joint models (the SSNP): train for the fewest epochs whose optimiser steps reach this
     many, in place of ``epochs`` (resolved by learning.train when it knows the run's doors, and
     written into config.json's ``epochs``). None: with ``epochs`` unset, the model's default
-    budget (``ModelInfo.budget_fraction`` and ``budget_epochs``: for the SSNP the steps of 8
-    epochs at 10 % labeled, 2704 on the default store, which give 8, 10 and 12 epochs at 10, 25
-    and 50 %); with ``epochs`` set, ``epochs``. Ignored by the other models."""
+    budget (``ModelInfo.budget_fraction`` and ``budget_epochs``: for the SSNP the steps of its
+    ``budget_epochs`` at its ``budget_fraction`` on the run's store; what that is on the default
+    store: docs/learning.md); with ``epochs`` set, ``epochs``. Ignored by the other models."""
     labeled_repeat: int | None = None
     """Visits of each labeled door per SSNP epoch; None: round(0.5 / labeled), at least 1
     (so the reward part sees each labeled door about as often as at 50 % labeled)."""

@@ -157,7 +157,7 @@ def prepare_images(images: Tensor, size: int) -> Tensor:
 def block_mean(x: Tensor, factor: int) -> Tensor:
     """The mean of each ``factor`` x ``factor`` pixel block of integer-valued images (N, C, H,
     W): ``avg_pool2d(x, factor)`` to the bit (sums of integers are exact in any order), as a
-    per-channel convolution with a kernel of ones, about four times faster on CPU."""
+    per-channel convolution with a kernel of ones, faster on CPU (docs/benchmarks.md)."""
     ones = x.new_ones(x.shape[1], 1, factor, factor)
     return conv2d(x, ones, stride=factor, groups=x.shape[1]).div_(factor * factor)
 

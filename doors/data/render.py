@@ -14,7 +14,8 @@ Speed matters (the dataset is ~82,000 images), so the pipeline avoids every avoi
   barrel) and one moving mesh (leaf and handle, posed by the hinge);
 - flat shading (``RenderFlags.FLAT``, no lighting pass) with the light *baked* into the face
   colours once per door, so faces of different orientation still differ in brightness;
-  ``lit=True`` selects pyrender's lit (PBR) shader instead, 2.3 times slower per frame;
+  ``lit=True`` selects pyrender's lit (PBR) shader instead, slower per frame (by how much:
+  docs/benchmarks.md, rendering);
 - colour read-back only: pyrender's offscreen path always reads and linearises the depth buffer,
   which images do not use;
 - Mesa renders in the calling thread (``LP_NUM_THREADS=0``): at 64×64 llvmpipe's rasteriser

@@ -285,8 +285,8 @@ def _compressors(dtype) -> tuple | str:
     if dtype is str:
         return "auto"  # zarr's vlen-utf8 + zstd
     if dtype is np.uint8:
-        # Images are mostly flat colour: zstd alone packs a block of them ~25x; shuffling the
-        # bits of uint8 pixels only breaks up the runs (measured: ~8x bit-shuffled).
+        # Images are mostly flat colour, which zstd packs in long runs; shuffling the bits of
+        # uint8 pixels only breaks the runs up.
         return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.noshuffle),)
     return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.shuffle),)
 
