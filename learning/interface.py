@@ -6,6 +6,10 @@ members below and the registry, never through its name:
 
 - ``name``, ``uses_images``, ``uses_params``: what it is and which context it reads;
 - ``reward_scale``: the affine map between rewards [m] and its units;
+- ``frontend``: for a model the registry says reads the geometry front-end
+  (``ModelInfo.frontend``), the frozen block in which training loads the trained front-end of
+  ``TrainConfig.frontend`` before the first step; it is saved and loaded with the model's
+  weights. Other models have none;
 - ``context(images or params) -> c or None``: a door's context, as prediction computes it;
 - ``batch_context(batch)``: the same for a training :class:`~learning.data.Batch`, which may
   carry precomputed inputs (a frozen front-end's reading);
@@ -19,8 +23,10 @@ members below and the registry, never through its name:
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Sequence
+from typing import Any, Protocol
 
+import numpy as np
 from torch import Tensor, nn
 
 
@@ -30,6 +36,9 @@ class DoorModel(nn.Module):
     name: str
     uses_images: bool
     uses_params: bool
+    frontend: Any
+    """The frozen geometry front-end of a model that reads one (see the module docstring);
+    declared only (a class value would hide the submodule ``nn.Module`` registers)."""
 
     def context(self, inputs: Any) -> Tensor | None:
         raise NotImplementedError
@@ -45,3 +54,32 @@ class DoorModel(nn.Module):
 
     def reward_distribution(self, *inputs: Any) -> tuple[Tensor, Tensor]:
         raise NotImplementedError
+
+
+class RewardPredictor(Protocol):
+    """What evaluation needs of a trained model (``learning.load(run_dir)`` returns one)."""
+
+    model_name: str
+    labeled: float
+    seed: int
+    config: Any
+
+    def predict(
+        self,
+        images: np.ndarray,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+        params: Any = None,
+    ) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def sample(
+        self,
+        images: np.ndarray,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+        n_samples: int,
+        seed: int | Sequence[int] = 0,
+        params: Any = None,
+    ) -> np.ndarray: ...

@@ -69,12 +69,38 @@ class ModelInfo:
     (``Predictor.estimate_params``), so ``learning.evaluate`` reports their errors."""
     grid: bool = True
     """It is one of ``learning.experiments``' default models (``make reproduce``, the demo)."""
+    main: bool = False
+    """The paper's main model: the one the images-per-door ablation trains
+    (``learning.experiments --images-per-door``) and the report's ablation figure draws. One
+    model of the registry is."""
+    implementation: str | None = None
+    """``module:Class`` of its :class:`~learning.interface.DoorModel`, imported on first use
+    (:func:`learning.models.model_class`); None for a model whose class is handed to
+    :func:`learning.models.register_model` (a plugin's, a test's)."""
 
 
 REGISTRY: tuple[ModelInfo, ...] = (
-    ModelInfo("ssnp", "SSNP", "C0", epochs=12, joint=True, budget_fraction=0.1, budget_epochs=8),
-    ModelInfo("np", "NP", "C1", epochs=200),
-    ModelInfo("ns", "NS (finetuned)", "C2", epochs=12, pretrains=True, adapts=False),
+    ModelInfo(
+        "ssnp",
+        "SSNP",
+        "C0",
+        epochs=12,
+        joint=True,
+        budget_fraction=0.1,
+        budget_epochs=8,
+        main=True,
+        implementation="learning.ssnp:SSNP",
+    ),
+    ModelInfo("np", "NP", "C1", epochs=200, implementation="learning.neural_process:NeuralProcess"),
+    ModelInfo(
+        "ns",
+        "NS (finetuned)",
+        "C2",
+        epochs=12,
+        pretrains=True,
+        adapts=False,
+        implementation="learning.statistician:NSBaseline",
+    ),
     ModelInfo(
         "oracle",
         "oracle (true params)",
@@ -83,6 +109,7 @@ REGISTRY: tuple[ModelInfo, ...] = (
         reference=True,
         labeled_steps=7000,
         params=True,
+        implementation="learning.reference:Oracle",
     ),
     ModelInfo(
         "probe",
@@ -94,10 +121,20 @@ REGISTRY: tuple[ModelInfo, ...] = (
         labeled_steps=7000,
         params=True,
         estimates_params=True,
+        implementation="learning.reference:Probe",
     ),
     # Built on the geometry front-end (simulator supervision; 64 px stores): not in the
     # default grid, whose record (docs/results/) is of the paper's models and references.
-    ModelInfo("ssnp-geo", "SSNP-geo", "C4", epochs=12, joint=True, frontend=True, grid=False),
+    ModelInfo(
+        "ssnp-geo",
+        "SSNP-geo",
+        "C4",
+        epochs=12,
+        joint=True,
+        frontend=True,
+        grid=False,
+        implementation="learning.geometric:SSNPGeo",
+    ),
     ModelInfo(
         "ns-geo",
         "NS-geo (finetuned)",
@@ -107,6 +144,7 @@ REGISTRY: tuple[ModelInfo, ...] = (
         adapts=False,
         frontend=True,
         grid=False,
+        implementation="learning.geometric:NSGeo",
     ),
     ModelInfo(
         "probe-geo",
@@ -117,6 +155,7 @@ REGISTRY: tuple[ModelInfo, ...] = (
         labeled_steps=7000,
         frontend=True,
         grid=False,
+        implementation="learning.geometric:ProbeGeo",
     ),
 )
 """The package's own models, in the order of figures and tables."""
@@ -153,6 +192,11 @@ def adapting_models() -> tuple[str, ...]:
 def grid_models() -> tuple[str, ...]:
     """The models of ``learning.experiments``' default grid (:attr:`ModelInfo.grid`)."""
     return tuple(name for name, m in _MODELS.items() if m.grid)
+
+
+def main_model() -> str:
+    """The paper's main model (:attr:`ModelInfo.main`)."""
+    return next(name for name, m in _MODELS.items() if m.main)
 
 
 def info(name: str) -> ModelInfo:

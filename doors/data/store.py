@@ -285,8 +285,8 @@ def _compressors(dtype) -> tuple | str:
     if dtype is str:
         return "auto"  # zarr's vlen-utf8 + zstd
     if dtype is np.uint8:
-        # Images are mostly flat colour: zstd alone packs a block of them ~25x; shuffling the
-        # bits of uint8 pixels only breaks up the runs (measured: ~8x bit-shuffled).
+        # Images are mostly flat colour, which zstd packs in long runs; shuffling the bits of
+        # uint8 pixels only breaks the runs up.
         return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.noshuffle),)
     return (BloscCodec(cname="zstd", clevel=3, shuffle=BloscShuffle.shuffle),)
 
@@ -388,16 +388,31 @@ def open_test_split(path: str | os.PathLike) -> zarr.Group:
     missing = [name for name in TEST_ARRAYS if f"test/{name}" not in root]
     if missing:
         raise DatasetError(f"dataset {path} lacks test arrays {', '.join(missing)}")
-    return root["test"]
+    return store_group(root, "test")
+
+
+def store_array(group: zarr.Group, name: str) -> zarr.Array:
+    """The array ``name`` of a store's group (a split): a :class:`~doors.errors.DatasetError`
+    if it is a group, not an array."""
+    array = group[name]
+    if not isinstance(array, zarr.Array):
+        raise DatasetError(f"{name} in the store is a group, not an array")
+    return array
+
+
+def store_group(group: zarr.Group, name: str) -> zarr.Group:
+    """The group ``name`` of a store's group (a split of the root, ``params`` of a split): a
+    :class:`~doors.errors.DatasetError` if it is an array, not a group."""
+    found = group[name]
+    if not isinstance(found, zarr.Group):
+        raise DatasetError(f"{name} in the store is an array, not a group")
+    return found
 
 
 def array_shape(group: zarr.Group, name: str) -> tuple[int, ...]:
     """The shape of the array ``name`` of a store's group (a split): a
     :class:`~doors.errors.DatasetError` if it is a group, not an array."""
-    array = group[name]
-    if not isinstance(array, zarr.Array):
-        raise DatasetError(f"{name} in the store is a group, not an array")
-    return array.shape
+    return store_array(group, name).shape
 
 
 def prepare_store(
