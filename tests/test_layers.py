@@ -223,7 +223,9 @@ def test_the_one_way_rules_inside_learning_are_named(tmp_path):
             "learning/interface.py": "",
             "learning/report/__init__.py": "",
             "learning/report/adapt.py": "from learning.adapt.config import X\n",
-            "learning/driver.py": "from learning.interface import P\nfrom learning import evaluate\n",
+            "learning/driver.py": (
+                "from learning.interface import P\nfrom learning import evaluate\n"
+            ),
         },
     )
     assert learning_violations(tmp_path) == [
