@@ -124,7 +124,7 @@ def compare(
                     }
                 )
     shared = [m for m in ordered if "baseline_train_seconds" in table[m]]
-    totals = {
+    totals: dict[str, Any] = {
         "models": shared,
         "mixed_seconds": sum(table[m]["train_seconds"] for m in shared),
         "baseline_seconds": sum(table[m]["baseline_train_seconds"] for m in shared),
