@@ -1,12 +1,13 @@
 """The mechanism set's comparison: a grid on a store of doors and sliders beside the same models
 on the doors-only record, judged per kind, with the deployments.
 
-``python -m bench.mechanisms --runs RUNS --record RECORD [--baseline BASE] [--adapt FILE ...]
---out DIR``
+``python -m bench.mechanisms --runs RUNS --record RECORD [RECORD ...] [--baseline BASE]
+[--adapt FILE ...] --out DIR``
 
 RUNS and RECORD are runs directories of ``learning.experiments`` (each run's ``metrics.json``
 and ``summary.json``): RUNS on a store with sliders (its ``metrics.json`` keeps each test item's
-kind), RECORD on a store of doors. At the labeled fraction ``--fraction`` and the images per
+kind), RECORD on a store of doors (several: a model's runs are taken from the first that holds
+it). At the labeled fraction ``--fraction`` and the images per
 door ``--images``, it writes into DIR:
 
 - ``mechanisms.md`` and ``mechanisms.json``:
@@ -17,8 +18,8 @@ door ``--images``, it writes into DIR:
     the set asks per kind: ``ssnp`` against ``np`` at x = 0 (the paper's claim 1), and each
     ``-geo`` model against the ``oracle`` plus ``--oracle-margin``;
   - each model's training time summed over its seeds (``RunResult.spent_seconds``), on RUNS
-    and on BASE (the doors-only grid's same runs trained on the same machine; RECORD if not
-    given), and their ratio;
+    and on BASE (the doors-only grid's same runs trained on the same machine; the first RECORD
+    if not given), and their ratio;
   - each deployment ``--adapt`` names (an ``adapt.json``): its model, executor and, per kind,
     the UCB solved share, median tries and the share of first tries of the kind's own
     primitive;
@@ -29,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -71,7 +73,7 @@ def _seed_values(runs: list[RunResult], x: int) -> dict[int, float]:
 
 def compare(
     runs_dir: Path,
-    record_dir: Path,
+    record_dirs: Sequence[Path],
     baseline_dir: Path | None,
     adapt_files: list[Path],
     fraction: float = 0.1,
@@ -86,8 +88,11 @@ def compare(
     kinds = mixed[next(iter(mixed))][0].kinds()
     if not kinds:
         raise DoorError(f"the runs in {runs_dir} were evaluated on a store of doors alone")
-    record = _runs(record_dir, fraction, images)
-    baseline = _runs(baseline_dir, fraction, images) if baseline_dir else record
+    record: dict[str, list[RunResult]] = {}
+    for directory in record_dirs:
+        for model, runs in _runs(directory, fraction, images).items():
+            record.setdefault(model, runs)
+    baseline = _runs(baseline_dir or record_dirs[0], fraction, images)
     ordered = [m for m in models() if m in mixed]
     by_kind = {k: {m: [r.for_kind(k) for r in mixed[m]] for m in ordered} for k in kinds}
     table: dict[str, Any] = {}
@@ -133,8 +138,8 @@ def compare(
         totals["ratio"] = totals["mixed_seconds"] / totals["baseline_seconds"]
     return {
         "runs": str(runs_dir),
-        "record": str(record_dir),
-        "baseline": str(baseline_dir or record_dir),
+        "record": [str(d) for d in record_dirs],
+        "baseline": str(baseline_dir or record_dirs[0]),
         "fraction": fraction,
         "images_per_door": images,
         "x": x,
@@ -183,8 +188,8 @@ def markdown(result: dict[str, Any]) -> str:
         f"# Doors and sliders beside the doors-only record: {100 * result['fraction']:g} % "
         f"labeled, {result['images_per_door']} images per door",
         "",
-        f"Runs `{result['runs']}`; record `{result['record']}`; training-time baseline "
-        f"`{result['baseline']}`. Written by `{PROG}`.",
+        f"Runs `{result['runs']}`; record {', '.join(f'`{d}`' for d in result['record'])}; "
+        f"training-time baseline `{result['baseline']}`. Written by `{PROG}`.",
         "",
         "## Regret per kind (mean over seeds)",
         "",
@@ -303,11 +308,14 @@ def build_parser() -> argparse.ArgumentParser:
         "per kind, with its deployments (the mechanism set's tables and figure).",
     )
     parser.add_argument("--runs", type=Path, required=True, help="the mixed grid's runs")
-    parser.add_argument("--record", type=Path, required=True, help="the doors-only record's runs")
+    parser.add_argument(
+        "--record", type=Path, nargs="+", required=True, help="the doors-only record's runs"
+    )
     parser.add_argument(
         "--baseline",
         type=Path,
-        help="doors-only runs trained on the same machine, for the time ratio (default: RECORD)",
+        help="doors-only runs trained on the same machine, for the time ratio "
+        "(default: the first RECORD)",
     )
     parser.add_argument("--adapt", type=Path, nargs="*", default=[], help="adapt.json files")
     parser.add_argument("--fraction", type=float, default=0.1, help="labeled fraction")
@@ -321,7 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
 @reports_errors(PROG, DoorError, KeyError)
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    for path in [args.runs, args.record, *([args.baseline] if args.baseline else []), *args.adapt]:
+    for path in [args.runs, *args.record, *([args.baseline] if args.baseline else []), *args.adapt]:
         if not path.exists():
             raise DoorError(f"{path} does not exist")
     result = compare(

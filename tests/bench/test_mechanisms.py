@@ -59,7 +59,7 @@ def grids(tmp_path):
 
 def test_each_kind_is_judged_and_the_doors_cost_is_per_seed(grids):
     mixed, record, adapt = grids
-    result = compare(mixed, record, None, [adapt])
+    result = compare(mixed, [record], None, [adapt])
     assert result["kinds"] == ["door", "slider"] and list(result["models"]) == [
         "ssnp", "np", "oracle", "ssnp-geo",
     ]  # fmt: skip
