@@ -76,6 +76,16 @@ def test_the_readme_quotes_the_sets_numbers():
     assert not missing, f"README.md does not quote these as mechanisms.json has them: {missing}"
 
 
+def test_the_readme_quotes_the_cost_measurement():
+    cost = json.loads((SET / "cost" / "mechanisms.json").read_text())["train_time"]
+    text = " ".join((SET / "README.md").read_text().split())
+    quote = (
+        f"The mixed runs trained {cost['mixed_seconds']:.0f} s against "
+        f"{cost['baseline_seconds']:.0f} s, **{cost['ratio']:.2f}×**"
+    )
+    assert quote in text
+
+
 def test_a_changed_digit_in_the_readme_fails_the_quote_test():
     quote = readme_quotes(committed())[0]
     changed = quote.replace(quote[-4], "9" if quote[-4] != "9" else "8", 1)
