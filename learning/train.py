@@ -245,13 +245,13 @@ def frontend_readings(cfg: TrainConfig, n_doors: int) -> Tensor:
             f"--out {directory}"
         )
     readings = np.load(directory / "train_geometry.npy")
-    store_doors_only = read_config(open_store(cfg.data)).doors_only
-    if readings.shape[1] != len(geometry_names(store_doors_only)):
-        kinds = "doors alone" if store_doors_only else "doors and sliders"
+    doors_only = read_config(open_store(cfg.data)).doors_only
+    expected = len(geometry_names(doors_only))
+    if readings.shape[1] != expected:
+        kinds = "doors alone" if doors_only else "doors and sliders"
         raise ConfigError(
             f"the front-end in {directory} reads {readings.shape[1]} geometry entries, a front-end "
-            f"of a store of {kinds} reads {len(geometry_names(store_doors_only))}: train a "
-            "front-end on this store"
+            f"of a store of {kinds} reads {expected}: train a front-end on this store"
         )
     if readings.shape[0] != n_doors:
         raise ConfigError(

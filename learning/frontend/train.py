@@ -256,7 +256,8 @@ def _train_head(
 ) -> None:
     frontend.scale.fit(geometry)
     target = frontend.scale.normalise(geometry)
-    known = None if bool(torch.isfinite(target).all()) else torch.isfinite(target)
+    finite = torch.isfinite(target)
+    known = None if bool(finite.all()) else finite
     target = target.nan_to_num(0.0)  # the unknown entries: out of the loss (and its gradient)
     optimizer = torch.optim.Adam(frontend.head.parameters(), lr=cfg.lr)
     steps = math.ceil(len(target) / cfg.batch_doors)
@@ -385,7 +386,7 @@ def train_frontend(
 ) -> Path:
     """Train (or, with ``resume``, finish) the front-end of ``cfg``; return its directory."""
     out = cfg.run_dir
-    _open(cfg.data)  # a wrong store fails before anything is written
+    root = _open(cfg.data)  # a wrong store fails before anything is written
     existing = [name for name in FILES + REPORT_FILES if (out / name).exists()]
     if existing and not (resume or overwrite):
         raise RunDirError(
@@ -410,7 +411,7 @@ def train_frontend(
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
-    frontend = FrontEnd(cfg.channels, geometry_names(read_config(_open(cfg.data)).doors_only))
+    frontend = FrontEnd(cfg.channels, geometry_names(read_config(root).doors_only))
     trained = (out / "frontend.pt").is_file()
     if trained:
         frontend.load_state_dict(torch.load(out / "frontend.pt", weights_only=False)["model"])
