@@ -16,15 +16,18 @@ Two measurements, each engine ``--workers`` wide, alternating, ``--repeats`` tim
 
 from __future__ import annotations
 
+import argparse
 import shutil
 import statistics
 import time
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 from doors.engine import ENGINES, Engine, make_engine
 
 with needs_extra(__name__, "data"):
@@ -70,14 +73,33 @@ def same_arrays(a: Path, b: Path) -> bool:
     )
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.bench_engine``."""
+
+    n: int = 1000
+    """training doors"""
+    n_test: int = 50
+    """test doors"""
+    workers: int = 2
+    """processes / Ray CPUs"""
+    repeats: int = 3
+    """runs of each engine"""
+    out: str = "runs/bench_engine"
+    """where the stores go"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "workers", "repeats")
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(prog="python -m bench.bench_engine", description=__doc__.split("\n")[0])
-    parser.add_argument("--n", type=int, default=1000, help="training doors")
-    parser.add_argument("--n-test", type=int, default=50, help="test doors")
-    parser.add_argument("--workers", type=int, default=2, help="processes / Ray CPUs")
-    parser.add_argument("--repeats", type=int, default=3, help="runs of each engine")
-    parser.add_argument("--out", default="runs/bench_engine", help="where the stores go")
-    args = parser.parse_args(argv)
+    parser = ArgumentParser(
+        prog="python -m bench.bench_engine",
+        description=__doc__.split("\n")[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
+    )
+    add_flags(parser, Options())
+    args = from_flags(parser, parser.parse_args(argv), Options)
     config = GenerateConfig(n=args.n, n_test=args.n_test)
     out = Path(args.out)
     times: dict[str, list[float]] = {}

@@ -21,9 +21,12 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, before numpy loads its BLAS
 
+import argparse  # noqa: E402
 import time  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
 
 from doors.cli import ArgumentParser, needs_extra, run_cli  # noqa: E402
+from doors.config_flags import add_flags, check_positive, from_flags  # noqa: E402
 
 with needs_extra(__name__, "gym"):
     from doors.data.generation import render_door
@@ -71,14 +74,29 @@ def reset_seconds(n: int, seed: int = 0) -> tuple[float, float]:
         env.close()
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.bench_env``."""
+
+    envs: int = 1000
+    """doors of the vector env"""
+    steps: int = 10
+    """timed steps"""
+    resets: int = 20
+    """timed resets"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "envs", "steps", "resets")
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(prog="python -m bench.bench_env", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--envs", type=int, default=1000, help="doors of the vector env")
-    parser.add_argument("--steps", type=int, default=10, help="timed steps")
-    parser.add_argument("--resets", type=int, default=20, help="timed resets")
-    args = parser.parse_args(argv)
-    if min(args.envs, args.steps, args.resets) < 1:
-        parser.fail("--envs, --steps and --resets must be positive")
+    parser = ArgumentParser(
+        prog="python -m bench.bench_env",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
+    )
+    add_flags(parser, Options())
+    args = from_flags(parser, parser.parse_args(argv), Options)
     rate = tries_per_second(args.envs, args.steps)
     reset, render = reset_seconds(args.resets)
     print("| measure | value |")

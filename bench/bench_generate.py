@@ -31,6 +31,7 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy loads its BLAS
 
+import argparse  # noqa: E402
 import concurrent.futures  # noqa: E402
 import math  # noqa: E402
 import multiprocessing  # noqa: E402
@@ -38,12 +39,13 @@ import platform  # noqa: E402
 import shutil  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
+from dataclasses import dataclass, replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from doors.cli import ArgumentParser, needs_extra, run_cli  # noqa: E402
+from doors.config_flags import add_flags, from_flags  # noqa: E402
 from doors.errors import DoorError  # noqa: E402
 from doors.params import get_preset  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
@@ -128,6 +130,8 @@ def bench_flags(config: GenerateConfig, frames: int = 2000) -> dict[str, float]:
     res = config.resolution
     stock = pyrender.OffscreenRenderer(res, res)  # reads back and linearises depth too
     ours = DoorRenderer(res, res)
+    offscreen = ours._offscreen
+    assert offscreen is not None  # None only once closed
     variants = {
         "pyrender lit shader, colour + depth read-back (pyrender's defaults)": (
             DoorScene(params, lit=True),
@@ -139,7 +143,7 @@ def bench_flags(config: GenerateConfig, frames: int = 2000) -> dict[str, float]:
         ),
         "flat shader, colour only (doors.data.render)": (
             DoorScene(params),
-            lambda s: ours._offscreen.render(s, ours.flags),
+            lambda s: offscreen.render(s, ours.flags),
         ),
     }
     out = {}
@@ -243,35 +247,47 @@ def write_picture(config: GenerateConfig, path: Path, n_doors: int = 4) -> None:
     plt.close(fig)
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.bench_generate``."""
+
+    doors: int = 300
+    """doors in the rendering part"""
+    n: int = 8000
+    """training doors, generator part"""
+    n_test: int = 200
+    """test doors, generator part"""
+    workers: str = "1,2"
+    """comma-separated worker counts"""
+    skip_generator: bool = False
+    generator_only: bool = False
+    """time the whole generator part alone"""
+    appearances: str = "fixed"
+    """comma-separated looks (GenerateConfig.appearance) of the generator part, each timed with
+    the same workers; the first is the ratios' reference"""
+    mechanism_sets: str = "door"
+    """comma-separated sets of kinds (GenerateConfig.mechanisms, '+' between kinds: door+slider)
+    of the generator part, each timed with every look"""
+    picture: str = "docs/render_comparison.png"
+
+
 def build_parser() -> ArgumentParser:
-    parser = ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--doors", type=int, default=300, help="doors in the rendering part")
-    parser.add_argument("--n", type=int, default=8000, help="training doors, generator part")
-    parser.add_argument("--n-test", type=int, default=200, help="test doors, generator part")
-    parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
-    parser.add_argument("--skip-generator", action="store_true")
-    parser.add_argument(
-        "--generator-only", action="store_true", help="time the whole generator part alone"
+    parser = ArgumentParser(
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument(
-        "--appearances",
-        default="fixed",
-        help="comma-separated looks (GenerateConfig.appearance) of the generator part, each "
-        "timed with the same workers; the first is the ratios' reference",
+    add_flags(
+        parser,
+        Options(),
+        switches=["skip_generator", "generator_only"],
+        described={"generator_only": "False", "picture": ""},
     )
-    parser.add_argument(
-        "--mechanism-sets",
-        default="door",
-        help="comma-separated sets of kinds (GenerateConfig.mechanisms, '+' between kinds: "
-        "door+slider) of the generator part, each timed with every look",
-    )
-    parser.add_argument("--picture", default="docs/render_comparison.png")
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = from_flags(parser, parser.parse_args(argv), Options)
     unknown = [a for a in args.appearances.split(",") if a not in APPEARANCES]
     if unknown:
         parser.error(f"--appearances: unknown {unknown}; choose from {', '.join(APPEARANCES)}")

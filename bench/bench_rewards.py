@@ -17,13 +17,16 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, before numpy loads its BLAS
 
+import argparse  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 import doors  # noqa: E402
 from doors.cli import ArgumentParser, run_cli  # noqa: E402
+from doors.config_flags import add_flags, check_positive, from_flags  # noqa: E402
 from doors.mechanism import MECHANISMS, sample_mechanism  # noqa: E402
 from planning import ActionSpace, rewards  # noqa: E402
 from planning.actions import primitives_for  # noqa: E402
@@ -53,7 +56,7 @@ def _cpu() -> str:
     return platform.processor() or "unknown CPU"
 
 
-def measure(preset: str, kind: str, args) -> dict[str, float]:
+def measure(preset: str, kind: str, args: Options) -> dict[str, float]:
     """The rates of ``planning.rewards`` on ``args.doors`` random mechanisms of ``kind`` with
     ``args.actions`` random actions of their own primitive each (see the module docstring)."""
     rng = np.random.default_rng(0)
@@ -83,23 +86,39 @@ def measure(preset: str, kind: str, args) -> dict[str, float]:
     }
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.bench_rewards``."""
+
+    actions: int = 20000
+    """actions per door"""
+    doors: int = 5
+    """doors per preset"""
+    repeat: int = 3
+    """runs per door; the best counts"""
+    dataset_actions: int = 400
+    """actions per door"""
+    mechanisms: tuple[str, ...] = ("door",)
+    """the kinds timed, each with its own primitive (door: arcs, slider: lines); with both, each
+    slider rate also as a ratio to the door's of its preset"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "actions", "doors", "repeat", "dataset_actions")
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(prog="python -m bench.bench_rewards", description=__doc__)
-    parser.add_argument("--actions", type=int, default=20000, help="actions per door")
-    parser.add_argument("--doors", type=int, default=5, help="doors per preset")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per door; the best counts")
-    parser.add_argument("--dataset-actions", type=int, default=400, help="actions per door")
-    parser.add_argument(
-        "--mechanisms",
-        nargs="+",
-        choices=MECHANISMS,
-        default=["door"],
-        help="the kinds timed, each with its own primitive (door: arcs, slider: lines); with "
-        "both, each slider rate also as a ratio to the door's of its preset",
+    parser = ArgumentParser(
+        prog="python -m bench.bench_rewards",
+        description=__doc__,
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    args = parser.parse_args(argv)
-    if min(args.actions, args.doors, args.repeat, args.dataset_actions) < 1:
-        parser.error("--actions, --doors, --repeat and --dataset-actions must be positive")
+    add_flags(
+        parser,
+        Options(),
+        choices={"mechanisms": MECHANISMS},
+        described={"mechanisms": "['door']"},
+    )
+    args = from_flags(parser, parser.parse_args(argv), Options)
     print(f"machine: {_cpu()}, {os.cpu_count()} cores; OMP_NUM_THREADS=1; numpy {np.__version__}")
     several = len(args.mechanisms) > 1
     print(

@@ -23,6 +23,7 @@ several threads, threads waiting for a descheduled peer also burn CPU time).
 
 from __future__ import annotations
 
+import argparse
 import json
 import multiprocessing
 import os
@@ -30,11 +31,13 @@ import statistics
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -76,7 +79,7 @@ def bench_step(repeats: int, threads: int) -> dict[str, float]:
     )
 
     def step() -> None:
-        loss, _ = model.loss(batch, 1.0, generator)  # type: ignore[operator]  # the SSNP's
+        loss, _ = model.loss(batch, 1.0, generator)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
@@ -166,17 +169,36 @@ def bench_run(data: str) -> dict[str, float]:
     }
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.bench_training``."""
+
+    repeats: int = 20
+    """timed training steps"""
+    run: bool = False
+    """also time one default run"""
+    data: str = "data/doors"
+    """store for --run"""
+    jobs: tuple[int, ...] = ()
+    """also time N one-thread processes at once"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "jobs")
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=20, help="timed training steps")
-    parser.add_argument("--run", action="store_true", help="also time one default run")
-    parser.add_argument("--data", default="data/doors", help="store for --run")
-    parser.add_argument(
-        "--jobs", type=int, nargs="*", default=[], help="also time N one-thread processes at once"
+    parser = ArgumentParser(
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    args = parser.parse_args(argv)
-    if any(jobs < 1 for jobs in args.jobs):
-        parser.error("--jobs must be positive")
+    add_flags(
+        parser,
+        Options(),
+        switches=["run"],
+        nargs={"jobs": "*"},
+        described={"run": "False", "jobs": "[]"},
+    )
+    args = from_flags(parser, parser.parse_args(argv), Options)
     figures = {"load_average_before": os.getloadavg()[0]}
     threads = torch.get_num_threads()
     figures.update(bench_step(args.repeats, threads=1))

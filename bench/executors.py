@@ -13,7 +13,9 @@ Markdown table.
 
 from __future__ import annotations
 
+import argparse
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +25,7 @@ import doors
 import planning
 from doors.atomic import write_json
 from doors.cli import ArgumentParser, needs_extra, random_seed, reports_errors, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 from doors.errors import DoorError
 from doors.mechanism import MECHANISMS, sample_mechanism
 from planning.actions import primitives_for
@@ -102,25 +105,50 @@ def table(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+ENGINES = tuple(name for name in EXECUTORS if name != "analytic")
+"""The physics engines' executors, each compared with the analytic model."""
+
+
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.executors``."""
+
+    doors: int = 25
+    """BusyBox doors (or sliders)"""
+    mechanism: str = "door"
+    """door or slider"""
+    actions: int = 11
+    """random actions per door"""
+    seed: int = 0
+    """doors' and actions' seed"""
+    engines: tuple[str, ...] = ENGINES
+    out: str | None = None
+    """JSON record (default: none)"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "doors", "actions")
+
+
 def build_parser() -> ArgumentParser:
-    parser = ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
-    parser.add_argument("--doors", type=int, default=25, help="BusyBox doors (or sliders)")
-    parser.add_argument("--mechanism", choices=MECHANISMS, default="door", help="door or slider")
-    parser.add_argument("--actions", type=int, default=11, help="random actions per door")
-    parser.add_argument("--seed", type=random_seed, default=0, help="doors' and actions' seed")
-    engines = [name for name in EXECUTORS if name != "analytic"]
-    parser.add_argument("--engines", nargs="+", choices=engines, default=engines)
-    parser.add_argument("--out", help="JSON record (default: none)")
+    parser = ArgumentParser(
+        prog=PROG,
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
+    )
+    add_flags(
+        parser,
+        Options(),
+        choices={"mechanism": MECHANISMS, "engines": ENGINES},
+        types={"seed": random_seed},
+        described={"engines": "", "out": "None"},
+    )
     return parser
 
 
 @reports_errors(PROG, DoorError, PlanningError)
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    for flag in ("doors", "actions"):
-        if getattr(args, flag) < 1:
-            parser.fail(f"--{flag} must be at least 1, got {getattr(args, flag)}")
+    args = from_flags(parser, parser.parse_args(argv), Options)
     tries = door_tries(args.doors, args.actions, args.seed, args.mechanism)
     results = [compare(engine, tries) for engine in args.engines]
     if args.out:

@@ -34,6 +34,7 @@ from typing import Any
 
 from doors.atomic import write_json
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -51,17 +52,11 @@ with needs_extra(__name__, "learning"):
     )
     from learning.models import build_model
     from learning.registry import grid_models
-    from learning.train import (
-        PhaseTraining,
-        _action_batches,
-        _start,
-        _step,
-        door_splits,
-        epoch_generator,
-        phases,
-        prepare,
-        resolved,
-    )
+    from learning.training.budget import door_splits, resolved
+    from learning.training.loop import PhaseTraining, context_batches, start_run
+    from learning.training.optim import optimiser_step
+    from learning.training.plan import prepare
+    from learning.training.schedule import epoch_generator, phases
 
 
 @dataclass(frozen=True)
@@ -85,7 +80,7 @@ def time_phases(
                           images_per_door=images_per_door, epochs=epochs)  # fmt: skip
         plan = prepare(cfg, overwrite=True)
         torch.manual_seed(0)
-        run = _start(plan, Featurizer(plan.dataset.preset, plan.dataset.primitives))
+        run = start_run(plan, Featurizer(plan.dataset.preset, plan.dataset.primitives))
         costs, first = {}, 0
         for phase in phases(run.model, plan.cfg):
             training = PhaseTraining(run, phase, first, None)
@@ -98,7 +93,7 @@ def _time_phase(run: Any, phase: Any, training: Any, steps: int) -> PhaseCost:
     cfg, model = run.plan.cfg, run.model
     generator = epoch_generator(cfg.seed, 0, run.plan.device)
     action_batches = (
-        _action_batches(model, training.action_doors, cfg.batch_size, generator)
+        context_batches(model, training.action_doors, cfg.batch_size, generator)
         if training.action_doors is not None
         else iter(())
     )
@@ -113,10 +108,10 @@ def _time_phase(run: Any, phase: Any, training: Any, steps: int) -> PhaseCost:
             batches = iter(training._batches(i, generator))
             batch = next(batches)
         loss, _ = phase.loss(batch, 1.0, generator)
-        _step(loss, training.optimizer, phase.parameters, cfg.grad_clip)
+        optimiser_step(loss, training.optimizer, phase.parameters, cfg.grad_clip)
         for _ in range(phase.action_steps):
             action_loss, _ = model.action_loss(next(action_batches), 1.0, generator)
-            _step(action_loss, training.optimizer, phase.parameters, cfg.grad_clip)
+            optimiser_step(action_loss, training.optimizer, phase.parameters, cfg.grad_clip)
         if i >= 2:
             times.append(time.perf_counter() - start)
     validate = 0.0
@@ -245,28 +240,46 @@ def _epochs_flag(text: str) -> tuple[str, int]:
     return model, int(value)
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.grid_projection``."""
+
+    data: str = "data/doors"
+    """the store the steps are timed on"""
+    doors: int = 8000
+    """training doors of the grid"""
+    cores: int = 2
+    """one-thread workers"""
+    steps: int = 10
+    """timed steps per phase"""
+    epochs: tuple[tuple[str, int], ...] = ()
+    """a model's epochs instead of its default"""
+    step_budget: int | None = None
+    """the SSNP's TrainConfig.step_budget"""
+    out: str | None = None
+    """also write the projection here (JSON)"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "doors", "cores", "steps", "step_budget")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = ArgumentParser(
-        prog="python -m bench.grid_projection", description=__doc__.splitlines()[0]
+        prog="python -m bench.grid_projection",
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument("--data", default="data/doors", help="the store the steps are timed on")
-    parser.add_argument("--doors", type=int, default=8000, help="training doors of the grid")
-    parser.add_argument("--cores", type=int, default=2, help="one-thread workers")
-    parser.add_argument("--steps", type=int, default=10, help="timed steps per phase")
-    parser.add_argument(
-        "--epochs", type=_epochs_flag, nargs="*", default=[], metavar="MODEL=N",
-        help="a model's epochs instead of its default",
-    )  # fmt: skip
-    parser.add_argument(
-        "--step-budget", type=int, default=None, help="the SSNP's TrainConfig.step_budget"
+    add_flags(
+        parser,
+        Options(),
+        types={"epochs": _epochs_flag},
+        nargs={"epochs": "*"},
+        metavars={"epochs": "MODEL=N"},
+        described={"epochs": "[]", "step_budget": "None", "out": "None"},
     )
-    parser.add_argument("--out", default=None, help="also write the projection here (JSON)")
-    args = parser.parse_args(argv)
+    args = from_flags(parser, parser.parse_args(argv), Options)
     if not Path(args.data, "zarr.json").is_file():
         parser.error(f"--data {args.data} is not a door store (python -m doors.generate)")
-    budget = 1 if args.step_budget is None else args.step_budget
-    if min(args.doors, args.cores, args.steps, budget) < 1:
-        parser.error("--doors, --cores, --steps and --step-budget must be positive")
     result = projection(
         args.data, args.doors, args.cores, args.steps, dict(args.epochs), args.step_budget
     )

@@ -17,9 +17,11 @@ import argparse
 import heapq
 import json
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 
 with needs_extra(__name__, "learning"):  # the grid's order is learning.experiments'
     from learning.experiments import RunSpec, plan_grid, run_seconds
@@ -57,29 +59,32 @@ def makespan(durations: Sequence[float], cores: int) -> float:
     return max(free)
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.grid_schedule``."""
+
+    runs_dir: str = "docs/results/runs"
+    """evaluated runs"""
+    cores: tuple[int, ...] = (2, 4, 8, 16, 32, 64)
+    """core counts to estimate"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "cores")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
         prog="python -m bench.grid_schedule",
         description="Estimate a grid's wall time on more cores from its runs' measured times.",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument(
-        "--runs-dir", default="docs/results/runs", help="evaluated runs (default: %(default)s)"
-    )
-    parser.add_argument(
-        "--cores",
-        nargs="+",
-        type=int,
-        default=[2, 4, 8, 16, 32, 64],
-        help="core counts to estimate (default: %(default)s)",
-    )
+    add_flags(parser, Options(), described={"cores": "[2, 4, 8, 16, 32, 64]"})
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if any(c < 1 for c in args.cores):
-        parser.error("--cores must be positive")
+    args = from_flags(parser, parser.parse_args(argv), Options)
     runs_dir = Path(args.runs_dir)
     seconds = grid_seconds(runs_dir)
     if not seconds:

@@ -16,10 +16,12 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
+from doors.config_flags import add_flags, from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -123,32 +125,48 @@ def opening_limit_bound(
 PROG = "python -m bench.probe_encoders"
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.probe_encoders``."""
+
+    data: str = "data/doors"
+    """door store"""
+    encoder: str = "conv"
+    """ModelConfig.encoder (conv, keypoints)"""
+    encoder_size: int = 32
+    """pixels the encoder sees"""
+    channels: tuple[int, ...] = (16, 32, 64)
+    """encoder channels"""
+    doors: int = 8000
+    """training doors (default: all)"""
+    epochs: int = 6
+    """epochs"""
+    threads: int = 1
+    """torch CPU threads"""
+    limit_bound: bool = False
+    """print only the information bound on the opening limit (opening_limit_bound)"""
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = ArgumentParser(
         prog=PROG,
         description="Train the probe's parameter reader with one encoder and print its "
         "per-parameter test error (in spreads) after each epoch.",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument("--data", default="data/doors", help="door store (default: %(default)s)")
-    parser.add_argument("--encoder", default="conv", help="ModelConfig.encoder (conv, keypoints)")
-    parser.add_argument("--encoder-size", type=int, default=32, help="pixels the encoder sees")
-    parser.add_argument(
-        "--channels", type=int, nargs="+", default=[16, 32, 64], help="encoder channels"
-    )
-    parser.add_argument("--doors", type=int, default=8000, help="training doors (default: all)")
-    parser.add_argument("--epochs", type=int, default=6, help="epochs (default: %(default)s)")
-    parser.add_argument("--threads", type=int, default=1, help="torch CPU threads")
-    parser.add_argument(
-        "--limit-bound",
-        action="store_true",
-        help="print only the information bound on the opening limit (opening_limit_bound)",
+    add_flags(
+        parser,
+        Options(),
+        switches=["limit_bound"],
+        described={"channels": "[16, 32, 64]", "limit_bound": "False"},
     )
     return parser
 
 
 @reports_errors(PROG, LearningError, DoorError)
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = from_flags(parser, parser.parse_args(argv), Options)
     torch.set_num_threads(args.threads)
     if args.limit_bound:
         limits = PRESETS["busybox"].opening_limit

@@ -24,16 +24,19 @@ Parts timed alone do not sum exactly to a step (caches are warmer, allocations d
 
 from __future__ import annotations
 
+import argparse
 import os
 import statistics
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from doors.atomic import write_json
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -41,7 +44,10 @@ with needs_extra(__name__, "learning"):
     from learning.config import TrainConfig
     from learning.data import Featurizer
     from learning.modules import prepare_images
-    from learning.train import PhaseTraining, _action_batches, _contexts, _start, phases, prepare
+    from learning.training.loop import PhaseTraining, context_batches, start_run
+    from learning.training.plan import prepare
+    from learning.training.schedule import phases
+    from learning.training.validation import contexts
 
 PARTS = ("load", "prepare", "encoder", "decoder", "reward loss", "optimiser", "action steps")
 
@@ -70,7 +76,7 @@ def first_phase(model_name: str, data: str, threads: int, out: Path):
     cfg = TrainConfig(model=model_name, data=data, out=str(out), device="cpu", threads=threads)
     plan = prepare(cfg, overwrite=True)
     torch.manual_seed(0)
-    run = _start(plan, Featurizer(plan.dataset.preset, plan.dataset.primitives))
+    run = start_run(plan, Featurizer(plan.dataset.preset, plan.dataset.primitives))
     phase = phases(run.model, plan.cfg)[0]
     training = PhaseTraining(run, phase, 0, None)
     generator = torch.Generator().manual_seed(0)
@@ -118,7 +124,7 @@ def _profile(run, phase, training, generator, batch, loader, repeats: int) -> di
     steps = training.steps_per_epoch
     if phase.action_steps:
         labeled = batch.select(torch.nonzero(batch.labeled).flatten())
-        context = _contexts(model, labeled)
+        context = contexts(model, labeled)
         model.train()
         parts["reward loss"] = median_ms(
             lambda: _backward(
@@ -128,7 +134,7 @@ def _profile(run, phase, training, generator, batch, loader, repeats: int) -> di
             ),
             repeats,
         )
-        action_batches = _action_batches(model, training.action_doors, cfg.batch_size, generator)
+        action_batches = context_batches(model, training.action_doors, cfg.batch_size, generator)
         model.train()
 
         def action_steps() -> None:
@@ -139,7 +145,7 @@ def _profile(run, phase, training, generator, batch, loader, repeats: int) -> di
                 clip_and_step()
 
         parts["action steps"] = median_ms(action_steps, repeats)
-        encode = median_ms(lambda: _contexts(model, training.action_doors), 3)
+        encode = median_ms(lambda: contexts(model, training.action_doors), 3)
     else:
         parts["reward loss"] = parts["action steps"] = encode = 0.0
     validate = median_ms(training.validate, 3) if phase.predicts else 0.0
@@ -202,17 +208,37 @@ def markdown(results: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.profile_training``."""
+
+    data: str = "data/doors"
+    """the door store"""
+    threads: tuple[int, ...] = (1, 2)
+    """torch threads"""
+    models: tuple[str, ...] = ("ssnp", "ns")
+    repeats: int = 10
+    """timed calls per part"""
+    ops: bool = False
+    """also print torch.profiler's ops"""
+    out: str | None = None
+    """write the figures here (JSON)"""
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = ArgumentParser(
-        prog="python -m bench.profile_training", description=__doc__.splitlines()[0]
+        prog="python -m bench.profile_training",
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument("--data", default="data/doors", help="the door store")
-    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="torch threads")
-    parser.add_argument("--models", nargs="+", default=["ssnp", "ns"], choices=["ssnp", "ns"])
-    parser.add_argument("--repeats", type=int, default=10, help="timed calls per part")
-    parser.add_argument("--ops", action="store_true", help="also print torch.profiler's ops")
-    parser.add_argument("--out", default=None, help="write the figures here (JSON)")
-    args = parser.parse_args(argv)
+    add_flags(
+        parser,
+        Options(),
+        choices={"models": ["ssnp", "ns"]},
+        switches=["ops"],
+        described={"threads": "[1, 2]", "models": "", "ops": "False", "out": "None"},
+    )
+    args = from_flags(parser, parser.parse_args(argv), Options)
     if not Path(args.data, "zarr.json").is_file():
         parser.error(f"--data {args.data} is not a door store (python -m doors.generate)")
     results = [

@@ -14,12 +14,15 @@ autoencoding of the paper's SSNP carries the door's geometry at all is what this
 
 from __future__ import annotations
 
+import argparse
 import json
+from dataclasses import dataclass
 
 import numpy as np
 
 from doors.atomic import write_json
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, from_flags
 from doors.errors import DoorError
 
 with needs_extra(__name__, "learning"):
@@ -76,50 +79,66 @@ def linear_readout(
     return {name: float(e) for name, e in zip(names, error, strict=True)}
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.readout`` besides ``--run``."""
+
+    data: str = "data/doors"
+    """door store"""
+    doors: int = 8000
+    """training doors (default: all)"""
+    ridge: float = 1e-3
+    """ridge penalty per door"""
+    threads: int = 2
+    """torch CPU threads"""
+    out: str | None = None
+    """also write the errors to this JSON file"""
+
+
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m bench.readout",
         description="Fit a linear read-out of a trained model's door context to the door "
         "parameters on training doors; print its per-parameter test error (in spreads).",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument("--run", required=True, help="run directory written by learning.train")
-    parser.add_argument("--data", default="data/doors", help="door store (default: %(default)s)")
-    parser.add_argument("--doors", type=int, default=8000, help="training doors (default: all)")
-    parser.add_argument("--ridge", type=float, default=1e-3, help="ridge penalty per door")
-    parser.add_argument("--threads", type=int, default=2, help="torch CPU threads")
-    parser.add_argument("--out", help="also write the errors to this JSON file")
+    parser.add_argument(
+        "--run", required=True, help="run directory written by learning.train (default: None)"
+    )
+    add_flags(parser, Options(), described={"out": "None"})
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    torch.set_num_threads(args.threads)
+    options = from_flags(parser, args, Options)
+    torch.set_num_threads(options.threads)
     try:
         predictor = learning.load(args.run)
         if not predictor.model.uses_images:
             parser.fail(f"{predictor.model_name} reads no images: it has no image context")
-        train_images, train_params, names = load_split(args.data, "train", args.doors)
-        test_images, test_params, _ = load_split(args.data, "test", None)
+        train_images, train_params, names = load_split(options.data, "train", options.doors)
+        test_images, test_params, _ = load_split(options.data, "test", None)
         train = (contexts(predictor.model, train_images), train_params)
         test = (contexts(predictor.model, test_images), test_params)
     except (LearningError, DoorError) as exc:
         parser.fail(str(exc))
-    errors = linear_readout(train, test, names, args.ridge)
+    errors = linear_readout(train, test, names, options.ridge)
     result = {
         "run": args.run,
-        "data": args.data,
+        "data": options.data,
         "model": predictor.model_name,
         "context_dim": int(train[0].shape[1]),
         "train_doors": len(train[0]),
         "test_doors": len(test[0]),
-        "ridge": args.ridge,
+        "ridge": options.ridge,
         "test_error": errors,
     }
     print(json.dumps({k: v for k, v in result.items() if k != "test_error"}))
     print("  ".join(f"{name} {errors[name]:.3f}" for name in SHOWN))
-    if args.out:
-        write_json(args.out, result)
+    if options.out:
+        write_json(options.out, result)
     return 0
 
 

@@ -14,6 +14,8 @@ fewer corruptions (``none``: no corruption).
 
 from __future__ import annotations
 
+import argparse
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +24,7 @@ import numpy as np
 from bench.corruptions import CORRUPTIONS, SEVERITIES, corrupt
 from doors.atomic import save_figure, write_json, write_text
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 from doors.errors import DoorError
 from learning.errors import LearningError
 
@@ -108,30 +111,46 @@ def markdown_table(report: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.renderers``."""
+
+    data: str = "data/doors"
+    """a 64 px store with keypoint labels"""
+    frontend: str | None = None
+    """a trained front-end directory (learning.frontend)"""
+    doors: int = 200
+    """test doors read by the front-end"""
+    sheet: int = 6
+    """test doors on the contact sheet"""
+    corruptions: tuple[str, ...] = tuple(CORRUPTIONS)
+    """the corruptions of the store's images to measure (default: all; none: none)"""
+    out: str = "runs/renderers"
+    """output directory"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "doors", "sheet")
+
+
 def build_parser() -> ArgumentParser:
-    parser = ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
-    parser.add_argument("--data", default="data/doors", help="a 64 px store with keypoint labels")
-    parser.add_argument("--frontend", help="a trained front-end directory (learning.frontend)")
-    parser.add_argument("--doors", type=int, default=200, help="test doors read by the front-end")
-    parser.add_argument("--sheet", type=int, default=6, help="test doors on the contact sheet")
-    parser.add_argument(
-        "--corruptions",
-        nargs="+",
-        default=list(CORRUPTIONS),
-        choices=[*CORRUPTIONS, "none"],
-        help="the corruptions of the store's images to measure (default: all; none: none)",
+    parser = ArgumentParser(
+        prog=PROG,
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument("--out", default="runs/renderers", help="output directory")
+    add_flags(
+        parser,
+        Options(),
+        choices={"corruptions": [*CORRUPTIONS, "none"]},
+        described={"frontend": "None", "corruptions": str(list(CORRUPTIONS))},
+    )
     return parser
 
 
 @reports_errors(PROG, DoorError, LearningError)
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    for flag in ("doors", "sheet"):
-        if getattr(args, flag) < 1:
-            parser.fail(f"--{flag} must be at least 1, got {getattr(args, flag)}")
+    args = from_flags(parser, parser.parse_args(argv), Options)
     corruptions = [name for name in args.corruptions if name != "none"]
     config, split = read_config(open_store(args.data)), open_test_split(args.data)
     n = min(args.doors if args.frontend else args.sheet, config.n_test)

@@ -7,6 +7,11 @@ So a configuration is declared once, as a dataclass, and its CLI follows it. Use
 
 Every flag defaults to None, so that the flags given explicitly can be told from the others
 (:func:`given_values`); the dataclass's own default is what applies, and the help states it.
+
+A count (of doors, workers, repeats) is checked by the dataclass, in ``__post_init__``, with
+:func:`check_positive`: the one check and the one wording, ``jobs must be a positive integer,
+got 0``, which a CLI shows as ``--jobs must be a positive integer, got 0`` (:func:`from_flags`,
+:func:`flag_message`).
 """
 
 from __future__ import annotations
@@ -18,8 +23,19 @@ import inspect
 import textwrap
 import types
 import typing
-from collections.abc import Collection, Mapping, Sequence
-from typing import Any
+from collections.abc import Callable, Collection, Mapping, Sequence
+from typing import Any, NoReturn, Protocol, TypeVar
+
+T = TypeVar("T")
+
+POSITIVE = "must be a positive integer"
+"""The one wording of a count that is below 1 (:func:`check_positive`)."""
+
+
+class _Failing(Protocol):
+    """A parser whose ``error`` ends the program (``doors.cli.ArgumentParser``'s is one line)."""
+
+    def error(self, message: str) -> NoReturn: ...
 
 
 def field_docs(cls: type) -> dict[str, str]:
@@ -48,6 +64,9 @@ def add_flags(
     choices: Mapping[str, Sequence[Any]] | None = None,
     described: Mapping[str, str] | None = None,
     nargs: Mapping[str, str] | None = None,
+    metavars: Mapping[str, str] | None = None,
+    types: Mapping[str, Callable[[str], Any]] | None = None,
+    switches: Collection[str] = (),
     prefix: str = "",
 ) -> None:
     """Add ``--field-name`` for every field of the dataclass instance ``defaults`` (nested
@@ -57,8 +76,12 @@ def add_flags(
     ``bool`` fields take ``true``/``false``, ``tuple[T, ...]`` fields one or more ``T`` (or as
     ``nargs`` (field -> argparse nargs) says, ``"*"`` for none or more), and ``T | None``
     fields a ``T``. ``choices`` (field -> allowed values) restricts a flag;
-    ``described`` (field -> text) states a default in words, for a field whose default is None.
-    The help is the field's docstring, then ``(default: ...)``.
+    ``described`` (field -> text) states a default in words, for a field whose default is None
+    (``""``: none stated, as for an empty tuple).
+    ``metavars`` (field -> name) names a flag's value in the usage, ``types`` (field -> argparse
+    type) parses it otherwise than its annotation says, and the ``bool`` fields in ``switches``
+    are flags without a value (``--no-plot``: given, True; the help states no default unless
+    ``described`` does). The help is the field's docstring, then ``(default: ...)``.
     """
     docs = field_docs(type(defaults))
     hints = typing.get_type_hints(type(defaults))
@@ -68,16 +91,23 @@ def add_flags(
         value = getattr(defaults, f.name)
         base = _base_type(hints[f.name])
         options: dict[str, Any] = {"choices": (choices or {}).get(f.name)}
-        if base is bool:
+        if f.name in switches:
+            options = {"action": "store_true", "default": None}
+            shown = (described or {}).get(f.name)
+        elif base is bool:
             options.update(type=boolean, metavar="{true,false}")
             shown = str(value).lower()
         elif typing.get_origin(base) is tuple:
             options.update(type=typing.get_args(base)[0], nargs=(nargs or {}).get(f.name, "+"))
-            shown = (described or {}).get(f.name) or " ".join(map(str, value or ()))
+            shown = (described or {}).get(f.name, " ".join(map(str, value or ())))
         else:
             options["type"] = base
             shown = (described or {}).get(f.name, value)
-        default = "" if shown is None else f" (default: {shown})"
+        if f.name in (types or {}):
+            options["type"] = (types or {})[f.name]
+        if f.name in (metavars or {}):
+            options["metavar"] = (metavars or {})[f.name]
+        default = "" if shown is None or shown == "" else f" (default: {shown})"
         help_text = (docs.get(f.name, "") + default).replace("%", "%%")
         flag = "-".join(filter(None, (prefix, f.name.replace("_", "-"))))
         parser.add_argument(f"--{flag}", help=help_text, **options)
@@ -105,6 +135,30 @@ def flag_message(error: Exception, prefix: str = "") -> str:
     field, _, reason = str(error).partition(" ")
     flag = "-".join(filter(None, (prefix, field.replace("_", "-"))))
     return f"--{flag} {reason}"
+
+
+def check_positive(config: Any, *names: str, error: type[Exception] = ValueError) -> None:
+    """Raise ``error("name must be a positive integer, got value")`` for the first of the fields
+    ``names`` of ``config`` (a dataclass, in its ``__post_init__``) that is set (not None) and
+    below 1, or holds such a value (a tuple of counts): the one check of a count, for the flags
+    and the configurations alike."""
+    for name in names:
+        value = getattr(config, name)
+        for count in value if isinstance(value, tuple | list) else (value,):
+            if count is not None and count < 1:
+                raise error(f"{name} {POSITIVE}, got {count!r}")
+
+
+def from_flags(parser: _Failing, args: argparse.Namespace, cls: type[T], prefix: str = "") -> T:
+    """The dataclass ``cls`` of the flags :func:`add_flags` made for it (its defaults for the
+    flags not given); a bad value (a ``ValueError`` of its ``__post_init__``, such as
+    :func:`check_positive`'s) is the parser's error, naming the flag (:func:`flag_message`)."""
+    values = given_values(args, cls, prefix=prefix)
+    values = {name: tuple(v) if isinstance(v, list) else v for name, v in values.items()}
+    try:
+        return cls(**values)
+    except ValueError as error:
+        parser.error(flag_message(error, prefix))
 
 
 def boolean(text: str) -> bool:

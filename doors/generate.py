@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 from doors import engine as engines
 from doors.cli import ArgumentParser, needs_extra, run_cli
-from doors.config_flags import add_flags, given_values
+from doors.config_flags import add_flags, check_positive, from_flags, given_values
 from doors.errors import DoorError, InvalidConfig, UnknownPreset
 from doors.mechanism import MECHANISMS
 from doors.params import PRESETS
@@ -24,6 +25,39 @@ with needs_extra(__name__, "data"):  # without it, python -m doors.generate says
     from doors.data.store import APPEARANCES, SHADINGS, GenerateConfig, open_store, read_config
 
 
+@dataclass(frozen=True)
+class GenerateOptions:
+    """The flags of ``python -m doors.generate`` besides the store's configuration
+    (:class:`GenerateConfig`): where it goes, and how the work is done."""
+
+    out: str = "data/doors"
+    """the store's directory"""
+    workers: int | str = "auto"
+    """worker processes, or 'auto' for one per available CPU"""
+    max_blocks: int | None = None
+    """stop after writing this many blocks (complete later with --resume)"""
+    no_progress: bool = False
+    """no progress bar"""
+    resume: bool = False
+    """complete an interrupted store (or create it if missing)"""
+    overwrite: bool = False
+    """replace an existing store"""
+    repair: bool = False
+    """with --resume: verify every block (doors.inspect --verify) and regenerate the damaged
+    ones, bit for bit; the configuration is the store's own"""
+
+    def __post_init__(self) -> None:
+        if self.workers != "auto":
+            try:
+                object.__setattr__(self, "workers", int(self.workers))
+            except ValueError:
+                raise ValueError(
+                    f"workers must be a positive integer or 'auto', got {self.workers!r}"
+                ) from None
+            check_positive(self, "workers")
+        check_positive(self, "max_blocks")
+
+
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m doors.generate",
@@ -31,9 +65,8 @@ def build_parser() -> ArgumentParser:
         description="Generate the door dataset (images, actions, rewards) as a zarr v3 store. "
         "Schema: docs/conventions.md; distribution, resuming, clusters: docs/dataset.md.",
     )
-    parser.add_argument(
-        "--out", default="data/doors", help="the store's directory (default: %(default)s)"
-    )
+    options = GenerateOptions()
+    add_flags(parser, options, only=["out"])
     add_flags(
         parser,
         GenerateConfig(),
@@ -45,67 +78,39 @@ def build_parser() -> ArgumentParser:
             "mechanisms": MECHANISMS,
         },
     )
-    parser.add_argument(
-        "--workers",
-        default="auto",
-        help="worker processes, or 'auto' for one per available CPU (default: %(default)s)",
-    )
-    parser.add_argument(
-        "--max-blocks",
-        type=int,
-        default=None,
-        help="stop after writing this many blocks (complete later with --resume)",
-    )
+    add_flags(parser, options, only=["workers", "max_blocks"], types={"workers": str})
     engines.add_arguments(parser, "--workers")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_flags(parser, options, only=["no_progress"], switches=["no_progress"])
     mode = parser.add_mutually_exclusive_group()
-    mode.add_argument(
-        "--resume",
-        action="store_true",
-        help="complete an interrupted store (or create it if missing)",
-    )
-    mode.add_argument("--overwrite", action="store_true", help="replace an existing store")
-    parser.add_argument(
-        "--repair",
-        action="store_true",
-        help="with --resume: verify every block (doors.inspect --verify) and regenerate the "
-        "damaged ones, bit for bit; the configuration is the store's own",
-    )
+    add_flags(mode, options, only=["resume", "overwrite"], switches=["resume", "overwrite"])
+    add_flags(parser, options, only=["repair"], switches=["repair"])
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.workers != "auto":
-        try:
-            args.workers = int(args.workers)
-        except ValueError:
-            parser.fail(f"--workers must be a positive integer or 'auto', got {args.workers!r}")
-        if args.workers < 1:
-            parser.fail(f"--workers must be at least 1, got {args.workers}")
-    if args.max_blocks is not None and args.max_blocks < 1:
-        parser.fail(f"--max-blocks must be at least 1, got {args.max_blocks}")
+    options = from_flags(parser, args, GenerateOptions)
     engines.check_arguments(parser, args)
     try:
         config = GenerateConfig(**given_values(args, GenerateConfig))
     except (InvalidConfig, UnknownPreset) as error:
         parser.fail(f"--{error.field.replace('_', '-')}: {error.reason}")
-    path = Path(args.out)
-    if args.repair and not args.resume:
+    path = Path(options.out)
+    if options.repair and not options.resume:
         parser.fail("--repair needs --resume (it mends an existing store)")
     try:
-        if args.repair:  # mend the store as it was generated, whatever the other flags say
+        if options.repair:  # mend the store as it was generated, whatever the other flags say
             config = read_config(open_store(path))
         summary = generate(
             path,
             config,
-            workers=args.workers,
-            resume=args.resume,
-            overwrite=args.overwrite,
-            max_blocks=args.max_blocks,
-            progress=not args.no_progress,
-            repair=args.repair,
+            workers=options.workers,
+            resume=options.resume,
+            overwrite=options.overwrite,
+            max_blocks=options.max_blocks,
+            progress=not options.no_progress,
+            repair=options.repair,
             engine=args.engine,
             address=args.ray_address,
         )

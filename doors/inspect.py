@@ -10,29 +10,45 @@ it is not, 2 when ``DIR`` is not a door store.
 
 from __future__ import annotations
 
+import argparse
 import json
+from dataclasses import dataclass
 
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 from doors.errors import DoorError
 
 with needs_extra(__name__, "data"):  # without it, python -m doors.inspect says so in one line
     from doors.data.inspection import format_report, inspect_store
 
 
+@dataclass(frozen=True)
+class InspectOptions:
+    """The flags of ``python -m doors.inspect``."""
+
+    json: bool = False
+    """print the report as JSON"""
+    verify: bool = False
+    """decode every chunk and recompute every block's digest (exit 1 if any is damaged)"""
+    workers: int = 1
+    """processes that verify blocks (default 1)"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "workers")
+
+
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m doors.inspect",
         description="Summarise a door store and check that it is complete (exit 1 if not).",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
     parser.add_argument("path", metavar="DIR", help="the store written by python -m doors.generate")
-    parser.add_argument("--json", action="store_true", help="print the report as JSON")
-    parser.add_argument(
-        "--verify",
-        action="store_true",
-        help="decode every chunk and recompute every block's digest (exit 1 if any is damaged)",
-    )
-    parser.add_argument(
-        "--workers", type=int, default=1, help="processes that verify blocks (default 1)"
+    add_flags(
+        parser,
+        InspectOptions(),
+        switches=["json", "verify"],
+        described={"json": "False", "verify": "False"},
     )
     return parser
 
@@ -40,13 +56,14 @@ def build_parser() -> ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.workers < 1:
-        parser.fail(f"--workers must be at least 1, got {args.workers}")
+    options = from_flags(parser, args, InspectOptions)
     try:
-        report = inspect_store(args.path, args.verify, args.workers, progress=not args.json)
+        report = inspect_store(
+            args.path, options.verify, options.workers, progress=not options.json
+        )
     except DoorError as error:  # DatasetError: not a store, another schema
         parser.fail(str(error))
-    print(json.dumps(report, indent=2) if args.json else format_report(report))
+    print(json.dumps(report, indent=2) if options.json else format_report(report))
     return 0 if report["whole"] else 1
 
 

@@ -6,7 +6,11 @@ rewards (:func:`doors.data.sheet.contact_sheet`).
 
 from __future__ import annotations
 
+import argparse
+from dataclasses import dataclass
+
 from doors.cli import ArgumentParser, needs_extra, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 from doors.errors import DoorError
 
 with needs_extra(__name__, "learning"):  # without it, python -m doors.show says so in one line
@@ -14,29 +18,43 @@ with needs_extra(__name__, "learning"):  # without it, python -m doors.show says
     from doors.data.store import SPLITS
 
 
+@dataclass(frozen=True)
+class ShowOptions:
+    """The flags of ``python -m doors.show`` besides the store and ``--out``."""
+
+    split: str = "train"
+    doors: int = 8
+    """how many doors (rows)"""
+    start: int = 0
+    """first door index"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "doors")
+
+
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog="python -m doors.show",
         description="Draw a contact sheet of a door store: one row of images per door (or "
         "slider), annotated with its kind, its parameters and its actions' rewards.",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
     parser.add_argument("path", metavar="DIR", help="the store written by python -m doors.generate")
-    parser.add_argument("--split", choices=SPLITS, default="train")
-    parser.add_argument("--doors", type=int, default=8, help="how many doors (rows)")
-    parser.add_argument("--start", type=int, default=0, help="first door index")
-    parser.add_argument("--out", required=True, help="the image file to write (PNG, PDF, ...)")
+    add_flags(parser, ShowOptions(), choices={"split": SPLITS}, described={"split": ""})
+    parser.add_argument(
+        "--out", required=True, help="the image file to write (PNG, PDF, ...) (default: None)"
+    )
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.doors < 1:
-        parser.fail(f"--doors must be at least 1, got {args.doors}")
-    if args.start < 0:
-        parser.fail(f"--start must be non-negative, got {args.start}")
+    options = from_flags(parser, args, ShowOptions)
+    if options.start < 0:
+        parser.fail(f"--start must be non-negative, got {options.start}")
     try:
-        out = contact_sheet(args.path, args.split, args.doors, args.out, start=args.start)
+        out = contact_sheet(args.path, options.split, options.doors, args.out, start=options.start)
     except (DoorError, OSError) as error:
         parser.fail(str(error))
     print(out)

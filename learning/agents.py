@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 import planning
+from doors.config_flags import POSITIVE
 from learning.adapt.config import DEFAULTS
 from learning.adapt.loop import STEP_SEED, choose, deploy
 from learning.errors import EvaluationError
@@ -61,7 +62,7 @@ class ModelAgent:
         if not 0 <= slot < slots:
             raise EvaluationError(f"slot must lie in 0 .. slots - 1 = {slots - 1}, got {slot}")
         if candidates < 1:
-            raise EvaluationError(f"candidates must be at least 1, got {candidates}")
+            raise EvaluationError(f"candidates {POSITIVE}, got {candidates}")
         self.model = deploy(model, residual, kernel)
         self.space, self.strategy, self.beta = space, strategy, beta
         self.candidates, self.seed, self.slot, self.slots = candidates, seed, slot, slots

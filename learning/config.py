@@ -14,6 +14,7 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
+from doors.config_flags import check_positive
 from learning.errors import ConfigError
 from learning.modules import ENCODERS
 from learning.registry import info, models
@@ -94,13 +95,12 @@ class ModelConfig:
         )
         _check(self.reward_weight > 0, "reward_weight", "must be positive")
         _check(0.0 <= self.context_dropout < 1.0, "context_dropout", "must lie in [0, 1)")
-        for name in ("hidden", "c_dim", "z_dim", "ca_dim", "predict_samples", "keypoints"):
-            _check(getattr(self, name) >= 1, name, "must be at least 1")
-        _check(
-            all(c >= 1 for c in self.channels) and len(self.channels) > 0,
-            "channels",
-            "must be a non-empty list of positive counts",
+        check_positive(
+            self,
+            *("hidden", "c_dim", "z_dim", "ca_dim", "predict_samples", "keypoints", "channels"),
+            error=ConfigError,
         )
+        _check(len(self.channels) > 0, "channels", "must be a non-empty list of positive counts")
         _check(self.free_nats >= 0, "free_nats", "must be non-negative")
         for name in ("latent_std_floor", "reward_std_floor", "pixel_std_floor"):
             _check(0.0 < getattr(self, name) < 1.0, name, "must lie in (0, 1)")
@@ -192,31 +192,18 @@ class TrainConfig:
         _check(0.0 < self.labeled <= 1.0, "labeled", "must lie in (0, 1]")
         _check(self.seed >= 0, "seed", "must be a non-negative integer")
         _check(self.device in DEVICES, "device", f"must be one of {', '.join(DEVICES)}")
-        _check(self.epochs is None or self.epochs >= 1, "epochs", "must be at least 1")
-        _check(self.finetune_epochs >= 1, "finetune_epochs", "must be at least 1")
-        _check(
-            self.labeled_steps is None or self.labeled_steps >= 1,
-            "labeled_steps",
-            "must be at least 1",
+        check_positive(
+            self,
+            *("epochs", "finetune_epochs", "labeled_steps", "images_per_door", "step_budget"),
+            *("batch_size", "max_doors"),
+            error=ConfigError,
         )
-        _check(
-            self.images_per_door is None or self.images_per_door >= 1,
-            "images_per_door",
-            "must be at least 1",
-        )
-        _check(
-            self.step_budget is None or self.step_budget >= 1,
-            "step_budget",
-            "must be at least 1",
-        )
-        _check(self.batch_size >= 1, "batch_size", "must be at least 1")
         _check(self.action_steps >= 0, "action_steps", "must be non-negative")
         _check(self.lr > 0, "lr", "must be positive")
         _check(0.0 <= self.min_lr_fraction <= 1.0, "min_lr_fraction", "must lie in [0, 1]")
         _check(self.grad_clip >= 0, "grad_clip", "must be non-negative")
         _check(0.0 <= self.kl_anneal_fraction <= 1.0, "kl_anneal_fraction", "must lie in [0, 1]")
         _check(0.0 <= self.val_fraction < 1.0, "val_fraction", "must lie in [0, 1)")
-        _check(self.max_doors is None or self.max_doors >= 1, "max_doors", "must be at least 1")
         _check(self.workers >= 0, "workers", "must be non-negative")
         _check(self.threads >= 0, "threads", "must be non-negative")
 

@@ -24,6 +24,14 @@ from planning import ActionSpace
 _VAL_SALT = 0x7A1
 
 
+def shuffled_indices(n: int, batch_size: int, generator: torch.Generator) -> Iterator[Tensor]:
+    """An epoch's minibatches of ``0 .. n-1`` (the last one may be smaller), in a random order
+    drawn from ``generator`` (on its device): how every in-memory training set is visited."""
+    order = torch.randperm(n, generator=generator, device=generator.device)
+    for start in range(0, n, batch_size):
+        yield order[start : start + batch_size]
+
+
 @dataclass(frozen=True)
 class Batch:
     """Doors as the models consume them (tensors on the training device).
@@ -69,9 +77,8 @@ class Batch:
 
     def shuffled(self, batch_size: int, generator: torch.Generator) -> Iterator[Batch]:
         """Minibatches of ``batch_size`` doors in a random order drawn from ``generator``."""
-        order = torch.randperm(len(self), generator=generator, device=generator.device)
-        for start in range(0, len(self), batch_size):
-            yield self.select(order[start : start + batch_size].to(self.labeled.device))
+        for index in shuffled_indices(len(self), batch_size, generator):
+            yield self.select(index.to(self.labeled.device))
 
 
 @dataclass(frozen=True)
@@ -144,9 +151,13 @@ def to_batch(
     )
 
 
+Indices = Sequence[int] | np.ndarray
+"""Doors of a store by index: a sequence or an int array (as :class:`DoorSplits` holds them)."""
+
+
 def door_loader(
     dataset: DoorDataset,
-    indices: Sequence[int],
+    indices: Indices,
     batch_size: int,
     shuffle: bool,
     seed: int,
@@ -165,7 +176,7 @@ def door_loader(
 
 def load_doors(
     dataset: DoorDataset,
-    indices: Sequence[int],
+    indices: Indices,
     featurize: Featurizer,
     device: torch.device,
     encode: Callable[[Batch], Tensor] | None = None,

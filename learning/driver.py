@@ -42,7 +42,9 @@ def configured_images_per_door(model: RewardPredictor, stored: int) -> int:
     return stored if value is None else int(value)
 
 
-def images_per_door(model: RewardPredictor, split: zarr.Group, requested: int | None) -> int:
+def checked_images_per_door(
+    model: RewardPredictor, split: zarr.Group, requested: int | None
+) -> int:
     """``requested``, or the run's own number (:func:`configured_images_per_door`); an
     :class:`~learning.errors.EvaluationError` unless the store holds that many."""
     stored = array_shape(split, "images")[1]
@@ -70,5 +72,5 @@ def open_run(
             f"{run} was trained on actions of {width.width} columns ({', '.join(width.primitives)}"
             f"), but {data_dir} holds actions of {stored}: evaluate it on a store of its kinds"
         )
-    m = images_per_door(model, split, requested_images)
+    m = checked_images_per_door(model, split, requested_images)
     return OpenRun(run, str(data_dir), model, split, m)

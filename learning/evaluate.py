@@ -35,7 +35,7 @@ import numpy as np
 
 from doors.atomic import save_figure, write_json
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
-from doors.config_flags import add_flags, flag_message, given_values
+from doors.config_flags import add_flags, check_positive, flag_message, from_flags, given_values
 from doors.errors import DatasetError
 from doors.mechanism import MECHANISMS
 from learning.errors import ConfigError, EvaluationError, LearningError
@@ -49,7 +49,7 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.evalua
     from doors.data.integrity import read_split
     from doors.data.store import GenerateConfig, array_shape, open_store, param_array, read_config
     from learning.adapt.config import RENDERERS
-    from learning.driver import images_per_door, open_run
+    from learning.driver import checked_images_per_door, open_run
     from learning.held_out import DoorBatch, iter_batches, n_test_doors
     from learning.interface import RewardPredictor
 
@@ -83,18 +83,27 @@ class EvaluateConfig:
             raise ConfigError(
                 f"renderer must be one of {', '.join(RENDERERS)}, got {self.renderer!r}"
             )
-        for name, low in (
-            ("images_per_door", 1),
-            ("max_context", 0),
-            ("max_doors", 1),
-            ("batch_size", 1),
-        ):
-            value = getattr(self, name)
-            if value is not None and value < low:
-                raise ConfigError(f"{name} must be at least {low}, got {value}")
+        check_positive(self, "images_per_door", "max_doors", "batch_size", error=ConfigError)
+        if self.max_context < 0:
+            raise ConfigError(f"max_context must be at least 0, got {self.max_context}")
 
 
 DEFAULTS = EvaluateConfig()
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluateOptions:
+    """The flags of ``python -m learning.evaluate`` besides ``--run`` and the scoring's own
+    (:class:`EvaluateConfig`): the store and where the results go."""
+
+    data: str = "data/doors"
+    """dataset store"""
+    out: str | None = None
+    """metrics file"""
+    plot: str | None = None
+    """curves figure"""
+    no_plot: bool = False
+    """do not draw the figure"""
 
 
 # --------------------------------------------------------------------------- scoring
@@ -197,7 +206,7 @@ def evaluate(
     n_doors = n_test_doors(split, config.max_doors)
     if n_doors < 1:
         raise EvaluationError("the test split has no doors")
-    m = images_per_door(model, split, config.images_per_door)
+    m = checked_images_per_door(model, split, config.images_per_door)
     max_context = min(config.max_context, array_shape(split, "actions")[1])
     batch_doors = config.batch_size
     images = None
@@ -343,10 +352,12 @@ def build_parser() -> ArgumentParser:
         "number of context actions x = 0..10 (means, 95 % confidence half-widths).",
     )
     parser.add_argument("--run", required=True, help="run directory written by learning.train")
-    parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
-    parser.add_argument("--out", help="metrics file (default: RUN/metrics.json)")
-    parser.add_argument("--plot", help="curves figure (default: RUN/curves.png)")
-    parser.add_argument("--no-plot", action="store_true", help="do not draw the figure")
+    add_flags(
+        parser,
+        EvaluateOptions(),
+        described={"out": "RUN/metrics.json", "plot": "RUN/curves.png"},
+        switches=["no_plot"],
+    )
     add_flags(
         parser,
         DEFAULTS,
@@ -370,12 +381,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     config = config_from_args(parser, args)
+    options = from_flags(parser, args, EvaluateOptions)
     run = Path(args.run)
-    metrics = evaluate_run(run, args.data, config, progress=True)
-    out = Path(args.out) if args.out else run / "metrics.json"
+    metrics = evaluate_run(run, options.data, config, progress=True)
+    out = Path(options.out) if options.out else run / "metrics.json"
     write_json(out, metrics)
-    if not args.no_plot:
-        plot_curves(metrics, args.plot or run / "curves.png")
+    if not options.no_plot:
+        plot_curves(metrics, options.plot or run / "curves.png")
     print(
         f"{metrics['model']} {metrics['labeled']:g} seed {metrics['seed']}: regret x=0 "
         f"{metrics['regret'][0]:.3f}, x={metrics['x'][-1]} {metrics['regret'][-1]:.3f}; "

@@ -121,6 +121,8 @@ class ProbeGeo(_HoldsFrontEnd, RewardModel):
     def batch_context(self, batch: Any) -> Tensor:
         return _geometry(self.frontend, batch)
 
-    def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """``L_a`` averaged over the batch's (all labeled) doors, and its terms."""
         return self.mean_action_loss(batch, self.batch_context(batch), beta, generator)

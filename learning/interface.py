@@ -15,8 +15,8 @@ members below and the registry, never through its name:
   carry precomputed inputs (a frozen front-end's reading);
 - ``reward_distribution(context, ctx_features, ctx_rewards, query_features, n_samples,
   generator) -> (loc, scale)`` [m], each (S, B, q): everything prediction needs;
-- the losses of its phases (learning/train.py's ``phases``, from the registry's ``joint`` and
-  ``pretrains``):
+- the losses of its phases (learning.training.schedule's ``phases``, from the registry's
+  ``joint`` and ``pretrains``), each ``(batch, kl_weight, generator) -> (loss, terms)``:
   ``loss`` (``joint`` and ``labeled``), ``pretrain_loss`` and ``finetune_loss`` with
   ``phase_parts`` (``pretrain``), ``action_loss`` (``joint`` with action steps).
 """
@@ -24,10 +24,16 @@ members below and the registry, never through its name:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from torch import Tensor, nn
+
+if TYPE_CHECKING:
+    from learning.modules import Standardiser
+
+Losses = tuple[Tensor, dict[str, Tensor]]
+"""A phase's loss and its named terms (each detached into the epoch's metrics)."""
 
 
 class DoorModel(nn.Module):
@@ -36,9 +42,18 @@ class DoorModel(nn.Module):
     name: str
     uses_images: bool
     uses_params: bool
+    # Declared only, like every submodule below: a class value would hide the submodule that
+    # nn.Module registers.
     frontend: Any
-    """The frozen geometry front-end of a model that reads one (see the module docstring);
-    declared only (a class value would hide the submodule ``nn.Module`` registers)."""
+    """The frozen geometry front-end of a model that reads one (see the module docstring)."""
+    reward_scale: Any
+    """The ``learning.modules.RewardScale`` between rewards [m] and the model's units (a
+    submodule, or a property naming one: ``Any``, so that either may implement it)."""
+    param_scale: Standardiser
+    """The models that read a door's parameters: their spread over the training doors."""
+    phase_parts: Any
+    """A model that ``pretrains``: its image part and its reward part, ``(nn.Module,
+    nn.Module)`` (a property of the model)."""
 
     def context(self, inputs: Any) -> Tensor | None:
         raise NotImplementedError
@@ -53,6 +68,18 @@ class DoorModel(nn.Module):
         return None
 
     def reward_distribution(self, *inputs: Any) -> tuple[Tensor, Tensor]:
+        raise NotImplementedError
+
+    def loss(self, *inputs: Any) -> Losses:
+        raise NotImplementedError
+
+    def pretrain_loss(self, *inputs: Any) -> Losses:
+        raise NotImplementedError
+
+    def finetune_loss(self, *inputs: Any) -> Losses:
+        raise NotImplementedError
+
+    def action_loss(self, *inputs: Any) -> Losses:
         raise NotImplementedError
 
 

@@ -8,6 +8,7 @@ executed actions with :func:`regret_against`, summarises each strategy with
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -116,7 +117,9 @@ def breakdown(result: dict[str, Any]) -> dict[str, Any] | None:
         ran[name][s.get("failed", [])] = False
     never = ~np.any(list(solved.values()), axis=0) & np.all(list(ran.values()), axis=0)
 
-    def over(name: str, x: np.ndarray, mask: np.ndarray, reduce=np.mean) -> float:
+    def over(
+        name: str, x: np.ndarray, mask: np.ndarray, reduce: Callable[[np.ndarray], Any] = np.mean
+    ) -> float:
         """``reduce`` of the doors in ``mask`` that ran under ``name`` (NaN for none)."""
         mask = mask & ran[name]
         return float(reduce(x[mask])) if mask.any() else float("nan")

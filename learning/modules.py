@@ -84,6 +84,9 @@ class Standardiser(nn.Module):
     (spread 0) maps to 0. NaN entries (a field an item's kind lacks) are left out of the fit.
     """
 
+    mean: Tensor
+    std: Tensor
+
     def __init__(self, dim: int) -> None:
         super().__init__()
         self.register_buffer("mean", torch.zeros(dim))
@@ -112,6 +115,9 @@ class RewardScale(nn.Module):
     The mean and std of the labeled training rewards are set once before training and saved
     with the model (buffers), so a loaded model predicts in metres.
     """
+
+    mean: Tensor
+    std: Tensor
 
     def __init__(self) -> None:
         super().__init__()
@@ -245,7 +251,9 @@ class KeypointEncoder(nn.Module):
 ENCODERS = ("conv", "keypoints")
 
 
-def image_encoder(kind: str, channels: Sequence[int], size: int, hidden: int, keypoints: int):
+def image_encoder(
+    kind: str, channels: Sequence[int], size: int, hidden: int, keypoints: int
+) -> ImageEncoder | KeypointEncoder:
     """The image encoder block named ``kind`` (one of ENCODERS)."""
     if kind == "conv":
         return ImageEncoder(channels, size, hidden)

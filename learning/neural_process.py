@@ -238,6 +238,8 @@ class NeuralProcess(RewardModel):
     def context(self, images: Tensor | None) -> None:
         return None
 
-    def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """``L_a`` averaged over the batch's (all labeled) doors, and its terms."""
         return self.mean_action_loss(batch, None, beta, generator)

@@ -17,8 +17,9 @@ from typing import Any
 
 import numpy as np
 import torch
-from torch import Tensor, nn
+from torch import Tensor
 
+from doors.config_flags import POSITIVE
 from doors.data.dataset import param_columns, param_matrix
 from learning.config import TrainConfig
 from learning.data import Featurizer
@@ -49,7 +50,7 @@ def door_seeds(seed: int | Sequence[int], batch: int) -> list[int]:
 
 
 def predictive_moments(
-    model: nn.Module,
+    model: DoorModel,
     context: Tensor | None,
     ctx_features: Tensor,
     ctx_rewards: Tensor,
@@ -145,7 +146,7 @@ class Predictor:
         with it is greedy).
         """
         if n_samples < 1:
-            raise InputError(f"n_samples must be at least 1, got {n_samples}")
+            raise InputError(f"n_samples {POSITIVE}, got {n_samples}")
         inputs = self._inputs(images, ctx_actions, ctx_rewards, query_actions, params)
         generators = [
             torch.Generator(self.device).manual_seed(s)
@@ -160,7 +161,7 @@ class Predictor:
         columns in the store's units (name -> (B,) array)."""
         if not info(self.model_name).estimates_params:
             raise InputError(f"the {self.model_name} model does not estimate door parameters")
-        standard = self.model.context(self._images(images, len(images)))
+        standard = self._context(self._images(images, len(images)))
         scale = self.model.param_scale
         values = (standard * scale.std + scale.mean).cpu().numpy()
         return {name: values[:, i] for i, name in enumerate(self.param_names)}
@@ -170,7 +171,13 @@ class Predictor:
         std = self.model.param_scale.std.cpu().numpy()
         return {name: float(std[i]) for i, name in enumerate(self.param_names)}
 
-    def _images(self, images: np.ndarray, batch: int) -> Tensor:
+    def _context(self, inputs: Tensor) -> Tensor:
+        """The model's context of ``inputs``, which a model that reads them always has."""
+        context = self.model.context(inputs)
+        assert context is not None
+        return context
+
+    def _images(self, images: np.ndarray | None, batch: int) -> Tensor:
         images = np.asarray(images)
         if images.dtype != np.uint8 or images.ndim != 5 or images.shape[::4] != (batch, 3):
             raise InputError(
@@ -189,7 +196,7 @@ class Predictor:
         keys = [hashlib.sha1(shape + door.tobytes()).digest() for door in stack]
         new = [i for i, key in enumerate(keys) if key not in self._contexts]
         if new:
-            for i, row in zip(new, self.model.context(tensor[new]), strict=True):
+            for i, row in zip(new, self._context(tensor[new]), strict=True):
                 self._contexts[keys[i]] = row
         for key in keys:
             self._contexts.move_to_end(key)
@@ -210,7 +217,14 @@ class Predictor:
             raise InputError(f"params must hold {batch} doors, got {matrix.shape[0]}")
         return torch.from_numpy(matrix).to(self.device)
 
-    def _inputs(self, images, ctx_actions, ctx_rewards, query_actions, params):
+    def _inputs(
+        self,
+        images: np.ndarray | None,
+        ctx_actions: np.ndarray,
+        ctx_rewards: np.ndarray,
+        query_actions: np.ndarray,
+        params: DoorParamsInput,
+    ) -> tuple[Tensor | None, Tensor, Tensor, Tensor]:
         ctx_actions = np.asarray(ctx_actions, dtype=np.float32)
         ctx_rewards = np.asarray(ctx_rewards, dtype=np.float32)
         query_actions = np.asarray(query_actions, dtype=np.float32)

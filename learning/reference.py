@@ -48,7 +48,9 @@ class Oracle(RewardModel):
         """True parameters (B, P) in the store's units -> standardised (B, P)."""
         return self.param_scale.normalise(params)
 
-    def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """``L_a`` averaged over the batch's (all labeled) doors, and its terms."""
         return self.mean_action_loss(batch, self.context(batch.params), beta, generator)
 
@@ -95,12 +97,16 @@ class Probe(RewardModel):
         """What pretraining trains (the reader), then finetuning (the action model)."""
         return self.reader, self.actions
 
-    def pretrain_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def pretrain_loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """Phase 1: squared error of the standardised parameters, averaged over them."""
         error = (self.reader(batch.images) - self.param_scale.normalise(batch.params)).square()
         loss = error.mean()
         return loss, {"param_mse": loss}
 
-    def finetune_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def finetune_loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """Phase 2: ``L_a`` with c = the frozen reader's estimate (``batch.context``)."""
         return self.mean_action_loss(batch, batch.context, beta, generator)

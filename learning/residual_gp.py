@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from doors.config_flags import POSITIVE
 from learning.errors import InputError
 from learning.predictor import door_seeds
 
@@ -165,7 +166,7 @@ class ResidualGP:
         (:func:`learning.predictor.door_seeds`): a door's draw depends on its own seed only.
         """
         if n_samples < 1:
-            raise InputError(f"n_samples must be at least 1, got {n_samples}")
+            raise InputError(f"n_samples {POSITIVE}, got {n_samples}")
         mean, cov = self._posterior(
             images, ctx_actions, ctx_rewards, query_actions, params, full_cov=True
         )

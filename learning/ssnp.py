@@ -42,7 +42,9 @@ class SSNP(RewardModel):
     def context(self, images: Tensor) -> Tensor:
         return self.statistician.context(images)
 
-    def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """The batch's loss and its terms, each averaged over the doors it applies to."""
         loss_x, terms, context = self.statistician.loss(
             batch.images, beta, generator, subset_context=self.context_subsets
@@ -67,7 +69,9 @@ class SSNP(RewardModel):
         model built on the SSNP may add to it)."""
         return c
 
-    def action_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def action_loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """``L_a`` of labeled doors whose image codes are given (``batch.context``, detached):
         the action model's own steps (TrainConfig.action_steps)."""
         return self.mean_action_loss(batch, batch.context, beta, generator)

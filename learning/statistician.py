@@ -143,12 +143,16 @@ class NSBaseline(DoorModel):
         """What pretraining trains (the statistician), then finetuning (the reward MLP)."""
         return self.statistician, self.head
 
-    def pretrain_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def pretrain_loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """Phase 1: the statistician's ``L_X`` averaged over the batch's doors, and its terms."""
         loss, terms, _ = self.statistician.loss(batch.images, beta, generator)
         return loss.mean(), {k: v.mean() for k, v in terms.items()}
 
-    def finetune_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
+    def finetune_loss(
+        self, batch: Any, beta: float, generator: torch.Generator | None
+    ) -> tuple[Tensor, dict[str, Tensor]]:
         """Phase 2: reward NLL per reward (normalised units); ``batch.context`` is precomputed."""
         loc, scale = self._head(batch.context, batch.features)
         nll = -normal(loc, scale).log_prob(self.reward_scale.normalise(batch.rewards))

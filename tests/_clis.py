@@ -11,7 +11,7 @@ CLIS = {
     "learning.train": ([], "data", "torch", "learning"),
     "learning.evaluate": (["--run", "run"], "sim", "zarr", "learning"),
     "learning.adapt": (["--run", "run"], "sim", "torch", "learning"),
-    "learning.experiments": ([], "sim", "tqdm", "learning"),
+    "learning.experiments": ([], "sim", "zarr", "learning"),
     "learning.report": ([], "sim", "matplotlib", "learning"),
     "learning.frontend": ([], "data", "torch", "learning"),
     "bench": ([], "sim", "tqdm", "data"),

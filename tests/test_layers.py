@@ -187,10 +187,12 @@ def test_each_kind_of_import_against_the_layers_is_named(tmp_path):
 INSIDE_LEARNING = {
     "learning.report": ("learning.adapt",),
     "learning.driver": ("learning.evaluate",),
+    "learning.training": ("learning.train", "learning.experiments"),
 }
 """Imports inside learning/ that go one way only: the report reads ``adapt.json`` and never
 imports the deployment; what evaluation and deployment share (learning.driver) reads the
-protocols of learning.interface, not learning.evaluate."""
+protocols of learning.interface, not learning.evaluate; the training harness (learning.training)
+is used by the command lines, never the other way."""
 
 
 def learning_violations(root: Path) -> list[str]:
@@ -226,11 +228,15 @@ def test_the_one_way_rules_inside_learning_are_named(tmp_path):
             "learning/driver.py": (
                 "from learning.interface import P\nfrom learning import evaluate\n"
             ),
+            "learning/train.py": "from learning.training.loop import execute\n",
+            "learning/training/__init__.py": "",
+            "learning/training/loop.py": "from learning.train import build_parser\n",
         },
     )
     assert learning_violations(tmp_path) == [
         "learning/driver.py:2: learning.driver imports learning.evaluate",
         "learning/report/adapt.py:1: learning.report.adapt imports learning.adapt.config",
+        "learning/training/loop.py:1: learning.training.loop imports learning.train",
     ]
 
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -33,7 +33,15 @@ import zarr
 from torch.utils.data import Dataset, Sampler
 
 from doors.data.integrity import read_rows
-from doors.data.store import COMPLETE_ARRAY, KIND, SPLITS, open_store, param_array
+from doors.data.store import (
+    COMPLETE_ARRAY,
+    KIND,
+    SPLITS,
+    open_store,
+    param_array,
+    store_array,
+    store_group,
+)
 from doors.errors import DatasetError
 from doors.mechanism import MECHANISMS, mechanism_kind
 from planning.actions import primitives_for
@@ -66,9 +74,9 @@ def param_names(root: zarr.Group, split: str) -> tuple[str, ...]:
     """The scalar parameters a store holds for ``split``: its 1-D numeric ``params/<field>``
     arrays (``hinge_side`` 0 left, 1 right), and in a store with sliders :data:`KIND`, sorted;
     colours and ``json`` are left out."""
-    group = root.get(f"{split}/params")
-    if group is None:
+    if f"{split}/params" not in root:
         return ()
+    group = store_group(root, f"{split}/params")
     names = [
         name
         for name, array in group.arrays()
@@ -135,9 +143,9 @@ class DoorDataset(Dataset):
         missing = [a for a in _PER_DOOR_ARRAYS if f"{split}/{a}" not in root]
         if missing:
             raise DatasetError(f"{self.path} lacks {', '.join(f'{split}/{a}' for a in missing)}")
-        images = root[f"{split}/images"]
+        images = store_array(root, f"{split}/images")
         n_doors, n_images, height, width, _ = images.shape
-        complete = np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:])
+        complete = np.asarray(store_array(root, f"{split}/{COMPLETE_ARRAY}")[:])
         if not complete.all():
             raise DatasetError(
                 f"{self.path}: {split} blocks {np.flatnonzero(~complete).tolist()} are incomplete "
@@ -149,13 +157,15 @@ class DoorDataset(Dataset):
             raise DatasetError(
                 f"images_per_door must lie in [0, {n_images}] for this store, got {images_per_door}"
             )
-        config = root.attrs.get("config", {})
+        # the generator's GenerateConfig.to_dict(), read field by field with its defaults
+        config = cast("dict[str, Any]", root.attrs.get("config", {}))
         self.preset: str = config.get("preset", "busybox")
         self.primitives: tuple[str, ...] = primitives_for(config.get("mechanisms", ["door"]))
         """The primitives of the store's actions (arcs alone for doors: three columns)."""
-        self.block_size = int(root.attrs.get("block_size", images.chunks[0]))
+        block_size = cast(int, root.attrs.get("block_size", images.chunks[0]))  # written as int
+        self.block_size = int(block_size)
         self.images_per_door = int(images_per_door)
-        self.n_actions = int(root[f"{split}/actions"].shape[1])
+        self.n_actions = int(store_array(root, f"{split}/actions").shape[1])
         self.resolution = (int(height), int(width))
         self.labeled = labeled_mask(n_doors, labeled_fraction, seed)
         self.param_names = param_names(root, split)
@@ -222,18 +232,21 @@ class _ProcessState:
         root = open_store(dataset.path)
         split = dataset.split
         self.path, self.split = dataset.path, split
-        self.images_array = root[f"{split}/images"]
+        self.images_array = store_array(root, f"{split}/images")
         self.images_per_door = dataset.images_per_door
         self.block_size = dataset.block_size
-        self.actions = self._read(root[f"{split}/actions"]).astype(np.float32)
+        self.actions = self._read(store_array(root, f"{split}/actions")).astype(np.float32)
         labeled_rows = np.flatnonzero(dataset.labeled)
         # Only the rows of labeled doors are requested from the store.
-        self.rewards = self._read(root[f"{split}/rewards"], labeled_rows).astype(np.float32)
+        rewards = store_array(root, f"{split}/rewards")
+        self.rewards = self._read(rewards, labeled_rows).astype(np.float32)
         self.reward_row = np.full(len(dataset.labeled), -1, dtype=np.int64)
         self.reward_row[labeled_rows] = np.arange(len(labeled_rows))
         if dataset.with_params:
             names = dataset.param_names
-            self.params = param_matrix(self._read(root[f"{split}/{param_array(n)}"]) for n in names)
+            self.params = param_matrix(
+                self._read(store_array(root, f"{split}/{param_array(n)}")) for n in names
+            )
         self._block: int | None = None
         self._block_images: np.ndarray | None = None
 
@@ -253,6 +266,7 @@ class _ProcessState:
                 :, : self.images_per_door
             ]
             self._block = block
+        assert self._block_images is not None  # read with self._block
         return self._block_images[index - block * self.block_size]
 
 

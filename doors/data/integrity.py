@@ -21,13 +21,12 @@ import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from functools import partial
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import zarr
 
-from doors.data.store import COMPLETE_ARRAY, DIGEST_ARRAY
+from doors.data.store import COMPLETE_ARRAY, DIGEST_ARRAY, store_array, store_group
 from doors.engine import LocalEngine
 from doors.errors import DamagedStore, DoorError
 
@@ -57,9 +56,10 @@ def block_digest(arrays: dict[str, Any]) -> str:
 
 def block_arrays(root: zarr.Group, split: str) -> list[str]:
     """The per-door arrays of a split that a block's digest covers (all but the flags)."""
-    group = root[split]
+    group = store_group(root, split)
     names = [name for name, _ in group.arrays() if name not in (COMPLETE_ARRAY, DIGEST_ARRAY)]
-    names += [f"params/{name}" for name, _ in group["params"].arrays()] if "params" in group else []
+    if "params" in group:
+        names += [f"params/{name}" for name, _ in store_group(group, "params").arrays()]
     return sorted(names)
 
 
@@ -73,16 +73,16 @@ class BlockCheck:
     digest_checked: bool
 
 
-def check_block(path: str | Path, split: str, block: int, block_size: int) -> BlockCheck:
+def check_block(path: str | os.PathLike, split: str, block: int, block_size: int) -> BlockCheck:
     """Decode every array of one block and compare its digest with the stored one."""
     root = zarr.open_group(str(path), mode="r")
-    n = root[f"{split}/{COMPLETE_ARRAY}"].shape[0]
+    n = store_array(root, f"{split}/{COMPLETE_ARRAY}").shape[0]
     if not 0 <= block < n:
         raise DoorError(f"{split} has no block {block}")
     start = block * block_size
-    arrays = {}
+    arrays: dict[str, np.ndarray] = {}
     for name in block_arrays(root, split):
-        array = root[f"{split}/{name}"]
+        array = store_array(root, f"{split}/{name}")
         stop = min(start + block_size, array.shape[0])
         try:
             arrays[name] = np.asarray(array[start:stop])
@@ -91,7 +91,7 @@ def check_block(path: str | Path, split: str, block: int, block_size: int) -> Bl
         if arrays[name].shape[:1] != (stop - start,):
             return BlockCheck(split, block, f"{name} has the wrong shape", False)
     try:
-        stored = str(root[f"{split}/{DIGEST_ARRAY}"][block])
+        stored = str(store_array(root, f"{split}/{DIGEST_ARRAY}")[block])
     except Exception as error:
         return BlockCheck(split, block, f"its digest cannot be decoded: {error}", False)
     if not stored:
@@ -106,7 +106,9 @@ def complete_blocks(root: zarr.Group, splits: Iterable[str]) -> list[tuple[str, 
     return [
         (split, int(block))
         for split in splits
-        for block in np.flatnonzero(np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:], dtype=bool))
+        for block in np.flatnonzero(
+            np.asarray(store_array(root, f"{split}/{COMPLETE_ARRAY}")[:], dtype=bool)
+        )
     ]
 
 
@@ -121,7 +123,7 @@ def iter_checks(
             yield result
 
 
-def _check(path: str | Path, block_size: int, block: tuple[str, int]) -> BlockCheck:
+def _check(path: str | os.PathLike, block_size: int, block: tuple[str, int]) -> BlockCheck:
     return check_block(path, *block, block_size)
 
 
@@ -140,7 +142,7 @@ def summarise_checks(checks: Iterable[BlockCheck]) -> dict[str, Any]:
 
 
 def read_rows(
-    array: zarr.Array, rows: slice | np.ndarray, store: str | Path, split: str, block_size: int
+    array: zarr.Array, rows: slice | np.ndarray, store: object, split: str, block_size: int
 ) -> np.ndarray:
     """``array[rows]`` (a slice or an array of door indices along the first axis; only those
     rows are requested), or :class:`DamagedStore` naming the first block of ``rows`` that
@@ -169,6 +171,6 @@ def read_rows(
 def read_split(group: zarr.Group, name: str, rows: slice | np.ndarray = slice(None)) -> np.ndarray:
     """:func:`read_rows` of the array ``name`` of a split's group (``root["test"]``): the store,
     the split and the block size are the group's."""
-    array = group[name]
+    array = store_array(group, name)
     store = getattr(group.store, "root", group.store)
     return read_rows(array, rows, store, group.path.split("/")[0], array.chunks[0])

@@ -34,6 +34,7 @@ import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("LP_NUM_THREADS", "0")
@@ -46,9 +47,11 @@ from doors.data.looks import (  # noqa: E402, F401  (the look's names had their 
     BACKGROUND,
     BAKED_AMBIENT,
     BAKED_LIGHT_DIRECTION,
+    RGB,
     Appearance,
     Distractor,
     Texture,
+    Vector,
     apply_sensor,
     random_appearance,
     scene_look,
@@ -59,9 +62,10 @@ from doors.errors import RenderError, require  # noqa: E402
 from doors.mechanism import Mechanism, mechanism_kind  # noqa: E402
 from doors.urdf import mechanism_urdf  # noqa: E402
 
-pyrender = require("pyrender", "render")
+# pyrender and yourdfpy have no types: as Any, their classes can annotate and be subclassed.
+pyrender: Any = require("pyrender", "render")
 trimesh = require("trimesh", "render")
-yourdfpy = require("yourdfpy", "render")
+yourdfpy: Any = require("yourdfpy", "render")
 GL = require("OpenGL.GL", "render")  # PyOpenGL comes with pyrender
 
 
@@ -233,7 +237,8 @@ class DoorScene:
         self._groups = groups
         self._segmentation_nodes: dict | None = None  # label -> node, made on first request
         self._extras: _Soup | None = None  # the look's backdrop and distractors
-        self._extras_mask = None  # their invisible mesh of the segmentation pass, and its look
+        # their invisible mesh of the segmentation pass (a pyrender node), and its look
+        self._extras_mask: tuple[Any, Appearance] | None = None
         self.scene = pyrender.Scene(ambient_light=(0.3, 0.3, 0.3))
         self.camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=math.radians(45.0)))
         self._intrinsics_node = None
@@ -278,6 +283,7 @@ class DoorScene:
 
     def _primitive(self, soup: _Soup, lit: bool, texture, material) -> pyrender.Primitive:
         """A pyrender primitive of ``soup`` coloured under the scene's look, ``texture`` on it."""
+        assert self.appearance is not None  # set by set_appearance, which __init__ calls
         colors = _shaded_colors(soup, lit, self.appearance)
         factors: dict = {"baseColorFactor": (1.0, 1.0, 1.0, 1.0)}
         factors.update(material if lit else {"metallicFactor": 0.0, "roughnessFactor": 1.0})
@@ -299,7 +305,9 @@ class DoorScene:
         """The lit shader's lights: the main one (directional) and the others, each directional
         or, where it has a position, a point light whose light falls off with the square of the
         distance (as bright as a directional one at the door's centre)."""
-        lights = [(appearance.light_direction, appearance.light_color, 1.0, None)]
+        lights: list[tuple[Vector, RGB, float, Vector | None]] = [
+            (appearance.light_direction, appearance.light_color, 1.0, None)
+        ]
         lights += [(x.direction, x.color, x.intensity, x.position) for x in appearance.lights]
         centre = self.params.centre
         nodes = []
@@ -357,6 +365,7 @@ class DoorScene:
             node: _SEGMENTATION_COLORS[SEGMENTATION_CLASSES.index(label)]
             for label, node in self._segmentation_nodes.items()
         }
+        assert self.appearance is not None  # set by set_appearance, which __init__ calls
         look = scene_look(self.appearance)
         if self._extras_mask is not None and self._extras_mask[1] != look:
             self.scene.remove_node(self._extras_mask[0])
@@ -464,7 +473,7 @@ class DoorRenderer:
         self.width, self.height, self.lit = int(width), int(height), bool(lit)
         self.flags = _shader_flags(self.lit)
         try:
-            self._offscreen = _OffscreenRenderer(self.width, self.height)
+            self._offscreen: _OffscreenRenderer | None = _OffscreenRenderer(self.width, self.height)
         except Exception as error:  # EGL/GL failures come as many unrelated exception types
             raise RenderError(
                 f"cannot create an EGL context ({type(error).__name__}: {error}); headless "

@@ -28,7 +28,15 @@ with needs_extra(__name__, "learning"):  # without it, MissingExtra names the le
     import zarr
 
     from doors.data.integrity import read_split
-    from doors.data.store import COMPLETE_ARRAY, SPLITS, GenerateConfig, open_store, read_config
+    from doors.data.store import (
+        COMPLETE_ARRAY,
+        SPLITS,
+        GenerateConfig,
+        open_store,
+        read_config,
+        store_array,
+        store_group,
+    )
 
 IMAGE_INCHES = 1.1
 """Size of one image on the sheet [inches]."""
@@ -82,7 +90,7 @@ def select_doors(
     root: zarr.Group, config: GenerateConfig, split: str, n_doors: int, start: int = 0
 ) -> list[int]:
     """The first ``n_doors`` door indices ``>= start`` of ``split`` that lie in complete blocks."""
-    complete = np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:], dtype=bool)
+    complete = np.asarray(store_array(root, f"{split}/{COMPLETE_ARRAY}")[:], dtype=bool)
     doors = [
         index
         for block in np.flatnonzero(complete)
@@ -103,7 +111,7 @@ def contact_sheet(
     root = open_store(path)
     config = read_config(root)
     doors = select_doors(root, config, split, n_doors, start)
-    group, rows = root[split], np.asarray(doors)
+    group, rows = store_group(root, split), np.asarray(doors)
     images = read_split(group, "images", rows)
     angles = read_split(group, "image_angles", rows)
     rewards = read_split(group, "rewards", rows)

@@ -24,7 +24,7 @@ import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import zarr
@@ -39,6 +39,9 @@ from doors.mechanism import MECHANISM_CLASSES, MECHANISMS
 from doors.params import PRESETS, DoorParams
 from doors.slider import SLIDER_PRESETS
 from planning.actions import ActionSpace, primitives_for
+
+if TYPE_CHECKING:
+    from zarr.core.array import CompressorsLike
 
 SCHEMA_VERSION = 4
 """2 added ``outcomes`` and ``test/candidate_outcomes``; 3 added the renderer's keypoint labels
@@ -281,7 +284,7 @@ def array_specs(config: GenerateConfig, split: str) -> dict[str, tuple[tuple[int
 
 
 # The store -------------------------------------------------------------------------------------
-def _compressors(dtype) -> tuple | str:
+def _compressors(dtype: Any) -> CompressorsLike:
     if dtype is str:
         return "auto"  # zarr's vlen-utf8 + zstd
     if dtype is np.uint8:
@@ -340,7 +343,7 @@ def _create_store(path: Path, config: GenerateConfig) -> None:
         )
 
 
-def open_store(path: str | os.PathLike, mode: str = "r") -> zarr.Group:
+def open_store(path: str | os.PathLike, mode: Literal["r", "r+"] = "r") -> zarr.Group:
     """Open an existing door store (``mode`` ``"r"`` or ``"r+"``) of this schema version, or
     raise :class:`DatasetError` saying what is wrong."""
     path = Path(path)
@@ -376,7 +379,9 @@ def open_store(path: str | os.PathLike, mode: str = "r") -> zarr.Group:
 def read_config(root: zarr.Group) -> GenerateConfig:
     """The configuration a store was generated with (its root attribute ``config``)."""
     try:
-        return GenerateConfig.from_dict(dict(root.attrs["config"]))
+        # any JSON as stored: dict() raises the TypeError of one that is not a mapping
+        stored: Any = root.attrs["config"]
+        return GenerateConfig.from_dict(dict(stored))
     except (KeyError, TypeError, InvalidConfig, UnknownPreset) as error:
         raise DatasetError(f"{root.store} has no readable generator config ({error})") from error
 
@@ -407,6 +412,12 @@ def store_group(group: zarr.Group, name: str) -> zarr.Group:
     if not isinstance(found, zarr.Group):
         raise DatasetError(f"{name} in the store is an array, not a group")
     return found
+
+
+def store_rows(group: zarr.Group, name: str, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """Rows ``start .. stop-1`` (all of them by default) of the array ``name`` of a store's
+    group, as numpy: a :class:`~doors.errors.DatasetError` if it is a group, not an array."""
+    return np.asarray(store_array(group, name)[start:stop])
 
 
 def array_shape(group: zarr.Group, name: str) -> tuple[int, ...]:
@@ -465,7 +476,7 @@ def pending_blocks(root: zarr.Group, config: GenerateConfig) -> list[tuple[str, 
     return [
         (split, int(block))
         for split in SPLITS
-        for block in np.flatnonzero(~np.asarray(root[f"{split}/{COMPLETE_ARRAY}"][:]))
+        for block in np.flatnonzero(~np.asarray(store_array(root, f"{split}/{COMPLETE_ARRAY}")[:]))
     ]
 
 
@@ -481,6 +492,6 @@ def write_block(
     then (only then) mark the block complete."""
     start, stop = config.block_range(split, block)
     for name, value in arrays.items():
-        root[f"{split}/{name}"][start:stop] = value
-    root[f"{split}/{DIGEST_ARRAY}"][block] = digest
-    root[f"{split}/{COMPLETE_ARRAY}"][block] = True
+        store_array(root, f"{split}/{name}")[start:stop] = value
+    store_array(root, f"{split}/{DIGEST_ARRAY}")[block] = digest
+    store_array(root, f"{split}/{COMPLETE_ARRAY}")[block] = True

@@ -4,12 +4,13 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 import planning
 from doors import engine as engines
 from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
-from doors.config_flags import add_flags, given_values
+from doors.config_flags import add_flags, check_positive, from_flags, given_values
 from doors.errors import DoorError
 from learning.errors import LearningError
 
@@ -24,6 +25,36 @@ with needs_extra(__name__, "learning"):  # without it, python -m learning.adapt 
 PROG = "python -m learning.adapt"
 
 
+@dataclass(frozen=True)
+class AdaptOptions:
+    """The flags of ``python -m learning.adapt`` besides ``--run`` and the deployment's own
+    (:class:`AdaptConfig`, the kernel's ``--gp-field``): what to deploy on and where it goes."""
+
+    data: str = "data/doors"
+    """dataset store"""
+    strategy: tuple[str, ...] = tuple(STRATEGIES)
+    """one or more strategies"""
+    max_doors: int | None = None
+    """use only the first N test doors"""
+    images_per_door: int | None = None
+    """default: the run's"""
+    preset: str | None = None
+    """action-space preset"""
+    out: str | None = None
+    """output directory"""
+    optimum_cache: str = DEFAULT_OPTIMUM_CACHE
+    """where each door's optimum under an --executor engine is cached"""
+    workers: int = 1
+    """processes (or Ray CPUs) that sweep the doors' optima under an --executor engine; the
+    deployment itself runs here"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "max_doors", "images_per_door", "workers")
+
+
+OPTIONS = AdaptOptions()
+
+
 def build_parser() -> ArgumentParser:
     parser = ArgumentParser(
         prog=PROG,
@@ -34,13 +65,12 @@ def build_parser() -> ArgumentParser:
         "plotted together.",
     )
     parser.add_argument("--run", required=True, help="run directory written by learning.train")
-    parser.add_argument("--data", default="data/doors", help="dataset store (default: %(default)s)")
-    parser.add_argument(
-        "--strategy",
-        nargs="+",
-        choices=STRATEGIES,
-        default=list(STRATEGIES),
-        help="one or more strategies (default: all)",
+    add_flags(
+        parser,
+        OPTIONS,
+        only=["data", "strategy"],
+        choices={"strategy": STRATEGIES},
+        described={"strategy": "all"},
     )
     add_flags(
         parser,
@@ -48,22 +78,11 @@ def build_parser() -> ArgumentParser:
         choices={"residual": RESIDUALS, "executor": tuple(EXECUTORS), "renderer": RENDERERS},
     )
     add_flags(parser, DEFAULTS.kernel, prefix="gp")
-    parser.add_argument("--max-doors", type=int, help="use only the first N test doors")
-    parser.add_argument("--images-per-door", type=int, help="default: the run's")
-    parser.add_argument("--preset", help="action-space preset (default: the doors')")
-    parser.add_argument("--out", help="output directory (default: RUN/adapt)")
-    parser.add_argument(
-        "--optimum-cache",
-        default=DEFAULT_OPTIMUM_CACHE,
-        help="where each door's optimum under an --executor engine is cached "
-        "(default: %(default)s)",
-    )
-    parser.add_argument(
-        "--workers",
-        type=int,
-        default=1,
-        help="processes (or Ray CPUs) that sweep the doors' optima under an --executor "
-        "engine; the deployment itself runs here (default: %(default)s)",
+    add_flags(
+        parser,
+        OPTIONS,
+        only=["max_doors", "images_per_door", "preset", "out", "optimum_cache", "workers"],
+        described={"preset": "the doors'", "out": "RUN/adapt"},
     )
     engines.add_arguments(parser, "--workers")
     return parser
@@ -85,23 +104,20 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     config = config_from_args(parser, args)
-    for flag in ("max_doors", "images_per_door", "workers"):
-        value = getattr(args, flag)
-        if value is not None and value < 1:
-            parser.error(f"--{flag.replace('_', '-')} must be positive, got {value}")
+    options = from_flags(parser, args, AdaptOptions)
     engines.check_arguments(parser, args)
-    out = Path(args.out) if args.out else Path(args.run) / "adapt"
-    with engines.make_engine(args.engine, args.workers, args.ray_address) as engine:
+    out = Path(options.out) if options.out else Path(args.run) / "adapt"
+    with engines.make_engine(args.engine, options.workers, args.ray_address) as engine:
         result = adapt_run_dir(
             args.run,
-            args.data,
+            options.data,
             out,
-            args.strategy,
+            list(options.strategy),
             config,
-            preset=args.preset,
-            max_doors=args.max_doors,
-            images_per_door=args.images_per_door,
-            optimum_cache=args.optimum_cache,
+            preset=options.preset,
+            max_doors=options.max_doors,
+            images_per_door=options.images_per_door,
+            optimum_cache=options.optimum_cache,
             progress=True,
             engine=engine,
         )

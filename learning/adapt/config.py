@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from doors.config_flags import check_positive
 from learning.errors import ConfigError
 from learning.residual_gp import Kernel
 from planning.executors import EXECUTORS
@@ -54,9 +55,7 @@ class AdaptConfig:
     (doors.data.mujoco_render, the [physics] extra): another renderer's images."""
 
     def __post_init__(self) -> None:
-        for name in ("steps", "cap", "candidates"):
-            if getattr(self, name) < 1:
-                raise ConfigError(f"{name} must be at least 1, got {getattr(self, name)}")
+        check_positive(self, "steps", "cap", "candidates", error=ConfigError)
         if not 0 < self.threshold < 1:
             raise ConfigError(f"threshold must lie in (0, 1), got {self.threshold}")
         if self.seed < 0:

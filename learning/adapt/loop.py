@@ -100,7 +100,9 @@ def choose(
     return np.argmax(np.asarray(score), axis=1)
 
 
-def deploy(model: RewardPredictor, residual: str = DEFAULTS.residual, kernel: Kernel | None = None):
+def deploy(
+    model: RewardPredictor, residual: str = DEFAULTS.residual, kernel: Kernel | None = None
+) -> RewardPredictor:
     """``model`` as the robot uses it (:attr:`AdaptConfig.residual`): behind the residual GP
     (``"gp"``, ``"cpp"``) or as it is (``"none"``)."""
     if residual not in RESIDUALS:

@@ -13,9 +13,11 @@ Two blocks, trained one after the other (learning/frontend/train.py) on the rend
   over the door's standardised geometry (:data:`GEOMETRY`): a per-view MLP, then the mean and the
   maximum over the views, then an MLP (Deep Sets; Zaheer et al., 2017).
 
-The architecture is fixed here but for the keypoint net's width (``channels``, default
-:data:`CHANNELS`; ``FrontEndConfig.channels``), which :meth:`FrontEnd.for_state` reads back off
-a trained front-end's weights: they load without a configuration of their own.
+The architecture's sizes are ``FrontEndConfig``'s ``channels`` (the keypoint net's width),
+``dilated_layers`` (its dilated convolutions, dilations 1, 2, 4, ...) and ``hidden`` (the head's
+width), defaults :data:`CHANNELS`, :data:`DILATED_LAYERS` and :data:`HIDDEN`;
+:meth:`FrontEnd.for_state` reads all three back off a trained front-end's weights, so they load
+without a configuration of their own.
 """
 
 from __future__ import annotations
@@ -39,7 +41,10 @@ CHANNELS = 32
 the varied look underfits at 16 (a training L1 of 6.7 px after 8 epochs against 2.2 on the fixed
 look, docs/results/renderers_varied/tries/)."""
 HIDDEN = 128
-DILATIONS = (1, 2, 4, 8)
+"""The geometry head's default width (its MLPs' hidden units)."""
+DILATED_LAYERS = 4
+"""The keypoint net's default number of dilated convolutions (dilations 1, 2, 4, 8: a receptive
+field of the whole leaf)."""
 GEOMETRY = (
     "width",
     "height",
@@ -123,14 +128,14 @@ class ViewReadings:
 class KeypointNet(nn.Module):
     """Views uint8 (N, 64, 64, 3) -> :class:`ViewReadings` (see the module docstring)."""
 
-    def __init__(self, channels: int = CHANNELS) -> None:
+    def __init__(self, channels: int = CHANNELS, dilated_layers: int = DILATED_LAYERS) -> None:
         super().__init__()
         layers: list[nn.Module] = [
             nn.Conv2d(5, channels, 5, stride=2, padding=2),
             nn.BatchNorm2d(channels),
             nn.SiLU(),
         ]
-        for d in DILATIONS:
+        for d in (2**i for i in range(dilated_layers)):
             layers += [
                 nn.Conv2d(channels, channels, 3, padding=d, dilation=d),
                 nn.BatchNorm2d(channels),
@@ -166,10 +171,15 @@ class GeometryHead(nn.Module):
     """A set of view descriptors (B, m, ``features``) -> Normal over standardised geometry
     (B, ``outputs``): its loc and scale."""
 
-    def __init__(self, features: int = view_features(CHANNELS), outputs: int = len(GEOMETRY)):
+    def __init__(
+        self,
+        features: int = view_features(CHANNELS),
+        outputs: int = len(GEOMETRY),
+        hidden: int = HIDDEN,
+    ) -> None:
         super().__init__()
-        self.per_view = nn.Sequential(mlp([features, HIDDEN, HIDDEN]), nn.SiLU())
-        self.out = mlp([2 * HIDDEN, HIDDEN, HIDDEN, 2 * outputs])
+        self.per_view = nn.Sequential(mlp([features, hidden, hidden]), nn.SiLU())
+        self.out = mlp([2 * hidden, hidden, hidden, 2 * outputs])
 
     def forward(self, views: Tensor, mask: Tensor | None = None) -> tuple[Tensor, Tensor]:
         h = self.per_view(views)
@@ -192,21 +202,34 @@ class FrontEnd(nn.Module):
     inputs); the models built on it call :meth:`standard_geometry` on tensors.
     """
 
-    def __init__(self, channels: int = CHANNELS, geometry: tuple[str, ...] = GEOMETRY) -> None:
+    def __init__(
+        self,
+        channels: int = CHANNELS,
+        geometry: tuple[str, ...] = GEOMETRY,
+        hidden: int = HIDDEN,
+        dilated_layers: int = DILATED_LAYERS,
+    ) -> None:
         super().__init__()
         self.geometry = tuple(geometry)
         """The names of the head's outputs, in order: :data:`GEOMETRY` or
         :data:`MIXED_GEOMETRY` (``geometry_names`` of its store)."""
-        self.keypoints = KeypointNet(channels)
-        self.head = GeometryHead(view_features(channels), len(self.geometry))
+        self.keypoints = KeypointNet(channels, dilated_layers)
+        self.head = GeometryHead(view_features(channels), len(self.geometry), hidden)
         self.scale = Standardiser(len(self.geometry))
 
     @classmethod
     def for_state(cls, state: Mapping[str, Tensor], prefix: str = "") -> FrontEnd:
-        """An untrained front-end of the width and the geometry whose weights ``state`` holds
+        """An untrained front-end of the sizes and the geometry whose weights ``state`` holds
         (under ``prefix``), for ``load_state_dict(state)`` to fill."""
-        channels = int(state[f"{prefix}keypoints.body.0.weight"].shape[0])
-        return cls(channels, _geometry_of_width(int(state[f"{prefix}scale.mean"].shape[0])))
+        body = f"{prefix}keypoints.body."
+        convolutions = {key for key in state if key.startswith(body) and key.endswith(".weight")}
+        return cls(
+            channels=int(state[f"{body}0.weight"].shape[0]),
+            geometry=_geometry_of_width(int(state[f"{prefix}scale.mean"].shape[0])),
+            hidden=int(state[f"{prefix}head.per_view.0.0.weight"].shape[0]),
+            # each block of the body is a convolution and a batch norm, both with weights
+            dilated_layers=len(convolutions) // 2 - 1,
+        )
 
     def view_descriptors(self, images: Tensor, chunk: int = 512) -> tuple[ViewReadings, Tensor]:
         """Views uint8 (B, m, 64, 64, 3) -> their readings (flattened over B x m) and

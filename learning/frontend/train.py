@@ -15,9 +15,8 @@ A front-end directory holds ``config.json``, ``metrics.jsonl`` (one line per epo
 ``frontend.pt`` (the trained front-end), ``train_geometry.npy`` (every training door's reading,
 standardised, float32 (n, G) for the G names of the front-end's geometry (``GEOMETRY``, or
 ``MIXED_GEOMETRY`` on a store with sliders); what the ``-geo`` models train on) and, written last,
-``report.json`` and ``report.md``: the keypoint error [pixels] per keypoint and per band of door
-angle on the test views, and each parameter's error on the training and the test doors in units
-of its spread. A killed run continues with ``--resume`` from its last keypoint epoch.
+``report.json`` and ``report.md`` (learning.frontend.report). A killed run continues with
+``--resume`` from its last keypoint epoch.
 """
 
 from __future__ import annotations
@@ -25,28 +24,58 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+import zarr
 from torch import Tensor
 from torch.nn.functional import binary_cross_entropy_with_logits
 from tqdm import tqdm
 
 from doors.atomic import save_torch, write_json, write_text
+from doors.config_flags import check_positive
 from doors.data.keypoints import KEYPOINTS
-from doors.data.store import KIND, array_shape, open_store, read_config
+from doors.data.store import (
+    KIND,
+    array_shape,
+    open_store,
+    read_config,
+    store_group,
+    store_rows,
+)
 from doors.errors import DatasetError
-from doors.mechanism import MECHANISMS
-from learning.errors import ConfigError, RunDirError
-from learning.frontend.model import CHANNELS, IMAGE_SIZE, FrontEnd, geometry_names
+from learning.data import shuffled_indices
+from learning.errors import ConfigError
+from learning.frontend.model import (
+    CHANNELS,
+    DILATED_LAYERS,
+    HIDDEN,
+    IMAGE_SIZE,
+    FrontEnd,
+    geometry_names,
+)
+from learning.frontend.report import (
+    door_angles,
+    geometry_errors,
+    keypoint_errors,
+    report_markdown,
+)
+from learning.training.optim import optimiser_step, set_learning_rate
+from learning.training.run_dir import (
+    append_metrics,
+    refuse_changes,
+    refuse_existing,
+    start_run_dir,
+    truncate_metrics,
+)
+from learning.training.schedule import cosine
 
 FILES = ("config.json", "metrics.jsonl", "partial.pt", "frontend.pt", "train_geometry.npy")
 REPORT_FILES = ("report.json", "report.md")
-ANGLE_BANDS = (0, 30, 60, 90, 120, 180)
-"""Edges of the door-angle bands of the keypoint report [degrees]."""
 _CHUNK_DOORS = 100  # doors read from the store (and encoded) at a time
 
 
@@ -67,6 +96,11 @@ class FrontEndConfig:
     """The front-end directory; None: ``runs/frontend_s{seed}``."""
     channels: int = CHANNELS
     """The keypoint net's width (feature channels; learning.frontend.model.CHANNELS)."""
+    dilated_layers: int = DILATED_LAYERS
+    """The keypoint net's dilated convolutions, of dilations 1, 2, 4, ... (its receptive field
+    doubles with each)."""
+    hidden: int = HIDDEN
+    """The geometry head's width (hidden units of its MLPs)."""
     keypoint_doors: int = 8000
     """Training doors whose views train the keypoint net (the first ones of the store): all of
     the default store's (2000 on the fixed look before issue 41; the varied look reads MuJoCo's
@@ -80,28 +114,27 @@ class FrontEndConfig:
     batch_doors: int = 64
     """Doors per step of the head stage."""
     lr: float = 2e-3
-    """Adam's learning rate, decayed by a cosine to 5 % of it over each stage."""
+    """Adam's learning rate, decayed by a cosine to ``min_lr_fraction`` of it over each stage."""
+    min_lr_fraction: float = 0.05
+    """The learning rate at the end of each stage, as a fraction of ``lr``."""
     visibility_weight: float = 0.1
     """Weight of the visibility cross-entropy against the keypoints' L1 [pixels]."""
     threads: int = 0
     """torch CPU threads (0: torch's default)."""
 
     def __post_init__(self) -> None:
-        for name in (
-            "channels",
-            "keypoint_doors",
-            "keypoint_epochs",
-            "head_epochs",
-            "batch_views",
-            "batch_doors",
-        ):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ConfigError(f"{name} must be an integer >= 1, got {value!r}")
+        check_positive(
+            self,
+            *("channels", "dilated_layers", "hidden", "keypoint_doors", "keypoint_epochs"),
+            *("head_epochs", "batch_views", "batch_doors"),
+            error=ConfigError,
+        )
         if not self.lr > 0:
             raise ConfigError(f"lr must be positive, got {self.lr}")
         if self.visibility_weight < 0 or self.threads < 0:
             raise ConfigError("visibility_weight and threads must be >= 0")
+        if not 0 <= self.min_lr_fraction <= 1:
+            raise ConfigError(f"min_lr_fraction must be in [0, 1], got {self.min_lr_fraction}")
 
     @property
     def run_dir(self) -> Path:
@@ -110,9 +143,17 @@ class FrontEndConfig:
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
+    def learning_rate(self, step: int, total: int) -> float:
+        """The cosine schedule of a stage of ``total`` steps at ``step``."""
+        return cosine(step, total, self.lr, self.lr * self.min_lr_fraction)
+
+    def network(self, geometry: tuple[str, ...]) -> FrontEnd:
+        """The untrained front-end this configuration describes, reading ``geometry``."""
+        return FrontEnd(self.channels, geometry, self.hidden, self.dilated_layers)
+
 
 # Reading the store --------------------------------------------------------------------------------
-def _open(path: str):
+def _open(path: str) -> zarr.Group:
     if path == FrontEndConfig.data and not Path(path).exists():  # the default, not made yet
         raise DatasetError(
             f"{path} does not exist: the front-end's default store is the default store's doors "
@@ -129,18 +170,20 @@ def _open(path: str):
     return root
 
 
-def geometry_targets(group, start: int, stop: int, names: tuple[str, ...]) -> np.ndarray:
+def geometry_targets(
+    group: zarr.Group, start: int, stop: int, names: tuple[str, ...]
+) -> np.ndarray:
     """Items ``start .. stop-1``'s geometry (stop - start, len(names)) in the store's units,
     float32, NaN where an item's kind lacks the field (``MIXED_GEOMETRY``'s rules)."""
     columns = []
     for name in names:
         if name == KIND:
-            column = group[KIND][start:stop].astype(np.float64)
+            column = store_rows(group, KIND, start, stop).astype(np.float64)
         elif name in ("axis_cos2", "axis_sin2"):
-            angle = 2.0 * group["params/axis_angle"][start:stop].astype(np.float64)
+            angle = 2.0 * store_rows(group, "params/axis_angle", start, stop).astype(np.float64)
             column = np.cos(angle) if name == "axis_cos2" else np.sin(angle)
         else:
-            column = group[f"params/{name}"][start:stop]
+            column = store_rows(group, f"params/{name}", start, stop)
         columns.append(column)
     return np.stack(columns, -1).astype(np.float32)
 
@@ -149,13 +192,10 @@ def _in_frame(pixels: Tensor) -> Tensor:
     return torch.isfinite(pixels).all(-1) & ((pixels >= 0) & (pixels < IMAGE_SIZE)).all(-1)
 
 
-def _cosine(step: int, total: int, lr: float) -> float:
-    low = 0.05 * lr
-    return low + 0.5 * (lr - low) * (1.0 + math.cos(math.pi * min(1.0, step / max(1, total))))
-
-
 # Stage 1: keypoints -------------------------------------------------------------------------------
-def keypoint_loss(frontend: FrontEnd, images, pixels, visible, visibility_weight: float):
+def keypoint_loss(
+    frontend: FrontEnd, images: Tensor, pixels: Tensor, visible: Tensor, visibility_weight: float
+) -> tuple[Tensor, dict[str, Tensor]]:
     """The keypoint stage's loss of views uint8 (N, 64, 64, 3) and its terms: the mean L1
     [pixels] over the (column, row) of keypoints in frame, and the visibility cross-entropy."""
     readings = frontend.keypoints(images)
@@ -170,11 +210,15 @@ def keypoint_loss(frontend: FrontEnd, images, pixels, visible, visibility_weight
 
 
 def _train_keypoints(frontend: FrontEnd, cfg: FrontEndConfig, out: Path, progress: bool) -> None:
-    group = _open(cfg.data)["train"]
-    n = min(cfg.keypoint_doors, group["images"].shape[0])
-    images = torch.from_numpy(group["images"][:n].reshape(-1, IMAGE_SIZE, IMAGE_SIZE, 3))
-    pixels = torch.from_numpy(group["keypoints"][:n].reshape(-1, len(KEYPOINTS), 2))
-    visible = torch.from_numpy(group["keypoint_visible"][:n].reshape(-1, len(KEYPOINTS)))
+    group = store_group(_open(cfg.data), "train")
+    n = min(cfg.keypoint_doors, array_shape(group, "images")[0])
+    images = torch.from_numpy(
+        store_rows(group, "images", 0, n).reshape(-1, IMAGE_SIZE, IMAGE_SIZE, 3)
+    )
+    pixels = torch.from_numpy(store_rows(group, "keypoints", 0, n).reshape(-1, len(KEYPOINTS), 2))
+    visible = torch.from_numpy(
+        store_rows(group, "keypoint_visible", 0, n).reshape(-1, len(KEYPOINTS))
+    )
     steps = math.ceil(len(images) / cfg.batch_views)
     optimizer = torch.optim.Adam(frontend.keypoints.parameters(), lr=cfg.lr)
     first = 0
@@ -183,7 +227,7 @@ def _train_keypoints(frontend: FrontEnd, cfg: FrontEndConfig, out: Path, progres
         frontend.keypoints.load_state_dict(state["keypoints"])
         optimizer.load_state_dict(state["optimizer"])
         first = state["epoch"]
-        _truncate_metrics(out / "metrics.jsonl", first)
+        truncate_metrics(out / "metrics.jsonl", _stage_up_to("keypoints", first))
     bar = tqdm(
         total=(cfg.keypoint_epochs - first) * steps,
         desc="frontend keypoints",
@@ -193,23 +237,20 @@ def _train_keypoints(frontend: FrontEnd, cfg: FrontEndConfig, out: Path, progres
     for epoch in range(first, cfg.keypoint_epochs):
         frontend.train()
         generator = torch.Generator().manual_seed(cfg.seed * 1000 + epoch)
-        order = torch.randperm(len(images), generator=generator)
         sums = {"keypoint_l1": 0.0, "visibility_bce": 0.0}
-        for i in range(steps):
-            index = order[i * cfg.batch_views : (i + 1) * cfg.batch_views]
-            for group_ in optimizer.param_groups:
-                group_["lr"] = _cosine(epoch * steps + i, cfg.keypoint_epochs * steps, cfg.lr)
+        for i, index in enumerate(shuffled_indices(len(images), cfg.batch_views, generator)):
+            set_learning_rate(
+                optimizer, cfg.learning_rate(epoch * steps + i, cfg.keypoint_epochs * steps)
+            )
             loss, terms = keypoint_loss(
                 frontend, images[index], pixels[index], visible[index], cfg.visibility_weight
             )
-            optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            optimizer.step()
+            optimiser_step(loss, optimizer)
             for k, v in terms.items():
                 sums[k] += float(v) / steps
             bar.update()
             bar.set_postfix(epoch=epoch + 1, l1_px=f"{float(terms['keypoint_l1']):.2f}")
-        _append_metrics(out, {"stage": "keypoints", "epoch": epoch + 1, **sums})
+        append_metrics(out / "metrics.jsonl", {"stage": "keypoints", "epoch": epoch + 1, **sums})
         save_torch(
             {
                 "keypoints": frontend.keypoints.state_dict(),
@@ -223,12 +264,14 @@ def _train_keypoints(frontend: FrontEnd, cfg: FrontEndConfig, out: Path, progres
 
 # Stage 2: the geometry head ----------------------------------------------------------------------
 @torch.no_grad()
-def split_descriptors(frontend: FrontEnd, path: str, split: str, progress: bool):
+def split_descriptors(
+    frontend: FrontEnd, path: str, split: str, progress: bool
+) -> tuple[Tensor, Tensor, Tensor, Tensor]:
     """Every door of ``split``: its views' descriptors (n, m, D), keypoint readings (pixels
     (n, m, K, 2) and visibility probabilities (n, m, K)) and geometry in the store's units."""
     frontend.eval()
-    group = _open(path)[split]
-    n = group["images"].shape[0]
+    group = store_group(_open(path), split)
+    n = array_shape(group, "images")[0]
     descriptors, pixels, visible, geometry = [], [], [], []
     for start in tqdm(
         range(0, n, _CHUNK_DOORS),
@@ -237,13 +280,15 @@ def split_descriptors(frontend: FrontEnd, path: str, split: str, progress: bool)
         dynamic_ncols=True,
     ):
         stop = min(n, start + _CHUNK_DOORS)
-        readings, d = frontend.view_descriptors(torch.from_numpy(group["images"][start:stop]))
+        readings, d = frontend.view_descriptors(
+            torch.from_numpy(store_rows(group, "images", start, stop))
+        )
         m = d.shape[1]
         descriptors.append(d)
         pixels.append(readings.pixels.view(stop - start, m, len(KEYPOINTS), 2))
         visible.append(torch.sigmoid(readings.visible_logit).view(stop - start, m, -1))
         geometry.append(torch.from_numpy(geometry_targets(group, start, stop, frontend.geometry)))
-    return tuple(torch.cat(x) for x in (descriptors, pixels, visible, geometry))
+    return torch.cat(descriptors), torch.cat(pixels), torch.cat(visible), torch.cat(geometry)
 
 
 def _train_head(
@@ -266,118 +311,18 @@ def _train_head(
         range(cfg.head_epochs), desc="frontend head", disable=not progress, dynamic_ncols=True
     ):
         generator = torch.Generator().manual_seed(cfg.seed * 1000 + 500 + epoch)
-        order = torch.randperm(len(target), generator=generator)
         total = 0.0
-        for i in range(steps):
-            index = order[i * cfg.batch_doors : (i + 1) * cfg.batch_doors]
-            for group in optimizer.param_groups:
-                group["lr"] = _cosine(epoch * steps + i, cfg.head_epochs * steps, cfg.lr)
+        for i, index in enumerate(shuffled_indices(len(target), cfg.batch_doors, generator)):
+            set_learning_rate(
+                optimizer, cfg.learning_rate(epoch * steps + i, cfg.head_epochs * steps)
+            )
             loc, scale = frontend.head(descriptors[index])
             terms = ((target[index] - loc) / scale).square() / 2 + scale.log()
             nll = terms.mean() if known is None else terms[known[index]].mean()
-            optimizer.zero_grad(set_to_none=True)
-            nll.backward()
-            optimizer.step()
+            optimiser_step(nll, optimizer)
             total += float(nll.detach()) / steps
-        _append_metrics(out, {"stage": "head", "epoch": epoch + 1, "nll": total})
+        append_metrics(out / "metrics.jsonl", {"stage": "head", "epoch": epoch + 1, "nll": total})
     frontend.eval()
-
-
-# The report --------------------------------------------------------------------------------------
-def geometry_errors(frontend: FrontEnd, descriptors: Tensor, geometry: Tensor) -> dict[str, float]:
-    """Each parameter's RMSE in units of its spread over the training doors, over the items
-    whose kind has it."""
-    with torch.no_grad():
-        loc, _ = frontend.head(descriptors)
-    error = (loc - frontend.scale.normalise(geometry)).square().nanmean(0).sqrt()
-    return {name: float(error[i]) for i, name in enumerate(frontend.geometry)}
-
-
-def keypoint_errors(
-    pixels: Tensor,
-    visible: Tensor,
-    truth: np.ndarray,
-    truth_visible: np.ndarray,
-    angles: np.ndarray,
-) -> dict[str, Any]:
-    """Pixel error (Euclidean distance) of the keypoints the labels call visible: the median
-    and mean per keypoint over all test views and per band of door angle
-    (:data:`ANGLE_BANDS`), the number of views in each band, and the accuracy of the
-    visibility flags (probability > 0.5)."""
-    distance = (pixels.numpy() - truth).astype(np.float64)
-    distance = np.sqrt(np.square(distance).sum(-1))  # (n, m, K); NaN where behind the camera
-    degrees = np.degrees(angles)
-    report: dict[str, Any] = {"bands_deg": list(ANGLE_BANDS), "per_keypoint": {}, "views": []}
-    bands = list(zip(ANGLE_BANDS[:-1], ANGLE_BANDS[1:], strict=True))
-    for low, high in bands:
-        report["views"].append(int(((degrees >= low) & (degrees < high)).sum()))
-    for k, name in enumerate(KEYPOINTS):
-        seen = truth_visible[..., k]
-        row: dict[str, Any] = {
-            "median_px": _stat(np.median, distance[..., k][seen]),
-            "mean_px": _stat(np.mean, distance[..., k][seen]),
-            "median_px_by_band": [],
-        }
-        for low, high in bands:
-            mask = seen & (degrees >= low) & (degrees < high)
-            row["median_px_by_band"].append(_stat(np.median, distance[..., k][mask]))
-        report["per_keypoint"][name] = row
-    report["visibility_accuracy"] = float(((visible.numpy() > 0.5) == truth_visible).mean())
-    return report
-
-
-def _door_angles(group) -> np.ndarray:
-    """The views' door angles [rad], NaN for a slider's (whose ``image_angles`` are its joint
-    coordinate [m]): the angle bands are of doors."""
-    angles = group["image_angles"][:].astype(np.float64)
-    if KIND in group:
-        angles[group[KIND][:] != MECHANISMS.index("door")] = np.nan
-    return angles
-
-
-def _stat(fn, values: np.ndarray) -> float | None:
-    return float(fn(values)) if values.size else None
-
-
-def report_markdown(report: dict[str, Any]) -> str:
-    """``report.md``: the two tables of ``report.json``."""
-    kp = report["keypoints"]
-    bands = kp["bands_deg"]
-    heads = [f"{a}–{b}°" for a, b in zip(bands[:-1], bands[1:], strict=True)]
-    lines = [
-        f"# Geometry front-end {report['run']}",
-        "",
-        f"Store `{report['data']}`; {report['n_train_doors']} training doors (keypoint net on the "
-        f"first {report['config']['keypoint_doors']}), {report['n_test_doors']} test doors.",
-        "",
-        "## Keypoint error on the test views [pixels at 64 px], visible keypoints",
-        "",
-        "| keypoint | median | mean | " + " | ".join(f"median {h}" for h in heads) + " |",
-        "|---|---|---|" + "---|" * len(heads),
-    ]
-    fmt = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
-    for name, row in kp["per_keypoint"].items():
-        cells = [fmt(v) for v in row["median_px_by_band"]]
-        lines.append(
-            f"| {name} | {fmt(row['median_px'])} | {fmt(row['mean_px'])} | "
-            + " | ".join(cells)
-            + " |"
-        )
-    lines += [
-        "| views in band | | | " + " | ".join(str(v) for v in kp["views"]) + " |",
-        "",
-        f"Visibility flags right: {kp['visibility_accuracy']:.3f} of test keypoints.",
-        "",
-        "## Geometry error [RMSE / the parameter's spread over the training doors]",
-        "",
-        "| parameter | training doors | test doors |",
-        "|---|---|---|",
-    ]
-    for name in report["train_error"]:
-        lines.append(
-            f"| {name} | {report['train_error'][name]:.3f} | {report['test_error'][name]:.3f} |"
-        )
-    return "\n".join(lines) + "\n"
 
 
 # The driver --------------------------------------------------------------------------------------
@@ -387,37 +332,33 @@ def train_frontend(
     """Train (or, with ``resume``, finish) the front-end of ``cfg``; return its directory."""
     out = cfg.run_dir
     root = _open(cfg.data)  # a wrong store fails before anything is written
-    existing = [name for name in FILES + REPORT_FILES if (out / name).exists()]
-    if existing and not (resume or overwrite):
-        raise RunDirError(
-            f"{out} already holds a front-end ({', '.join(existing)}); "
-            "pass --resume or --overwrite, or choose another --out"
-        )
+    existing = refuse_existing(out, FILES + REPORT_FILES, "a front-end", resume, overwrite)
     if resume and (out / "config.json").is_file():
         saved = json.loads((out / "config.json").read_text())
-        changed = [
-            k for k, v in cfg.to_dict().items() if k not in ("threads", "out") and saved.get(k) != v
-        ]
-        if changed:
-            raise ConfigError(f"cannot resume {out} with a different {', '.join(changed)}")
+        # a field a front-end's config.json lacks was added since, at the default it had then
+        defaults = FrontEndConfig().to_dict()
+        refuse_changes(
+            out,
+            (
+                k
+                for k, v in cfg.to_dict().items()
+                if k not in ("threads", "out") and saved.get(k, defaults[k]) != v
+            ),
+        )
     elif not resume or not existing:
-        out.mkdir(parents=True, exist_ok=True)
-        for name in FILES + REPORT_FILES:
-            (out / name).unlink(missing_ok=True)
-        write_json(out / "config.json", cfg.to_dict())
-        (out / "metrics.jsonl").touch()
+        start_run_dir(out, FILES + REPORT_FILES, cfg.to_dict())
     if (out / "report.json").is_file():
         return out
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
-    frontend = FrontEnd(cfg.channels, geometry_names(read_config(root).doors_only))
+    frontend = cfg.network(geometry_names(read_config(root).doors_only))
     trained = (out / "frontend.pt").is_file()
     if trained:
         frontend.load_state_dict(torch.load(out / "frontend.pt", weights_only=False)["model"])
     else:
         _train_keypoints(frontend, cfg, out, progress)
-        _truncate_metrics(out / "metrics.jsonl", cfg.keypoint_epochs, stage="keypoints")
+        truncate_metrics(out / "metrics.jsonl", _stage_up_to("keypoints", cfg.keypoint_epochs))
     train = split_descriptors(frontend, cfg.data, "train", progress)
     if not trained:
         _train_head(frontend, cfg, train[0], train[3], out, progress)
@@ -444,7 +385,7 @@ def write_report(
     with torch.no_grad():
         readings = frontend.head(train[0])[0].numpy().astype(np.float32)
     np.save(out / "train_geometry.npy", readings)
-    group = _open(cfg.data)["test"]
+    group = store_group(_open(cfg.data), "test")
     report = {
         "run": str(out),
         "data": cfg.data,
@@ -454,9 +395,9 @@ def write_report(
         "keypoints": keypoint_errors(
             test[1],
             test[2],
-            group["keypoints"][:],
-            group["keypoint_visible"][:],
-            _door_angles(group),
+            store_rows(group, "keypoints"),
+            store_rows(group, "keypoint_visible"),
+            door_angles(group),
         ),
         "train_error": geometry_errors(frontend, train[0], train[3]),
         "test_error": geometry_errors(frontend, test[0], test[3]),
@@ -465,20 +406,8 @@ def write_report(
     write_text(out / "report.md", report_markdown(report))
 
 
-def _append_metrics(out: Path, record: dict[str, Any]) -> None:
-    with open(out / "metrics.jsonl", "a") as f:
-        f.write(json.dumps(record) + "\n")
-
-
-def _truncate_metrics(path: Path, epoch: int, stage: str = "keypoints") -> None:
-    """Keep the metrics lines of ``stage`` up to ``epoch`` and drop every other line: what a
-    run resumed there has recorded (a killed run may have written more)."""
-    lines = path.read_text().splitlines() if path.exists() else []
-    kept = [
-        line
-        for line in lines
-        if line.strip()
-        and json.loads(line)["stage"] == stage
-        and json.loads(line)["epoch"] <= epoch
-    ]
-    write_text(path, "".join(line + "\n" for line in kept))
+def _stage_up_to(stage: str, epoch: int) -> Callable[[dict[str, Any]], bool]:
+    """The metrics lines of ``stage`` up to ``epoch``, and no other (a
+    :func:`~learning.training.run_dir.truncate_metrics` rule): what a front-end resumed there
+    has recorded."""
+    return lambda record: record["stage"] == stage and record["epoch"] <= epoch

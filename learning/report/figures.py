@@ -5,11 +5,16 @@ training wall times."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from doors.atomic import save_figure
 from learning.registry import info, main_model, models
 from learning.report.results import Curve, Grid, percent
+
+if TYPE_CHECKING:
+    import numpy as np
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 FIGURES = (
     "fig4_regret.png",
@@ -20,7 +25,7 @@ FIGURES = (
 )
 
 
-def _panels(n: int, title: str):
+def _panels(n: int, title: str) -> tuple[Figure, np.ndarray]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -31,7 +36,7 @@ def _panels(n: int, title: str):
     return fig, axes[0]
 
 
-def _band(ax, curve: Curve, label: str, color: str | None = None, **kw) -> None:
+def _band(ax: Axes, curve: Curve, label: str, color: str | None = None, **kw: Any) -> None:
     ax.plot(curve.x, curve.mean, marker="o", ms=3, label=label, color=color, **kw)
     ax.fill_between(curve.x, curve.mean - curve.ci, curve.mean + curve.ci, alpha=0.2, color=color)
 

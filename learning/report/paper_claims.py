@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -58,7 +59,7 @@ def paired(a: list[RunResult], b: list[RunResult] | None, value: Value) -> Inter
     if not seeds:
         return None
 
-    def difference(seed: int, per_door: bool):
+    def difference(seed: int, per_door: bool) -> np.ndarray | None:
         va = value(a_by[seed], per_door)
         vb = 0.0 if b is None else value(b_by[seed], per_door)
         return None if va is None or vb is None else np.asarray(va) - np.asarray(vb)
@@ -67,13 +68,14 @@ def paired(a: list[RunResult], b: list[RunResult] | None, value: Value) -> Inter
         doors = difference(seeds[0], True)
         if doors is not None:
             return interval(doors, "doors")
-    return interval([float(difference(seed, False)) for seed in seeds], "seeds")
+    # a run's own number (per_door False) is always there: only per-door numbers may be None
+    return interval([float(cast(np.ndarray, difference(seed, False))) for seed in seeds], "seeds")
 
 
 def at(metric: str, x: int) -> Value:
     """A run's ``metric`` at x context actions (its test doors' mean, or each door's)."""
 
-    def value(run: RunResult, per_door: bool):
+    def value(run: RunResult, per_door: bool) -> float | np.ndarray | None:
         if not per_door:
             return float(run.metrics[metric][x])
         doors = run.metrics.get(f"{metric}_doors")
@@ -86,7 +88,7 @@ def drop(metric: str, start: int, end: int) -> Value:
     """How much a run's ``metric`` falls from x = ``start`` to x = ``end``."""
     first, last = at(metric, start), at(metric, end)
 
-    def value(run: RunResult, per_door: bool):
+    def value(run: RunResult, per_door: bool) -> float | np.ndarray | None:
         a, b = first(run, per_door), last(run, per_door)
         return None if a is None or b is None else a - b
 

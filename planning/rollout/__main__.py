@@ -4,12 +4,15 @@ them."""
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 import doors
 from doors.cli import ArgumentParser, random_seed, run_cli
+from doors.config_flags import add_flags, check_positive, from_flags
 from doors.errors import require
 from doors.mechanism import MECHANISMS, sample_mechanism
 from planning.actions import PRIMITIVES, ActionSpace, optimal_action, primitives_for
@@ -72,7 +75,7 @@ def _summary(params: doors.Mechanism, preset: str, seed: int) -> str:
     )
 
 
-def _run(args: argparse.Namespace) -> None:
+def _run(args: RolloutOptions) -> None:
     # matplotlib (planning.plots) and tqdm only for the figures, imported before any output
     if args.outcomes:
         from planning.landscape import outcome_shares
@@ -111,7 +114,7 @@ def _run(args: argparse.Namespace) -> None:
     else:
         runs = [("optimal", optimal_action(params))]
         runs += [(f"random {i}", a) for i, a in enumerate(space.sample(rng, args.random))]
-    options = {"preset": args.preset, "kinematics": doors.kinematics_for(params)}
+    options: dict[str, Any] = {"preset": args.preset, "kinematics": doors.kinematics_for(params)}
     print(_summary(params, args.preset, args.seed))
     optimum = rollout(params, optimal_action(params), **options).displacement
     rollouts = [(label, rollout(params, action, **options)) for label, action in runs]
@@ -122,6 +125,40 @@ def _run(args: argparse.Namespace) -> None:
         print(f"wrote {args.plot}")
 
 
+@dataclass(frozen=True)
+class RolloutOptions:
+    """The flags of ``python -m planning.rollout``."""
+
+    mechanism: str = "door"
+    preset: str = "busybox"
+    seed: int = 0
+    """seed of the door (and actions)"""
+    action: str | None = None
+    """one action [rad, m, rad]; add primitive=line for a line (radius=0, goal [m])"""
+    random: int = 4
+    """random actions to run without --action"""
+    plot: str | None = None
+    """save a top view of the rollouts"""
+    histogram: str | None = None
+    """instead: measure the reward landscape of every preset (--doors doors or sliders, --actions
+    random actions of its own primitive each, from --seed), print the fraction of actions above
+    half the optimum and save a histogram"""
+    outcomes: bool = False
+    """instead: print how random actions of --primitive end on --doors mechanisms per preset
+    (--actions each, from --seed), and the best reward's share of the optimum"""
+    primitive: str | None = None
+    """with --outcomes: arc or line (default: the mechanism's own)"""
+    doors: int = 50
+    """doors per preset (--histogram, --outcomes)"""
+    actions: int = 400
+    """actions per door (--histogram, --outcomes)"""
+
+    def __post_init__(self) -> None:
+        if self.random < 0:
+            raise ValueError(f"random must be non-negative, got {self.random}")
+        check_positive(self, "doors", "actions")
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m planning.rollout``: execute actions on a sampled door or slider, print, plot."""
     parser = ArgumentParser(
@@ -129,47 +166,30 @@ def main(argv: list[str] | None = None) -> int:
         description="Execute opening actions on a sampled door (or slider) with the slip/jam "
         "model: print the outcome and reward of each, optionally plot them. Without --action, "
         "runs the mechanism's optimal action and a few random ones of its own primitive.",
+        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
     )
-    parser.add_argument("--mechanism", default="door", choices=MECHANISMS)
-    parser.add_argument("--preset", default="busybox", choices=sorted(doors.PRESETS))
-    parser.add_argument(
-        "--seed", type=random_seed, default=0, help="seed of the door (and actions)"
+    add_flags(
+        parser,
+        RolloutOptions(),
+        choices={
+            "mechanism": MECHANISMS,
+            "preset": sorted(doors.PRESETS),
+            "primitive": PRIMITIVES,
+        },
+        types={"seed": random_seed},
+        metavars={"action": "psi=..,radius=..,goal=..", "plot": "PNG", "histogram": "PNG"},
+        switches=["outcomes"],
+        described={
+            "mechanism": "",
+            "preset": "",
+            "action": "None",
+            "plot": "None",
+            "histogram": "None",
+            "outcomes": "False",
+            "primitive": "None",
+        },
     )
-    parser.add_argument(
-        "--action",
-        metavar="psi=..,radius=..,goal=..",
-        help="one action [rad, m, rad]; add primitive=line for a line (radius=0, goal [m])",
-    )
-    parser.add_argument(
-        "--random", type=int, default=4, help="random actions to run without --action"
-    )
-    parser.add_argument("--plot", metavar="PNG", help="save a top view of the rollouts")
-    parser.add_argument(
-        "--histogram",
-        metavar="PNG",
-        help="instead: measure the reward landscape of every preset (--doors doors or sliders, "
-        "--actions random actions of its own primitive each, from --seed), print the fraction "
-        "of actions above half the optimum and save a histogram",
-    )
-    parser.add_argument(
-        "--outcomes",
-        action="store_true",
-        help="instead: print how random actions of --primitive end on --doors mechanisms per "
-        "preset (--actions each, from --seed), and the best reward's share of the optimum",
-    )
-    parser.add_argument(
-        "--primitive", choices=PRIMITIVES, help="with --outcomes: arc or line (default: the "
-        "mechanism's own)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--doors", type=int, default=50, help="doors per preset (--histogram, --outcomes)"
-    )
-    parser.add_argument(
-        "--actions", type=int, default=400, help="actions per door (--histogram, --outcomes)"
-    )
-    args = parser.parse_args(argv)
-    if args.random < 0 or args.doors < 1 or args.actions < 1:
-        parser.error("--random must be >= 0, --doors and --actions >= 1")
+    args = from_flags(parser, parser.parse_args(argv), RolloutOptions)
     for path in (args.plot, args.histogram):
         if path and not Path(path).resolve().parent.is_dir():
             parser.error(f"the folder of {path} does not exist")

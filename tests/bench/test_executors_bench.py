@@ -22,4 +22,4 @@ def test_the_analytic_model_agrees_with_itself_and_the_table_is_written(tmp_path
 
 
 def test_a_bad_count_is_a_one_line_error(cli_error):
-    assert "--doors must be at least 1" in cli_error(main, ["--doors", "0"])
+    assert "--doors must be a positive integer, got 0" in cli_error(main, ["--doors", "0"])

@@ -46,8 +46,10 @@ def test_bad_input_is_one_line_and_status_2(rendered_store, tmp_path, cli_error)
     from bench.profile_training import main as profile_main
 
     assert "is not a door store" in cli_error(main, ["--data", str(tmp_path)])
-    assert "must be positive" in cli_error(main, ["--data", str(rendered_store), "--cores", "0"])
-    assert "must be positive" in cli_error(
+    assert "--cores must be a positive integer, got 0" in cli_error(
+        main, ["--data", str(rendered_store), "--cores", "0"]
+    )
+    assert "--step-budget must be a positive integer, got 0" in cli_error(
         main, ["--data", str(rendered_store), "--step-budget", "0"]
     )
     assert "expected MODEL=N" in cli_error(main, ["--epochs", "ssnp=0"])

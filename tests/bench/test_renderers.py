@@ -33,4 +33,4 @@ def test_the_sheet_and_the_front_ends_errors_on_both_renderers_and_the_corruptio
 
 
 def test_a_bad_count_is_a_one_line_error(cli_error):
-    assert "--sheet must be at least 1" in cli_error(main, ["--sheet", "0"])
+    assert "--sheet must be a positive integer, got 0" in cli_error(main, ["--sheet", "0"])

@@ -7,7 +7,16 @@ from dataclasses import dataclass, field
 
 import pytest
 
-from doors.config_flags import add_flags, boolean, field_docs, flag_message, given_values
+from doors.cli import ArgumentParser
+from doors.config_flags import (
+    add_flags,
+    boolean,
+    check_positive,
+    field_docs,
+    flag_message,
+    from_flags,
+    given_values,
+)
 
 
 @dataclass(frozen=True)
@@ -120,3 +129,51 @@ def test_a_fields_error_names_its_flag():
     error = ValueError("max_doors must be at least 1, got 0")
     assert flag_message(error) == "--max-doors must be at least 1, got 0"
     assert flag_message(error, prefix="adapt") == "--adapt-max-doors must be at least 1, got 0"
+
+
+@dataclass(frozen=True)
+class Counts:
+    """A CLI's options: counts, checked by the one validator."""
+
+    doors: int = 8
+    """how many doors"""
+    limit: int | None = None
+    """at most this many"""
+    cores: tuple[int, ...] = (1, 2)
+    """core counts"""
+    quiet: bool = False
+    """say nothing"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "doors", "limit", "cores")
+
+
+def test_check_positive_is_one_check_and_one_wording():
+    Counts(limit=None)  # not set: not checked
+    for bad, message in (
+        ({"doors": 0}, "doors must be a positive integer, got 0"),
+        ({"limit": -2}, "limit must be a positive integer, got -2"),
+        ({"cores": (4, 0)}, "cores must be a positive integer, got 0"),
+    ):
+        with pytest.raises(ValueError, match=f"^{message}$"):
+            Counts(**bad)
+
+    class Refused(Exception):
+        pass
+
+    with pytest.raises(Refused, match="^size must be a positive integer, got 0$"):
+        check_positive(Settings(size=0), "size", error=Refused)
+
+
+def test_from_flags_builds_the_options_and_names_the_flag_of_a_bad_count(capsys):
+    parser = ArgumentParser(prog="p")
+    add_flags(parser, Counts(), switches=["quiet"], metavars={"limit": "N"}, types={"doors": int})
+    assert from_flags(parser, parser.parse_args([]), Counts) == Counts()
+    options = from_flags(parser, parser.parse_args(["--cores", "3", "--quiet"]), Counts)
+    assert options == Counts(cores=(3,), quiet=True)  # a tuple, as the field says
+    assert "--limit N" in parser.format_usage()
+    assert parser._option_string_actions["--quiet"].help == "say nothing"
+    with pytest.raises(SystemExit) as exc:
+        from_flags(parser, parser.parse_args(["--doors", "0"]), Counts)
+    assert exc.value.code == 2
+    assert capsys.readouterr().err == "p: error: --doors must be a positive integer, got 0\n"

@@ -295,10 +295,12 @@ def test_every_setting_is_a_flag_with_its_default_that_sets_the_config(cli_error
     kernel = Kernel(psi=0.2, radius=0.01, goal=0.5, noise=0.3)
     assert config == adapt.AdaptConfig(3, 7, 0.1, 9, 2.0, "cpp", kernel, 4)
     for bad, message in (
-        (["--steps", "0"], "steps must be at least 1, got 0"),
+        (["--steps", "0"], "steps must be a positive integer, got 0"),
         (["--threshold", "1"], "threshold must lie in (0, 1), got 1.0"),
         (["--seed", "-1"], "seed must be a non-negative integer, got -1"),
         (["--gp-radius", "0"], "Kernel.radius must be positive, got 0.0"),
+        (["--max-doors", "0"], "--max-doors must be a positive integer, got 0"),
+        (["--workers", "0"], "--workers must be a positive integer, got 0"),
     ):
         assert message in cli_error(adapt_cli.main, ["--run", "r", *bad])
 

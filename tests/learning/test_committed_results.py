@@ -12,9 +12,10 @@ import pytest
 
 from learning import experiments as ex
 from learning.config import TrainConfig
+from learning.registry import adapting_models, grid_models, info
 from learning.report import load_results, write_report
 from learning.report.adapt import load_adapt_section
-from learning.train import door_splits, resolved
+from learning.training.budget import door_splits, resolved
 
 RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 RUNS = RESULTS / "runs"
@@ -29,7 +30,7 @@ def committed_runs() -> list[Path]:
 def test_the_grid_ran_at_the_defaults_on_the_default_store():
     grid = json.loads((RUNS / "grid.json").read_text())
     assert grid["data"] == TrainConfig().data  # as given, relative: no machine's path
-    assert grid["train_options"] == {model: {} for model in ex.grid_models()}  # no overrides
+    assert grid["train_options"] == {model: {} for model in grid_models()}  # no overrides
 
 
 @pytest.mark.parametrize("run", committed_runs(), ids=lambda p: p.name)
@@ -44,7 +45,7 @@ def test_each_committed_run_config_is_the_default_but_for_the_grids_fields(run):
     expected = resolved(requested, door_splits(requested, n_doors), n_doors)
     assert saved == expected
     assert summary["epochs"] == saved.epochs + (
-        saved.finetune_epochs if ex.info(saved.model).pretrains else 0
+        saved.finetune_epochs if info(saved.model).pretrains else 0
     )
     metrics = json.loads((run / "metrics.json").read_text())
     assert (metrics["model"], metrics["labeled"], metrics["seed"]) == (
@@ -58,7 +59,7 @@ def test_each_committed_run_config_is_the_default_but_for_the_grids_fields(run):
 def test_the_committed_grid_is_the_whole_default_grid():
     names = {run.name for run in committed_runs()}
     planned = ex.plan_grid(
-        ex.grid_models(),
+        grid_models(),
         ex.DEFAULT_FRACTIONS,
         ex.DEFAULT_SEEDS,
         ex.DEFAULT_IMAGES_PER_DOOR,
@@ -68,7 +69,7 @@ def test_the_committed_grid_is_the_whole_default_grid():
     assert names == {spec.name for spec in planned}
     adapted = {path.parent.name for path in (RESULTS / "adapt").glob("*/adapt.json")}
     assert adapted == {
-        f"{model}_k0.1_s0_m10" for model in ex.adapting_models() if model in ex.grid_models()
+        f"{model}_k0.1_s0_m10" for model in adapting_models() if model in grid_models()
     }
 
 
@@ -165,7 +166,7 @@ def table_row(s: dict, model: str, labeled: float) -> str:
 
 
 def results_quotes(s: dict) -> list[str]:
-    rows = [table_row(s, model, k) for k in FRACTIONS for model in ex.grid_models()]
+    rows = [table_row(s, model, k) for k in FRACTIONS for model in grid_models()]
     return rows + [claim["measured"] for claim in s["claims"]]
 
 

@@ -122,7 +122,8 @@ def test_cli_rejects_bad_flags(capsys):
     [("images_per_door", 0), ("max_context", -1), ("max_doors", 0), ("batch_size", 0)],
 )
 def test_evaluate_config_refuses_a_bad_value_naming_the_field(field, value):
-    with pytest.raises(learning.ConfigError, match=f"^{field} must be at least"):
+    reason = "must be at least 0" if field == "max_context" else "must be a positive integer"
+    with pytest.raises(learning.ConfigError, match=f"^{field} {reason}, got {value}$"):
         ev.EvaluateConfig(**{field: value})
 
 

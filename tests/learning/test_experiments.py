@@ -342,10 +342,10 @@ def test_the_demo_is_a_named_configuration_that_flags_override(store, tmp_path):
     ("argv", "message"),
     [
         (["--seeds", "-1"], "--seeds must be non-negative"),
-        (["--jobs", "0"], "--jobs must be positive, got 0"),
+        (["--jobs", "0"], "--jobs must be a positive integer, got 0"),
         (["--epoch-scale", "0"], "--epoch-scale must be positive, got 0"),
-        (["--adapt-doors", "0"], "--adapt-doors must be positive, got 0"),
-        (["--images-per-door", "0"], "--images-per-door values must be positive"),
+        (["--adapt-doors", "0"], "--adapt-doors must be a positive integer, got 0"),
+        (["--images-per-door", "0"], "--images-per-door must be a positive integer, got 0"),
     ],
 )
 def test_a_bad_grid_value_is_a_one_line_error_naming_its_flag(argv, message, cli_error):

@@ -169,3 +169,44 @@ def test_the_default_store_missing_says_how_to_make_it(tmp_path, monkeypatch, cl
     err = cli_error(main, ["--out", str(tmp_path / "fe")])
     assert "python -m doors.generate --appearance varied --out data/doors_varied" in err
     assert not (tmp_path / "fe").exists()
+
+
+def test_the_configuration_describes_the_network_and_the_weights_give_it_back():
+    cfg = FrontEndConfig(channels=8, dilated_layers=2, hidden=16)
+    network = cfg.network(GEOMETRY)
+    assert len(network.keypoints.body) == 3 * (1 + 2)  # the stem and two dilated blocks
+    dilations = [m.dilation for m in network.keypoints.body if isinstance(m, torch.nn.Conv2d)]
+    assert dilations == [(1, 1), (1, 1), (2, 2)]
+    assert network.head.per_view[0][0].out_features == 16
+    again = FrontEnd.for_state(network.state_dict())
+    shapes = {k: v.shape for k, v in network.state_dict().items()}
+    assert {k: v.shape for k, v in again.state_dict().items()} == shapes
+
+
+def test_a_trained_front_end_records_the_configuration_that_rebuilds_it(trained):
+    cfg, out = trained
+    saved = torch.load(out / "frontend.pt", weights_only=False)
+    rebuilt = FrontEndConfig(**saved["config"]).network(tuple(saved["geometry"]))
+    rebuilt.load_state_dict(saved["model"])  # strict: every weight has its place
+
+
+def test_a_front_end_from_before_a_configuration_field_resumes_at_its_default(trained, tmp_path):
+    """A front-end's config.json written before ``hidden``, ``dilated_layers`` and
+    ``min_lr_fraction`` existed resumes (it was trained at their defaults), and nothing else
+    in it may change."""
+    import shutil
+
+    cfg, out = trained
+    copy = tmp_path / "fe"
+    shutil.copytree(out, copy)
+    old = json.loads((copy / "config.json").read_text())
+    for added in ("hidden", "dilated_layers", "min_lr_fraction"):
+        del old[added]
+    old["out"] = str(copy)
+    (copy / "config.json").write_text(json.dumps(old))
+    resumed = FrontEndConfig(**{**cfg.to_dict(), "out": str(copy)})
+    assert train_frontend(resumed, resume=True, progress=False) == copy
+    with pytest.raises(ConfigError, match="cannot resume .* with a different hidden"):
+        train_frontend(
+            FrontEndConfig(**{**resumed.to_dict(), "hidden": 64}), resume=True, progress=False
+        )

@@ -23,7 +23,7 @@ from learning.modules import (
 )
 from learning.predictor import predictive_moments
 from learning.registry import REGISTRY, main_model, models
-from learning.train import phases
+from learning.training.schedule import phases
 
 F = 4  # planning.ActionSpace.feature_dim
 

@@ -26,7 +26,11 @@ from learning_fakes import fake_metrics, fake_summary, write_store
 import doors.data.generation as gen
 from doors import engine as engines
 from doors.generate import main as generate_main
+from learning import adapt, evaluate
 from learning import experiments as ex
+from learning.experiments import grid as experiment_grid
+from learning.experiments import run as experiment_run
+from learning.registry import grid_models
 
 TESTS = Path(__file__).resolve().parent
 FAULTS = "DOORS_TEST_FAULTS"
@@ -39,10 +43,11 @@ TINY_ARGS = [*TINY_ARGS.split(), "--block-size", "2", "--seed", "7", "--no-progr
 # What the Ray workers run ----------------------------------------------------------------------
 def install_fakes() -> None:
     """Worker setup hook: fake training, evaluation and adaptation; faulty door blocks."""
-    ex.train_run = fake_train
-    ex.evaluate.evaluate_run = fake_evaluate
-    ex.evaluate.plot_curves = lambda metrics, path: None
-    ex.adapt.adapt_run_dir = fake_adapt
+    # the steps go to the workers by name: these replace the names they are found by
+    experiment_run.train_run = fake_train
+    evaluate.evaluate_run = fake_evaluate
+    evaluate.plot_curves = lambda metrics, path: None
+    adapt.adapt_run_dir = fake_adapt
     real_block = gen.generate_block
 
     def faulty_block(config, split, start, stop):
@@ -220,7 +225,7 @@ def grid(tmp_path, monkeypatch):
     store = tmp_path / "data.zarr"
     write_store(store, m=3)
     reports: list[int] = []
-    monkeypatch.setattr(ex, "load_adapt_section", lambda adapt_dir, out: ("", []))
+    monkeypatch.setattr(experiment_grid, "load_adapt_section", lambda adapt_dir, out: ("", []))
     argv = ["--data", str(store), "--out", str(tmp_path / "report"), "--fractions", "0.1", "0.5"]
     argv += ["--seeds", "0", "1", "--images-per-door", "1", "3", "--engine", "ray"]
 
@@ -234,7 +239,7 @@ def grid(tmp_path, monkeypatch):
 def test_grid_on_ray_skips_complete_runs_and_resumes_interrupted_ones(faults, grid, tmp_path):
     runs = tmp_path / "report" / "runs"
     assert grid("--adapt-models", "ssnp", "np") == 0
-    n_runs = len(ex.grid_models()) * 2 * 2 + 2  # the ablation: the first seed
+    n_runs = len(grid_models()) * 2 * 2 + 2  # the ablation: the first seed
     trained, evaluated = lines(runs / "trained.log"), lines(runs / "evaluated.log")
     assert len(trained) == n_runs and len(evaluated) == n_runs
     assert all(f"pid={os.getpid()} " not in line for line in trained + evaluated)

@@ -21,7 +21,9 @@ from doors.data.dataset import labeled_mask
 from learning.config import ModelConfig, TrainConfig
 from learning.data import epoch_doors
 from learning.registry import info
-from learning.train import build_parser, config_from_args, main, prepare, steps_per_epoch, train
+from learning.train import build_parser, config_from_args, main, prepare, train
+from learning.training import loop
+from learning.training.budget import cap_labeled_epochs, steps_per_epoch
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +72,7 @@ def test_every_config_field_has_a_flag_with_its_docstring_that_sets_it():
         (["--model", "gp"], "invalid choice"),
         (["--labeled", "0"], "labeled must lie in (0, 1]"),
         (["--labeled", "1.5"], "labeled must lie in (0, 1]"),
-        (["--epochs", "0"], "epochs must be at least 1"),
+        (["--epochs", "0"], "epochs must be a positive integer, got 0"),
         (["--seed", "-1"], "seed must be a non-negative integer"),
     ],
 )
@@ -175,7 +177,7 @@ def test_resume_reaches_the_state_of_an_uninterrupted_run(
     straight = train(config(store, tmp_path / "straight", model=model), progress=False)
     resumed = tmp_path / "resumed"
     saves = []
-    save = learning.train.save_torch
+    save = loop.save_torch
 
     def killing_save(value, path):
         save(value, path)
@@ -183,10 +185,10 @@ def test_resume_reaches_the_state_of_an_uninterrupted_run(
         if saves.count("last.pt") == kill_after:
             raise Killed
 
-    monkeypatch.setattr(learning.train, "save_torch", killing_save)
+    monkeypatch.setattr(loop, "save_torch", killing_save)
     with pytest.raises(Killed):
         train(config(store, resumed, model=model), progress=False)
-    monkeypatch.setattr(learning.train, "save_torch", save)
+    monkeypatch.setattr(loop, "save_torch", save)
     assert checkpoint(resumed)["epoch"] == kill_after and not (resumed / "summary.json").exists()
     train(config(store, resumed, model=model), resume=True, progress=False)
     a, b = checkpoint(straight), checkpoint(resumed)
@@ -323,7 +325,7 @@ def test_ns_samples_repeat_its_mean(store, tmp_path):
 
 
 def test_the_labeled_step_cap_cuts_the_epochs_of_the_labeled_doors_phase():
-    cap = learning.train.cap_labeled_epochs
+    cap = cap_labeled_epochs
     # 100 labeled doors in batches of 32: 4 steps an epoch, so 10 steps allow 2 epochs.
     oracle = TrainConfig(model="oracle", epochs=50, labeled_steps=10)
     assert cap(oracle, 100).epochs == 2
