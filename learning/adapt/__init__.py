@@ -41,18 +41,16 @@ from doors.lazy import lazy_getattr
 if TYPE_CHECKING:  # for type checkers and editors; at run time see __getattr__ below
     from learning.adapt.config import DEFAULTS, RESIDUALS, AdaptConfig
     from learning.adapt.loop import (
-        DOOR_FIELDS,
         Doors,
         Episodes,
         Sampler,
         Simulator,
-        adapt_run,
         choose,
         deploy,
-        door_table,
         next_action,
         run_episodes,
     )
+    from learning.adapt.record import DOOR_FIELDS, adapt_run, door_table
     from learning.adapt.store import (
         adapt_run_dir,
         doors_preset,
@@ -90,15 +88,15 @@ _LAZY = {
     "RESIDUALS": "learning.adapt.config",
     "STRATEGIES": "learning.strategies",
     "AdaptConfig": "learning.adapt.config",
-    "DOOR_FIELDS": "learning.adapt.loop",
+    "DOOR_FIELDS": "learning.adapt.record",
     "Doors": "learning.adapt.loop",
     "Episodes": "learning.adapt.loop",
     "Sampler": "learning.adapt.loop",
     "Simulator": "learning.adapt.loop",
-    "adapt_run": "learning.adapt.loop",
+    "adapt_run": "learning.adapt.record",
     "choose": "learning.adapt.loop",
     "deploy": "learning.adapt.loop",
-    "door_table": "learning.adapt.loop",
+    "door_table": "learning.adapt.record",
     "next_action": "learning.adapt.loop",
     "run_episodes": "learning.adapt.loop",
     "adapt_run_dir": "learning.adapt.store",

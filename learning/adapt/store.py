@@ -2,7 +2,7 @@
 
 :func:`adapt_run_dir` is what ``python -m learning.adapt`` does: open the run on the store's
 test split (:func:`learning.driver.open_run`), meet the test doors in the simulator
-(:func:`learning.adapt.loop.adapt_run`), and write ``adapt.json``, ``adapt.png`` and
+(:func:`learning.adapt.record.adapt_run`), and write ``adapt.json``, ``adapt.png`` and
 ``adapt.md``, each atomically (``doors.atomic``).
 """
 
@@ -24,8 +24,9 @@ from doors.cli import needs_extra
 from doors.data.store import GenerateConfig, open_store, read_config
 from doors.engine import Engine
 from learning.adapt.config import DEFAULTS, AdaptConfig
-from learning.adapt.loop import Doors, Simulator, adapt_run
+from learning.adapt.loop import Doors, Simulator
 from learning.adapt.optima import EXECUTED, SCREENED, engine_optima
+from learning.adapt.record import adapt_run
 from learning.driver import open_run
 from learning.errors import EvaluationError
 from learning.held_out import n_test_doors, read_doors
