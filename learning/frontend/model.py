@@ -37,9 +37,8 @@ IMAGE_SIZE = 64
 GRID = 32
 """The side of the heatmaps (one cell is 2 x 2 image pixels)."""
 CHANNELS = 32
-"""The keypoint net's default width (feature channels). 16 read the fixed look to about a pixel;
-the varied look underfits at 16 (a training L1 of 6.7 px after 8 epochs against 2.2 on the fixed
-look, docs/results/renderers_varied/tries/)."""
+"""The keypoint net's default width (feature channels): the varied look underfits at 16, which
+read the fixed look well (the measurements: docs/results/renderers_varied/README.md)."""
 HIDDEN = 128
 """The geometry head's default width (its MLPs' hidden units)."""
 DILATED_LAYERS = 4
