@@ -14,20 +14,14 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
+import _rendered
 import pytest
 
 
 @pytest.fixture(scope="session")
 def rendered_config():
-    """The configuration of :func:`rendered_store`: 5 training doors in blocks of 2 (the last
-    one short), 2 test doors, 2 images of 32 x 32 pixels, 3 actions and 4 candidates per door.
-    (The doors modules are imported here, not when this file is: a session that needs no
-    store does not pay for them.)"""
-    from doors.data.store import GenerateConfig
-
-    return GenerateConfig(
-        n=5, n_test=2, images=2, actions=3, candidates=4, resolution=32, block_size=2, seed=7
-    )
+    """The configuration of :func:`rendered_store` (``tests/_rendered.py``)."""
+    return _rendered.rendered_config()
 
 
 @pytest.fixture(scope="session")
@@ -43,39 +37,24 @@ def rendered_store(rendered_config, tmp_path_factory: pytest.TempPathFactory) ->
 
 @pytest.fixture(scope="session")
 def rendered_store_64(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A whole rendered store at the geometry front-end's 64 px: 12 training doors in blocks
-    of 4, 3 test doors, 3 images, 4 actions and 5 candidates per door; tests only read it."""
+    """A whole rendered store at the geometry front-end's 64 px (``tests/_rendered.py``'s
+    ``rendered_config_64``); tests only read it."""
     from doors.data.generation import generate
-    from doors.data.store import GenerateConfig
 
-    config = GenerateConfig(
-        n=12, n_test=3, images=3, actions=4, candidates=5, resolution=64, block_size=4, seed=11
-    )
     path = tmp_path_factory.mktemp("rendered64") / "doors"
-    generate(path, config, workers=1, progress=False)
+    generate(path, _rendered.rendered_config_64(), workers=1, progress=False)
     return path
 
 
 @pytest.fixture(scope="session")
 def trained_frontend(rendered_store_64, tmp_path_factory: pytest.TempPathFactory):
-    """``(config, directory)`` of a geometry front-end, 8 channels wide, trained briefly on
-    ``rendered_store_64`` (2 keypoint epochs, 3 head epochs); tests only read it."""
-    from learning.frontend.train import FrontEndConfig, train_frontend
+    """``(config, directory)`` of the front-end of ``tests/_rendered.py``'s
+    ``frontend_config`` on ``rendered_store_64``; tests only read it."""
+    from learning.frontend.train import train_frontend
 
-    out = tmp_path_factory.mktemp("frontend") / "fe"
-    # One thread, set by the run itself: a test that trains it again (the resume test) gets the
-    # same arithmetic whatever thread count the tests before it left behind.
-    cfg = FrontEndConfig(
-        data=str(rendered_store_64),
-        out=str(out),
-        channels=8,  # narrower than the default: the models read the width off the weights
-        keypoint_epochs=2,
-        head_epochs=3,
-        batch_views=8,
-        threads=1,
-    )
+    cfg = _rendered.frontend_config(rendered_store_64, tmp_path_factory.mktemp("frontend") / "fe")
     train_frontend(cfg, progress=False)
-    return cfg, out
+    return cfg, Path(cfg.out)
 
 
 @pytest.fixture

@@ -1,75 +1,101 @@
-"""Each grid model's first losses, pinned: a silent change in training fails here.
+"""Every registered model's first losses and the geometry front-end's first epochs, pinned: a
+silent change in training fails here.
 
-Three epochs of each model (batch 2, one thread) on the session's rendered store; every epoch's
-mean loss must match ``trajectories.json`` to a relative ``RTOL``. How the tolerance was chosen
-(docs/conventions.md, "Pinned trajectories"): lowering the CPU kernels torch, oneDNN and MKL
-may use to SSE4 (``ATEN_CPU_CAPABILITY=default ONEDNN_MAX_CPU_ISA=SSE41
-MKL_ENABLE_INSTRUCTIONS=SSE4_2``, a stand-in for another x86 machine) or using two threads
-moves these losses by at most 2e-7; another random stream (the epochs' generators shifted)
-moves them by 2.5e-2 or more, a 1 % change of ``free_nats`` or of the KL annealing fraction by
-3e-4 to 8e-3, a 0.1 % change of the learning rate by 1.2e-5 to 1.1e-3. The pinned values also
-record the store's image digest: another renderer output changes what training sees, and the
-test says so rather than reporting a changed loss.
+Each model trains 3 epochs (batch 2, one thread) on the session's rendered store, the ``-geo``
+models on its 64 px store with the session's front-end (tests/learning/trajectories.py); every
+epoch's values must match ``trajectories.json`` to a relative ``RTOL``, which must lie between
+what moves them on another machine and what a real change of training moves them by, as
+``trajectory_tolerance.json`` measured (docs/conventions.md, "Pinned trajectories"). The pinned
+values also record the stores' image digests: another renderer output changes what training
+sees, and the test says so rather than reporting a changed loss.
 
-To re-pin after an intended change: ``python -m tests.learning.test_trajectories STORE``
-prints the JSON for a store made as ``rendered_config`` makes it.
+To re-pin after an intended change: ``python -m tests.learning.trajectories pin``; to measure the
+tolerance again: ``python -m tests.learning.trajectories tolerance``.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
-import sys
-import tempfile
-from pathlib import Path
 
 import numpy as np
 import pytest
+from trajectories import (
+    FRONTEND,
+    PINNED,
+    TOLERANCE,
+    frontend_losses,
+    images_digest,
+    model_losses,
+    models,
+    reads_frontend,
+)
 
-from doors.data.store import open_store
-from learning.config import TrainConfig
-from learning.train import train
-
-PINNED = Path(__file__).with_name("trajectories.json")
-RTOL = 1e-5
-MODELS = ("ssnp", "np", "ns", "oracle", "probe")
-
-
-def images_digest(store: Path) -> str:
-    """SHA-256 of the store's training images."""
-    images = np.asarray(open_store(store)["train/images"][:])
-    return hashlib.sha256(images.tobytes()).hexdigest()
-
-
-def epoch_losses(store: Path, model: str) -> list[float]:
-    """The mean loss of each epoch of every phase of a short one-thread run of ``model``."""
-    with tempfile.TemporaryDirectory() as out:
-        cfg = TrainConfig(model=model, data=str(store), labeled=0.6, out=out, epochs=3,
-                          finetune_epochs=2, batch_size=2, threads=1, device="cpu")  # fmt: skip
-        run = train(cfg, progress=False)
-        lines = (run / "metrics.jsonl").read_text().splitlines()
-        return [json.loads(line)["loss"] for line in lines]
+RTOL = {FRONTEND: 2e-5}
+"""Each trajectory's relative tolerance, :data:`DEFAULT_RTOL` but where named: the front-end's
+convolutions move by 7e-6 on another machine's kernels (``trajectory_tolerance.json``)."""
+DEFAULT_RTOL = 1e-5
+UNDETECTED = {(FRONTEND, "visibility_weight 1 %"), (FRONTEND, "min_lr_fraction 1 %")}
+"""The measured changes a trajectory's tolerance lets through: a 1 % change of the front-end's
+visibility weight (0.1 x a cross-entropy of about 0.6, beside an L1 of about 24 px) or of the
+learning rate its cosine ends at moves its 7 values by 9e-6 and 1.2e-5 over 5 short epochs, as
+little as another machine's kernels move them (7e-6); a 0.1 % change of its learning rate
+(5e-5) and another seed (0.1) it catches."""
 
 
-@pytest.mark.parametrize("model", MODELS)
-def test_first_losses_are_the_pinned_ones(model, rendered_store):
-    pinned = json.loads(PINNED.read_text())
-    assert images_digest(rendered_store) == pinned["images_sha256"], (
-        "the fixture store's images changed (renderer or generator): the losses below would "
-        "not be comparable; re-pin if that was intended"
-    )
-    losses = epoch_losses(rendered_store, model)
-    expected = pinned["losses"][model]
-    assert len(losses) == len(expected)
-    # relative to the loss, or to 1e-3 for a loss near zero
+def rtol(name: str) -> float:
+    return RTOL.get(name, DEFAULT_RTOL)
+
+
+STALE = "the fixture store's images changed (renderer or generator): the losses below would not "
+STALE += "be comparable; re-pin if that was intended"
+
+
+def close(values: list[float], expected: list[float], tolerance: float) -> bool:
+    """Relative to the value, or to 1e-3 for a value near zero."""
     scale = np.maximum(np.abs(expected), 1e-3)
-    assert np.all(np.abs(np.array(losses) - expected) <= RTOL * scale), (losses, expected)
+    return len(values) == len(expected) and bool(
+        np.all(np.abs(np.array(values) - expected) <= tolerance * scale)
+    )
 
 
-if __name__ == "__main__":
-    store = Path(sys.argv[1])
-    record = {
-        "images_sha256": images_digest(store),
-        "losses": {model: epoch_losses(store, model) for model in MODELS},
+@pytest.mark.parametrize("model", models())
+def test_first_losses_are_the_pinned_ones(model, rendered_store, rendered_store_64, request):
+    pinned = json.loads(PINNED.read_text())
+    if reads_frontend(model):
+        assert images_digest(rendered_store_64) == pinned["images_sha256_64"], STALE
+        _, frontend = request.getfixturevalue("trained_frontend")
+        losses = model_losses(rendered_store_64, model, frontend)
+    else:
+        assert images_digest(rendered_store) == pinned["images_sha256"], STALE
+        losses = model_losses(rendered_store, model)
+    assert close(losses, pinned["losses"][model], rtol(model)), (losses, pinned["losses"][model])
+
+
+def test_the_front_ends_first_epochs_are_the_pinned_ones(trained_frontend, rendered_store_64):
+    pinned = json.loads(PINNED.read_text())
+    assert images_digest(rendered_store_64) == pinned["images_sha256_64"], STALE
+    values = frontend_losses(trained_frontend[1])
+    expected = pinned["losses"][FRONTEND]
+    assert close(values, expected, rtol(FRONTEND)), (values, expected)
+
+
+def test_every_model_is_pinned_and_its_tolerance_measured():
+    names = {FRONTEND, *models()}
+    measured = json.loads(TOLERANCE.read_text())
+    assert set(json.loads(PINNED.read_text())["losses"]) == names
+    assert set(measured["benign"]) == names == set(measured["meaningful"])
+
+
+def test_each_tolerance_lies_between_what_moves_its_trajectory():
+    """Above its move on another machine's kernels and threads, below each real change's move
+    (those the change reaches; :data:`UNDETECTED` named)."""
+    measured = json.loads(TOLERANCE.read_text())
+    for name, benign in measured["benign"].items():
+        assert benign < rtol(name), name
+    missed = {
+        (name, change)
+        for name, moves in measured["meaningful"].items()
+        for change, move in moves.items()
+        if 0 < move <= rtol(name)
     }
-    print(json.dumps(record, indent=1))
+    assert missed == UNDETECTED
