@@ -4,32 +4,29 @@ changed digit anywhere in its prose fails.
 The numbers are read off the prose (code blocks, inline code, link targets and dates aside).
 Each must lie inside a quote of :func:`quotes`: a phrase rendered from a committed result file
 (docs/results/...), from the code's defaults, or from the package's metadata, and found in the
-README as rendered; or inside a sentence that says it is exploratory and names its command.
+README as rendered; or inside a sentence that says it is exploratory and names its command
+(tests/_doc_numbers.py's rules).
 :data:`FACTS` are the few phrases whose numbers are facts of the text itself (an interval's
 ends, a version range), listed so that nothing else passes unchecked.
 """
 
 from __future__ import annotations
 
-import glob
 import json
 import math
 import re
-from pathlib import Path
 from statistics import mean
 
 import pytest
 import tomllib
+from _doc_numbers import RESULTS, ROOT, and_list, load, paths, span, unchecked
 from test_committed_results import curve, deployed, readme_quotes, record
 
 import doors
 from doors.data.store import GenerateConfig
 from planning.regret import OPENED_REGRET, TRY_CAP
 
-ROOT = Path(__file__).resolve().parents[2]
-RESULTS = ROOT / "docs" / "results"
 README = ROOT / "README.md"
-NUMBER = re.compile(r"(?<![\w.\-])\d+(?:[.,]\d+)*(?!\w)")
 FACTS = (
     "in (0, π] (lower is 0, closed)",
     "RGB in [0, 1]",
@@ -43,29 +40,6 @@ FACTS = (
 )
 """Phrases whose numbers are the text's own (an interval, a version range, a DoF count) or a
 behaviour another test holds."""
-
-
-def prose(text: str) -> str:
-    """The text with what is not prose blanked (code, link targets, addresses, dates), its
-    whitespace collapsed: a quote may wrap."""
-    for pattern in (r"```.*?```", r"`[^`]*`", r"\]\([^)]*\)", r"https?://\S+", r"\d{4}-\d\d-\d\d"):
-        text = re.sub(pattern, lambda m: " " * len(m.group()), text, flags=re.S)
-    return " ".join(text.split())
-
-
-def load(path: str) -> dict:
-    return json.loads((RESULTS / path).read_text())
-
-
-def span(values: list[float], digits: int) -> str:
-    """``0.24–0.31``: the least and the greatest of ``values`` at ``digits`` decimals."""
-    return f"{min(values):.{digits}f}–{max(values):.{digits}f}"
-
-
-def and_list(items: list) -> str:
-    """``1, 3 and 5``."""
-    words = [str(item) for item in items]
-    return ", ".join(words[:-1]) + f" and {words[-1]}" if len(words) > 1 else words[0]
 
 
 def settings_quotes() -> list[str]:
@@ -137,9 +111,9 @@ def record_quotes() -> list[str]:
     x10 = {k: [curve(s, m, k)["mean"] for m in ("ssnp", "np")] for k in (0.1, 0.25, 0.5)}
     below = [f"{100 * k:g}" for k, (a, b) in x10.items() if all(map(float.__lt__, a, b))]
     level = [f"{100 * k:g}" for k in x10 if f"{100 * k:g}" not in below]
-    deployment = _paths("deployment/ssnp_k0.1_s*_m10/adapt.json")
+    deployment = paths("deployment/ssnp_k0.1_s*_m10/adapt.json")
     (candidates,) = {
-        load(p)["n_candidates"] for p in _paths("deployment/candidates_1000/*/adapt.json")
+        load(p)["n_candidates"] for p in paths("deployment/candidates_1000/*/adapt.json")
     }
     five = load("seeds_5/summary.json")["claims"]
     return readme_quotes(s) + [
@@ -171,19 +145,19 @@ def record_quotes() -> list[str]:
 
 def geo_quotes() -> list[str]:
     """The geometry front-end's and the -geo models' numbers (docs/results/geo/)."""
-    reads = [load(p)["test_error"]["handle_offset"] for p in _paths("geo/frontend_s*/report.json")]
+    reads = [load(p)["test_error"]["handle_offset"] for p in paths("geo/frontend_s*/report.json")]
     probe = [
-        load(p)["param_error"]["handle_offset"] for p in _paths("runs/probe_k0.1_s*/metrics.json")
+        load(p)["param_error"]["handle_offset"] for p in paths("runs/probe_k0.1_s*/metrics.json")
     ]
     geo = [
-        mean(load(p)["regret"][0] for p in _paths(f"geo/runs/ssnp-geo_k{k:g}_s*/metrics.json"))
+        mean(load(p)["regret"][0] for p in paths(f"geo/runs/ssnp-geo_k{k:g}_s*/metrics.json"))
         for k in (0.1, 0.25, 0.5)
     ]
     before = load("geo/c962afa_curves.json")["curves"]
     ssnp = [c["mean"][0] for c in before if c["model"] == "ssnp"]
     (oracle,) = [c["mean"][0] for c in before if (c["model"], c["labeled"]) == ("oracle", 0.1)]
     tries = [load(p)["strategies"]["ucb"]["interactions_median"]
-             for p in _paths("geo/adapt/ssnp-geo_k0.1_s*/adapt.json")]  # fmt: skip
+             for p in paths("geo/adapt/ssnp-geo_k0.1_s*/adapt.json")]  # fmt: skip
     return [
         f"reads the handle offset to {span(reads, 2)} of its spread (the record's probe:"
         f" {mean(probe):.2f})",
@@ -212,7 +186,7 @@ def varied_quotes() -> list[str]:
 def mechanism_quotes() -> list[str]:
     """The mechanism set's numbers (docs/results/mechanisms/)."""
     config = load("mechanisms/runs/ssnp_k0.1_s0_m10/config.json")
-    seeds = len(_paths("mechanisms/runs/ssnp_k0.1_s*_m10/config.json"))
+    seeds = len(paths("mechanisms/runs/ssnp_k0.1_s*_m10/config.json"))
     cost = load("mechanisms/cost/mechanisms.json")
     return [
         f"{100 * config['labeled']:g} % labeled, {seeds} seeds; its numbers in",
@@ -232,34 +206,6 @@ def quotes() -> list[str]:
         f"(about {env:,.0f} tries per CPU-second)",
         *FACTS,
     ]
-
-
-def _paths(pattern: str) -> list[str]:
-    found = sorted(str(Path(p).relative_to(RESULTS)) for p in glob.glob(str(RESULTS / pattern)))
-    assert found, pattern
-    return found
-
-
-def unchecked(text: str, phrases: list[str]) -> tuple[list[str], list[str]]:
-    """The phrases the text lacks, and the numbers of its prose that no phrase holds."""
-    body = prose(text)
-    covered = [False] * len(body)
-    missing = []
-    for phrase in phrases:
-        quote = " ".join(prose(phrase).split()) or phrase
-        starts = [m.start() for m in re.finditer(re.escape(quote), body)]
-        if not starts:
-            missing.append(phrase)
-        for start in starts:
-            covered[start : start + len(quote)] = [True] * len(quote)
-    for sentence in re.finditer(r"[^.]*exploratory[^.]*\.", body):
-        covered[sentence.start() : sentence.end()] = [True] * (sentence.end() - sentence.start())
-    loose = [
-        f"{body[max(0, m.start() - 30) : m.end() + 10]!r}"
-        for m in NUMBER.finditer(body)
-        if not all(covered[m.start() : m.end()])
-    ]
-    return missing, loose
 
 
 def test_every_number_of_the_readme_is_rendered_from_its_file():

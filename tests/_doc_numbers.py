@@ -1,0 +1,83 @@
+"""What the documents' number tests share (tests/learning/test_readme_numbers.py and the tests
+of each document that quotes results): the numbers of a document's prose, and which of them the
+phrases rendered from files hold.
+
+A document's test renders the phrases it states from the files they come from (a result set's
+JSON, the code's defaults) and calls :func:`unchecked`: every phrase must be in the document
+as rendered, and every number of the document's prose must lie inside one of them, or inside a
+sentence that says it is exploratory and names its command (an inline ``python -m ...`` or
+``make ...``). Code blocks, inline code, link targets, addresses and dates are not prose.
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import re
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "docs" / "results"
+NUMBER = re.compile(r"(?<![\w.\-])\d+(?:[.,]\d+)*(?!\w)")
+COMMAND = "COMMAND"
+"""What an inline command (``python -m ...``, ``make ...``) reads as in :func:`prose`."""
+_COMMANDS = re.compile(r"`(?:\.venv/bin/)?(?:python -m |python |make |git )[^`]*`")
+
+
+def prose(text: str) -> str:
+    """The text with what is not prose blanked (an inline command becomes :data:`COMMAND`),
+    its whitespace collapsed: a quote may wrap."""
+    text = _COMMANDS.sub(lambda m: COMMAND.ljust(len(m.group())), text)
+    for pattern in (r"```.*?```", r"`[^`]*`", r"\]\([^)]*\)", r"https?://\S+", r"\d{4}-\d\d-\d\d"):
+        text = re.sub(pattern, lambda m: " " * len(m.group()), text, flags=re.S)
+    return " ".join(text.split())
+
+
+def load(path: str) -> Any:
+    """A committed result file under docs/results/, parsed."""
+    return json.loads((RESULTS / path).read_text())
+
+
+def paths(pattern: str) -> list[str]:
+    """The files under docs/results/ that ``pattern`` matches (at least one), relative to it."""
+    found = sorted(str(Path(p).relative_to(RESULTS)) for p in glob.glob(str(RESULTS / pattern)))
+    assert found, pattern
+    return found
+
+
+def span(values: Iterable[float], digits: int) -> str:
+    """``0.24–0.31``: the least and the greatest of ``values`` at ``digits`` decimals."""
+    values = list(values)
+    return f"{min(values):.{digits}f}–{max(values):.{digits}f}"
+
+
+def and_list(items: Iterable[Any]) -> str:
+    """``1, 3 and 5``."""
+    words = [str(item) for item in items]
+    return ", ".join(words[:-1]) + f" and {words[-1]}" if len(words) > 1 else words[0]
+
+
+def unchecked(text: str, phrases: Iterable[str]) -> tuple[list[str], list[str]]:
+    """The phrases the text lacks, and the numbers of its prose that no phrase holds (each with
+    the text around it)."""
+    body = prose(text)
+    covered = [False] * len(body)
+    missing = []
+    for phrase in phrases:
+        quote = prose(phrase)
+        starts = [m.start() for m in re.finditer(re.escape(quote), body)] if quote else []
+        if not starts:
+            missing.append(phrase)
+        for start in starts:
+            covered[start : start + len(quote)] = [True] * len(quote)
+    for sentence in re.finditer(r"(?:^|(?<=\. ))[^ ].*?(?:\.(?= )|$)", body):
+        if "exploratory" in sentence.group() and COMMAND in sentence.group():
+            covered[sentence.start() : sentence.end()] = [True] * len(sentence.group())
+    loose = [
+        repr(body[max(0, m.start() - 30) : m.end() + 10])
+        for m in NUMBER.finditer(body)
+        if not all(covered[m.start() : m.end()])
+    ]
+    return missing, loose

@@ -1,0 +1,35 @@
+"""tests/_doc_numbers.py: which numbers of a document's prose its phrases hold."""
+
+from __future__ import annotations
+
+from _doc_numbers import and_list, prose, span, unchecked
+
+
+def test_code_links_and_dates_are_not_prose():
+    text = "Run `--n 8000` on 2026-12-24, see [a](docs/3.md).\n```\nmake 5\n```"
+    assert unchecked(text, []) == ([], [])
+
+
+def test_a_number_outside_every_phrase_is_loose_and_a_missing_phrase_is_named():
+    missing, loose = unchecked("regret 0.071 at 10 % labeled", ["regret 0.071"])
+    assert missing == [] and len(loose) == 1 and "10" in loose[0]
+    assert unchecked("regret 0.051", ["regret 0.071"])[0] == ["regret 0.071"]
+
+
+def test_a_phrase_may_wrap():
+    assert unchecked("regret\n0.071 /\n0.067", ["regret 0.071 / 0.067"]) == ([], [])
+
+
+def test_an_exploratory_sentence_holds_its_numbers_only_with_its_command():
+    held = "It took 3 min 21 s (exploratory: `make demo`). Then 4 more."
+    assert unchecked(held, ["Then 4 more."]) == ([], [])
+    bare = "It took 3 min 21 s (exploratory). Then 4 more."
+    assert len(unchecked(bare, ["Then 4 more."])[1]) == 2  # 3 and 21
+    decimals = "An exploratory 0.5 and 0.25 from `python -m bench.x`. Then 0.3 more."
+    assert len(unchecked(decimals, [])[1]) == 1  # a decimal point ends no sentence
+
+
+def test_the_renderings():
+    assert span([0.312, 0.243, 0.241], 2) == "0.24–0.31"
+    assert and_list([1, 3, 5]) == "1, 3 and 5" and and_list([4]) == "4"
+    assert prose("a  `python -m x`\n b") == "a COMMAND b"
