@@ -38,20 +38,60 @@ demo: setup
 	$(PY) -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo --resume
 	$(PY) -m learning.experiments --demo --jobs $(JOBS)
 
-# The paper's grid, the deployment and the report into reports/paper: 65 min on the 2-core
-# CPU on 2026-12-24, the store generated from nothing (docs/results/README.md). Each step's
-# start, end, seconds and exit status are appended to REPRODUCE_LOG, the record's timing log.
-REPRODUCE_LOG ?= reports/paper/reproduce_times.log
+# Every published set from a fresh checkout (docs/results/README.md lists them): the paper's grid,
+# then the perception set, the mechanism set and the engines' deployments, each a target below
+# that `make reproduce` calls in turn (each resumes where a killed one stopped). Each step's
+# start, end, seconds and exit status are appended to REPRODUCE_LOG, the record's timing log;
+# its first line names the CPU. The paper's grid took 65 min on the 2-core CPU on 2026-12-24
+# (docs/results/README.md); `make reproduce` whole has not been timed yet.
+# N, N_TEST, N_MIXED_TEST, DATA and OUT size and place it (a smoke run: N=40 N_TEST=6).
+N ?= 8000
+N_TEST ?= 200
+N_MIXED_TEST ?= 400
+DATA ?= data
+OUT ?= reports
+REPRODUCE_LOG ?= $(OUT)/paper/reproduce_times.log
 timed = start=$$(date -u +%FT%TZ); t0=$$(date +%s); $(1); \
 	status=$$?; echo "$$start $$(date -u +%FT%TZ) $$(( $$(date +%s) - t0 )) s status $$status: $(1)" \
 	>> $(REPRODUCE_LOG); exit $$status
+GEO_RUN = $(OUT)/perception/runs/ssnp-geo_k0.1_s0_m10
+MIXED_GEO_RUN = $(OUT)/mechanisms/runs/ssnp-geo_k0.1_s0_m10
+# an adaptive deployment into $(2) unless it is complete there: $(call deploy,RUN,DIR,FLAGS)
+deploy = test -f $(2)/adapt.json || $(PY) -m learning.adapt --run $(1) --out $(2) $(3)
 
-reproduce:
+.PHONY: reproduce-paper reproduce-perception reproduce-mechanisms reproduce-engines
+
+reproduce: reproduce-paper reproduce-perception reproduce-mechanisms reproduce-engines
+
+reproduce-paper:
 	@mkdir -p $(dir $(REPRODUCE_LOG))
-	@echo "$$(date -u +%FT%TZ) make reproduce on $$(nproc) CPUs, JOBS=$(JOBS), commit $$(git rev-parse --short HEAD 2>/dev/null)" >> $(REPRODUCE_LOG)
+	@echo "$$(date -u +%FT%TZ) make reproduce on $$(nproc) CPUs ($$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $$(grep -o -m1 avx512f /proc/cpuinfo || echo no avx512f)), JOBS=$(JOBS), commit $$(git rev-parse --short HEAD 2>/dev/null)" >> $(REPRODUCE_LOG)
 	$(call timed,$(MAKE) --no-print-directory setup)
-	$(call timed,$(PY) -m doors.generate --n 8000 --n-test 200 --out data/doors --resume)
-	$(call timed,$(PY) -m learning.experiments --data data/doors --out reports/paper --jobs $(JOBS))
+	$(call timed,$(PY) -m doors.generate --n $(N) --n-test $(N_TEST) --out $(DATA)/doors --resume)
+	$(call timed,$(PY) -m learning.experiments --data $(DATA)/doors --out $(OUT)/paper --jobs $(JOBS))
+
+# The front-end of each seed and the models built on it, at every fraction (docs/results/geo/).
+reproduce-perception: setup
+	$(call timed,$(PY) -m doors.generate --n $(N) --n-test $(N_TEST) --out $(DATA)/doors --resume)
+	$(call timed,$(PY) -m learning.experiments --data $(DATA)/doors --out $(OUT)/perception --models ssnp-geo ns-geo probe-geo --images-per-door 10 --adapt-models ssnp-geo --jobs $(JOBS))
+
+# Doors and sliders in one store, half each (docs/results/mechanisms/), beside the doors-only sets.
+reproduce-mechanisms: setup
+	$(call timed,$(PY) -m doors.generate --n $(N) --n-test $(N_MIXED_TEST) --mechanisms door slider --out $(DATA)/mixed --resume)
+	$(call timed,$(PY) -m learning.experiments --data $(DATA)/mixed --out $(OUT)/mechanisms --models ssnp np ns oracle probe ssnp-geo --fractions 0.1 --images-per-door 10 --adapt-models ssnp np ssnp-geo --jobs $(JOBS))
+	$(call timed,$(call deploy,$(MIXED_GEO_RUN),$(OUT)/mechanisms/adapt_pybullet/ssnp-geo_k0.1_s0_m10,--data $(DATA)/mixed --executor pybullet --strategy ucb))
+	$(call timed,$(PY) -m bench.mechanisms --runs $(OUT)/mechanisms/runs --record $(OUT)/paper/runs $(OUT)/perception/runs --adapt $(foreach m,ssnp np ssnp-geo,$(OUT)/mechanisms/adapt/$(m)_k0.1_s0_m10/adapt.json) $(OUT)/mechanisms/adapt_pybullet/ssnp-geo_k0.1_s0_m10/adapt.json --out $(OUT)/mechanisms)
+
+# The deployments with a physics engine executing the tries, or shown MuJoCo's renders
+# (docs/results/engines/), on the runs of the paper's grid and of the perception set.
+reproduce-engines: setup
+	$(call timed,$(call deploy,$(GEO_RUN),$(OUT)/engines/ssnp-geo_k0.1_s0_m10/pybullet,--data $(DATA)/doors --executor pybullet --strategy ucb random))
+	$(call timed,$(call deploy,$(GEO_RUN),$(OUT)/engines/ssnp-geo_k0.1_s0_m10/mujoco_50,--data $(DATA)/doors --executor mujoco --strategy ucb --max-doors 50))
+	$(call timed,$(call deploy,$(GEO_RUN),$(OUT)/engines/ssnp-geo_k0.1_s0_m10/pybullet_mujoco_renders,--data $(DATA)/doors --executor pybullet --renderer mujoco --strategy ucb))
+	$(call timed,$(call deploy,$(OUT)/paper/runs/ssnp_k0.1_s0_m10,$(OUT)/engines/ssnp_k0.1_s0_m10/pybullet,--data $(DATA)/doors --executor pybullet --strategy ucb))
+	$(call timed,$(call deploy,$(OUT)/paper/runs/ssnp_k0.1_s0_m10,$(OUT)/engines/ssnp_k0.1_s0_m10/mujoco_50,--data $(DATA)/doors --executor mujoco --strategy ucb --max-doors 50))
+	$(call timed,$(call deploy,$(OUT)/paper/runs/np_k0.1_s0_m10,$(OUT)/engines/np_k0.1_s0_m10/pybullet,--data $(DATA)/doors --executor pybullet --strategy ucb))
+	$(call timed,$(call deploy,$(OUT)/paper/runs/np_k0.1_s0_m10,$(OUT)/engines/np_k0.1_s0_m10/mujoco_50,--data $(DATA)/doors --executor mujoco --strategy ucb --max-doors 50))
 
 bench: setup
 	$(PY) -m bench
