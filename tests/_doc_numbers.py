@@ -14,9 +14,12 @@ from __future__ import annotations
 import glob
 import json
 import re
+import subprocess
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "results"
@@ -35,9 +38,27 @@ def prose(text: str) -> str:
     return " ".join(text.split())
 
 
+def bounded(text: str) -> str:
+    """The text with each table row and heading ending a sentence: an exploratory cell then
+    holds its own row, not the table and the paragraph before it (a document's test applies it
+    before :func:`unchecked` where its tables mix measured and exploratory rows)."""
+    return re.sub(r"(?m)^(\s*[|#].*\S)\s*$", r"\1.", text)
+
+
 def load(path: str) -> Any:
     """A committed result file under docs/results/, parsed."""
     return json.loads((RESULTS / path).read_text())
+
+
+def at_commit(commit: str, path: str) -> str:
+    """A file as ``commit`` holds it (the docs cite earlier records as ``c962afa:docs/...``);
+    the test is skipped, saying why, in a checkout without that commit (a shallow clone)."""
+    shown = subprocess.run(
+        ["git", "show", f"{commit}:{path}"], cwd=ROOT, capture_output=True, text=True
+    )
+    if shown.returncode != 0:
+        pytest.skip(f"needs {commit} in the checkout's history: {shown.stderr.strip()}")
+    return shown.stdout
 
 
 def paths(pattern: str) -> list[str]:

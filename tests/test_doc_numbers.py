@@ -33,3 +33,12 @@ def test_the_renderings():
     assert span([0.312, 0.243, 0.241], 2) == "0.24–0.31"
     assert and_list([1, 3, 5]) == "1, 3 and 5" and and_list([4]) == "4"
     assert prose("a  `python -m x`\n b") == "a COMMAND b"
+
+
+def test_a_file_of_a_commit_the_checkout_lacks_skips_saying_so():
+    import pytest
+    from _doc_numbers import at_commit
+
+    with pytest.raises(pytest.skip.Exception, match="needs 0000000 in the checkout's history"):
+        at_commit("0000000", "README.md")
+    assert at_commit("HEAD", "README.md").startswith("# SSNP doors")

@@ -1,0 +1,152 @@
+"""Every number docs/distributed.md states is rendered here from the file or the code it comes
+from: a changed digit anywhere in its prose fails (tests/_doc_numbers.py's rules).
+
+The store's sizes come from ``doors.data.store.GenerateConfig`` and the demo's dataset command,
+the grids from ``learning.experiments``' configurations (``PAPER``, ``DEMO``) and
+``plan_grid``, the replayed schedule from ``bench.grid_schedule`` over the committed runs
+(docs/results/runs/, adapt/), the reproduction's times from docs/results/reproduce_times.log,
+the peak memory from docs/benchmarks.json. The Ray-against-local measurements are exploratory
+sentences that name their commands.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from math import ceil
+
+import pytest
+import tomllib
+from _doc_numbers import RESULTS, ROOT, and_list, unchecked
+
+from bench.grid_schedule import Options, grid_order, grid_seconds, makespan
+from doors.data.store import GenerateConfig
+from learning.experiments import RunSpec, plan_grid
+from learning.experiments.config import DEMO, DEMO_GENERATE, PAPER
+
+DOC = ROOT / "docs" / "distributed.md"
+FACTS = (
+    "`--engine ray` is a one-line error (exit status 2)",  # doors.cli's errors (test_cli.py)
+    "refused at the start in one line (exit status 2)",
+    "(exit status 2), a grid run that still fails stops the grid (exit status 1)",
+    "with one line and exit status 130",  # 128 + SIGINT, doors.cli.run_cli
+)
+"""Phrases whose numbers are behaviours other tests hold (tests/doors/test_cli.py,
+tests/learning/test_ray_engine.py)."""
+UNSOURCED = (
+    # A third run of the warm comparison, against the table's; no command or file gives it.
+    "Started side by side and warm, interleaved over 5 repeats, Ray was 2.8 % faster than the"
+    " pool (8.85 against 9.10 s).",
+    # Ray's idle cost: measured by hand, no command named.
+    "Idle, Ray's own processes used under 1 CPU-second in 30 s.",
+)
+"""Phrases whose numbers no committed file or named command gives (reported, not checked)."""
+
+
+def megabytes(config: GenerateConfig, resolution: int) -> str:
+    """A block's RGB images [MB]: block_size doors × images × H × W × 3 bytes."""
+    return f"{config.block_size * config.images * resolution**2 * 3 / 1e6:.1f} MB"
+
+
+def grid_runs(grid) -> list[RunSpec]:
+    """The runs ``learning.experiments`` plans for ``grid`` (its cli's call)."""
+    stored = max(grid.images_per_door)
+    seeds = grid.ablation_seeds or grid.seeds[:1]
+    return plan_grid(
+        grid.main_models(), grid.fractions, grid.seeds, grid.images_per_door, stored, seeds
+    )
+
+
+def store_quotes() -> list[str]:
+    config = GenerateConfig()
+    demo = re.search(r"--resolution (\d+)", DEMO_GENERATE)
+    assert demo is not None
+    blocks = ceil(config.n / config.block_size) + ceil(config.n_test / config.block_size)
+    return [
+        f"{megabytes(config, config.resolution)} of images per {config.block_size} doors at"
+        f" {config.resolution} px, {megabytes(config, int(demo.group(1)))} at {demo.group(1)} px",
+        f"({megabytes(config, config.resolution)} of images) through its object store",
+        f"({blocks} of {config.block_size} doors for the default dataset",
+        f"the generator's {blocks} blocks",
+    ]
+
+
+def grid_quotes() -> list[str]:
+    demo = grid_runs(DEMO)
+    paper = grid_runs(PAPER)
+    main = max(PAPER.images_per_door)
+    ablation = sorted(set(PAPER.images_per_door) - {main})
+    (ablation_seed,) = PAPER.ablation_seeds or PAPER.seeds[:1]
+    runs = RESULTS / "runs"
+    seconds = grid_seconds(runs)
+    assert sorted(seconds) == sorted(spec.name for spec in paper)
+    durations = [seconds[name] for name in grid_order(list(seconds))]
+    adapts = sorted((RESULTS / "adapt").glob("*/adapt.json"))
+    adapt = sum(json.loads(p.read_text()).get("seconds", 0.0) for p in adapts)
+    rows = []
+    for cores in Options().cores:
+        grid = makespan(durations, cores)
+        rows.append(f"| {cores} | {grid / 60:.0f} min | {(grid + adapt) / 60:.0f} min |")
+    longest = max(seconds, key=seconds.get)
+    spec = RunSpec.from_name(longest)
+    floor = round(seconds[longest] / 60)
+    # "more cores change little": the first core count whose grid is within a minute of the floor
+    flat = min(c for c in Options().cores if round(makespan(durations, c) / 60) - floor <= 1)
+    log = (RESULTS / "reproduce_times.log").read_text()
+    cpus = re.search(r"make reproduce on (\d+) CPUs", log)
+    step = re.search(r" (\d+) s status 0: \S+ -m learning.experiments ", log)
+    assert cpus is not None and step is not None
+    stages = json.loads((ROOT / "docs" / "benchmarks.json").read_text())["stages"]
+    (rss,) = [
+        f["value"]
+        for f in stages["training"]["figures"]
+        if f["name"] == "training run peak RSS (SSNP)"
+    ]
+    return [
+        f"; {len(demo)} runs, 2 at a time",  # 2: the demo commands' --jobs 2
+        f"the adaptive deployment of {len(DEMO.deployed_models())} models on {DEMO.adapt_doors}"
+        " doors",
+        f"summed over the {len(demo)} runs",
+        f"long and few: {len(paper)} for `make reproduce` ({len(PAPER.main_models())} models ×"
+        f" {len(PAPER.fractions)} fractions × {len(PAPER.seeds)} seeds at {main} images, the SSNP"
+        f" also at {and_list(ablation)} images with seed {ablation_seed})",
+        f"on this {cpus.group(1)}-core CPU), add up to {sum(durations) / 3600:.2f} h",
+        f"the {len(adapts)} adaptive deployments after the grid",
+        *rows,
+        f"The {Options().cores[0]}-core row is to be held against the measured"
+        f" {int(step.group(1)) / 60:.0f} min",
+        f"the SSNP at {100 * spec.labeled:g} % labeled (about {floor} min): from about {flat}"
+        " cores on",
+        f"(peak memory about {rss / 1000:.1f} GB per run",
+    ]
+
+
+def phrases() -> list[str]:
+    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    (ray,) = pyproject["project"]["optional-dependencies"]["ray"]
+    assert f"Ray {ray.removeprefix('ray==')}" in DOC.read_text()  # the code block's pin
+    return [*store_quotes(), *grid_quotes(), *FACTS, *UNSOURCED]
+
+
+def test_every_number_of_distributed_md_is_rendered_from_its_file():
+    missing, loose = unchecked(DOC.read_text(), phrases())
+    assert not missing, (
+        f"docs/distributed.md does not state these as their files give them: {missing}"
+    )
+    assert not loose, f"docs/distributed.md states numbers no test renders: {loose}"
+
+
+MUTATIONS = [
+    ("| 8 | 21 min | 23 min |", "| 8 | 22 min | 23 min |"),  # a replayed result
+    ("add up to 2.41 h", "add up to 2.45 h"),
+    ("3.1 MB at 32 px", "3.1 MB at 48 px"),  # a setting
+    ("(82 of 100 doors", "(80 of 100 doors"),
+    ("## Starting a cluster", "## Starting a cluster of 3"),  # a number no phrase holds
+]
+
+
+@pytest.mark.parametrize(("before", "after"), MUTATIONS)
+def test_a_changed_number_of_distributed_md_fails(before, after):
+    text = DOC.read_text()
+    assert before in text
+    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])

@@ -1,0 +1,202 @@
+"""Every number docs/results/engines/README.md states is rendered here from the file or the code it
+comes from: a changed digit anywhere in its prose fails (tests/_doc_numbers.py's rules).
+
+The engines' rows are their folders' ``adapt.json``; the analytic executor's are
+docs/results/geo/adapt/'s, but those of the paper's SSNP and the NP, which the document takes from
+c962afa:docs/results/adapt/ (a git object, no committed file): :data:`UNSOURCED` lists them.
+"""
+
+from __future__ import annotations
+
+import math
+from statistics import median
+
+import pytest
+from _doc_numbers import RESULTS, load, paths, span, unchecked
+
+from doors.data.store import GenerateConfig
+from learning.adapt.config import DEFAULTS
+from learning.adapt.optima import EXECUTED, SCREENED
+
+README = RESULTS / "engines" / "README.md"
+FACTS = (
+    "(2026-12-21, issue 30)",  # the issue the set answers
+    "| regret at try 1 |",  # the column's definition: the first try's regret (regret[0])
+    # tests/learning/test_engine_optima_swept_by_worker_processes_are_the_same holds this
+    "(on 3 doors, the optima swept by 2 processes equal the in-process ones to the bit",
+)
+"""Phrases whose numbers are the text's own or a behaviour another test holds."""
+UNSOURCED = (
+    # The analytic executor's deployments of the paper's SSNP and the NP: the document takes
+    # them from c962afa:docs/results/adapt/{ssnp,np}_k0.1_s0_m10/adapt.json, a git object no
+    # committed file holds (docs/results/adapt/ is a later reproduction's: the SSNP's UCB
+    # median there is 4, its first regret 0.328). Checked against the git object by hand.
+    "| the paper's `ssnp`, UCB | analytic | 3 | 100 % | 0.395 |",
+    "| the NP, UCB | analytic | 4 | 100 % | |",
+    "| the paper's `ssnp`, UCB, first {n50} doors | analytic | 2 [2, 3.75] | 100 % | |",
+    "| the NP, UCB, first {n50} doors | analytic | 3 [2, 6] | 100 % | |",
+    "(median 4 → {np_pybullet}, 100 % → {np_pybullet_solved} solved) and to MuJoCo (3 →"
+    " {np_mujoco}, {np_mujoco_solved}) than the paper's SSNP does (3 → {ssnp_pybullet} with"
+    " PyBullet; 2 → {ssnp_mujoco} with MuJoCo, {ssnp_mujoco_solved} solved)",
+    # No file of the set records the machine (adapt.json writes no environment).
+    "on the 2-core CPU with one torch thread",
+)
+"""Phrases whose literal numbers no committed file or code gives (the numbers in braces are
+rendered from the files)."""
+
+
+def percent(fraction: float) -> str:
+    return f"{100 * fraction:.1f}".removesuffix(".0") + " %"
+
+
+def deployment(folder: str, strategy: str = "ucb") -> dict:
+    return load(f"{folder}/adapt.json")["strategies"][strategy]
+
+
+def tries(s: dict, quartiles: bool = True) -> str:
+    """``1 [1, 2.25]``: the median tries to open a door and, with ``quartiles``, its q25, q75."""
+    found = f"{s['interactions_median']:g}"
+    return found + (f" [{s['interactions_q25']:g}, {s['interactions_q75']:g}]" if quartiles else "")
+
+
+def row(label: str, executor: str, s: dict, quartiles: bool = True) -> str:
+    cells = [label, executor, tries(s, quartiles), percent(s["solved_fraction"])]
+    return "| " + " | ".join(cells) + f" | {s['regret'][0]:.3f} |"
+
+
+def phrases() -> list[str]:
+    files = {p.removesuffix("/adapt.json"): load(p) for p in paths("engines/*/*/adapt.json")}
+    assert all(not f["failed_doors"] for f in files.values())
+    (cap,) = {f["cap"] for f in files.values()}
+    (threshold,) = {f["threshold"] for f in files.values()}
+    (candidates,) = {f["n_candidates"] for f in files.values()}
+    (labeled,) = {f["labeled"] for f in files.values()}
+    (seed,) = {f["seed"] for f in files.values()}
+    (n50,) = {f["n_doors"] for name, f in files.items() if name.endswith("mujoco_50")}
+    (n,) = {f["n_doors"] for name, f in files.items() if not name.endswith("mujoco_50")}
+    assert (n, candidates, cap, threshold) == (
+        GenerateConfig().n_test,
+        DEFAULTS.candidates,
+        DEFAULTS.cap,
+        DEFAULTS.threshold,
+    )
+    (executed,) = {
+        int(f["optimum"]["executed"]) for f in files.values() if f["executor"] != "analytic"
+    }
+    assert executed == EXECUTED + 1
+    geo = "engines/ssnp-geo_k0.1_s0_m10"
+    rand = "engines/ssnp-geo_randomised_k0.1_s0_m10"
+    analytic = load("geo/adapt/ssnp-geo_k0.1_s0_m10/adapt.json")["strategies"]
+    first = analytic["ucb"]["interactions"][:n50]
+    solved_first = sum(analytic["ucb"]["solved"][:n50]) / n50
+    np_pb = deployment("engines/np_k0.1_s0_m10/pybullet")
+    np_mj = deployment("engines/np_k0.1_s0_m10/mujoco_50")
+    ssnp_pb = deployment("engines/ssnp_k0.1_s0_m10/pybullet")
+    ssnp_mj = deployment("engines/ssnp_k0.1_s0_m10/mujoco_50")
+    shown = deployment(f"{geo}/pybullet_mujoco_renders")
+    remedy = deployment(f"{rand}/pybullet_mujoco_renders")
+    random_pb = deployment(f"{geo}/pybullet", "random")
+    agreement = {r["engine"]: r for r in load("executors/agreement.json")["results"]}
+    spt = {engine: r["seconds_per_try"] for engine, r in agreement.items()}
+    fixed = load("renderers/renderers.json")
+    randomised = load("renderers_randomised/renderers.json")
+    offset = {
+        (look, images): figures[images]["geometry_error_spread"]["handle_offset"]
+        for look, figures in (("fixed", fixed), ("randomised", randomised))
+        for images in ("pyrender", "mujoco")
+    }
+    blind = list(fixed["mujoco"]["keypoint_median_px"].values())
+    seen = max(fixed["pyrender"]["keypoint_median_px"].values())
+    fixed_look = load("engines/ssnp-geo_randomised_k0.1_s0_m10/run/metrics_fixed_look.json")
+    before = load("geo/runs/ssnp-geo_k0.1_s0_m10/metrics.json")
+    fields = {
+        "n50": n50,
+        "np_pybullet": f"{np_pb['interactions_median']:g}",
+        "np_pybullet_solved": percent(np_pb["solved_fraction"]),
+        "np_mujoco": f"{np_mj['interactions_median']:g}",
+        "np_mujoco_solved": percent(np_mj["solved_fraction"]),
+        "ssnp_pybullet": f"{ssnp_pb['interactions_median']:g}",
+        "ssnp_mujoco": f"{ssnp_mj['interactions_median']:g}",
+        "ssnp_mujoco_solved": percent(ssnp_mj["solved_fraction"]),
+    }
+    return [
+        f"(behind the residual GP, {candidates} fresh candidates per step, {n} test doors of the"
+        " default store)",
+        f"best of a sweep run in that engine: {SCREENED} random actions scored by the analytic"
+        f" model, then the best {EXECUTED} of them",
+        f"at {100 * labeled:g} % labeled, seed {seed}:",
+        f"| ucb, first {n50} test doors |",
+        f"| median tries to regret < {threshold:g} [q25, q75] | solved within {cap} |",
+        row("`ssnp-geo`, UCB", "analytic", analytic["ucb"]),
+        row("`ssnp-geo`, UCB", "PyBullet", deployment(f"{geo}/pybullet")),
+        row("the paper's `ssnp`, UCB", "PyBullet", ssnp_pb),
+        row("the NP, UCB", "PyBullet", np_pb),
+        row("random search", "analytic", analytic["random"], quartiles=False),
+        row("random search", "PyBullet", random_pb),
+        row(f"`ssnp-geo`, UCB, first {n50} doors", "MuJoCo", deployment(f"{geo}/mujoco_50")),
+        row(f"the paper's `ssnp`, UCB, first {n50} doors", "MuJoCo", ssnp_mj),
+        row(f"the NP, UCB, first {n50} doors", "MuJoCo", np_mj),
+        row("`ssnp-geo`, UCB, shown MuJoCo's renders", "PyBullet", shown),
+        row(
+            "`ssnp-geo` trained on randomised looks, UCB, shown MuJoCo's renders",
+            "PyBullet",
+            remedy,
+        ),
+        row(
+            "`ssnp-geo` trained on randomised looks, UCB, the store's images",
+            "analytic",
+            deployment(f"{rand}/analytic"),
+        ),
+        f"The analytic rows on the first {n50} doors are the first {n50} entries of",
+        f"MuJoCo ran on the first {n50} test doors only: a MuJoCo try costs {spt['mujoco']:.3f} s"
+        f" here against PyBullet's {spt['pybullet']:.3f} s",
+        f"its optimum sweep alone ({executed} tries per door) would take about"
+        f" {spt['mujoco'] * executed * n / 60:.0f} min on {n} doors",
+        f"on those {n50} doors the analytic executor's run also has median {median(first):g} and"
+        f" {percent(solved_first)} solved",
+        f"(Spearman {agreement['pybullet']['spearman']:.3f} over {agreement['pybullet']['tries']}"
+        " tries",
+        f"solves {percent(shown['solved_fraction'])} of the doors (median"
+        f" {shown['interactions_median']:g} tries), worse than random search"
+        f" ({percent(random_pb['solved_fraction'])}, median {random_pb['interactions_median']:g})",
+        f"on these renders they are {math.floor(min(blind))}–{math.ceil(max(blind))} px off"
+        f" (median per keypoint) where they are under {math.ceil(10 * seen) / 10:.1f} px",
+        f"the handle offset reads to {offset['fixed', 'mujoco']:.2f} of its spread instead of"
+        f" {offset['fixed', 'pyrender']:.2f}",
+        f"reads MuJoCo's renders to {span(randomised['mujoco']['keypoint_median_px'].values(), 1)}"
+        " px and the handle offset to"
+        f" {offset['randomised', 'mujoco']:.2f} of its spread",
+        f"solves {percent(remedy['solved_fraction'])} of the doors shown MuJoCo's renders, median"
+        f" {remedy['interactions_median']:g} tries, against {percent(shown['solved_fraction'])}"
+        f" and {shown['interactions_median']:g} before; the first try's regret falls from"
+        f" {shown['regret'][0]:.3f} to {remedy['regret'][0]:.3f}",
+        f"regret at x = 0 {fixed_look['regret'][0]:.3f} against the fixed-look model's"
+        f" {before['regret'][0]:.3f}",
+        f"and still median {deployment(f'{rand}/analytic')['interactions_median']:g},"
+        f" {percent(deployment(f'{rand}/analytic')['solved_fraction'])} solved.",
+        *FACTS,
+        *(phrase.format(**fields) for phrase in UNSOURCED),
+    ]
+
+
+def test_every_number_of_the_engines_readme_is_rendered_from_its_file():
+    missing, loose = unchecked(README.read_text(), phrases())
+    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
+    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+
+
+MUTATIONS = [
+    ("| 9 [3, 17] | 86.5 % |", "| 9 [3, 17] | 85.5 % |"),  # a result
+    ("falls from 0.680 to 0.181", "falls from 0.680 to 0.191"),
+    ("about 36 min", "about 46 min"),
+    ("2000 random actions", "3000 random actions"),  # a setting of the code
+    ("100 fresh candidates", "200 fresh candidates"),
+    ("**The remedy, measured.**", "**The remedy, measured (2).**"),  # a number no phrase holds
+]
+
+
+@pytest.mark.parametrize(("before", "after"), MUTATIONS)
+def test_a_changed_number_of_the_engines_readme_fails(before, after):
+    text = README.read_text()
+    assert before in text
+    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
