@@ -3,16 +3,18 @@ comes from: a changed digit anywhere in its prose fails (tests/_doc_numbers.py's
 
 The engines' rows are their folders' ``adapt.json``; the analytic executor's are
 docs/results/geo/adapt/'s, but those of the paper's SSNP and the NP, which the document takes from
-c962afa:docs/results/adapt/ (a git object, no committed file): :data:`UNSOURCED` lists them.
+c962afa:docs/results/adapt/ (read with ``at_commit``).
 """
 
 from __future__ import annotations
 
+import json
 import math
 from statistics import median
 
+import numpy as np
 import pytest
-from _doc_numbers import RESULTS, load, paths, span, unchecked
+from _doc_numbers import RESULTS, at_commit, load, paths, span, unchecked
 
 from doors.data.store import GenerateConfig
 from learning.adapt.config import DEFAULTS
@@ -27,22 +29,28 @@ FACTS = (
 )
 """Phrases whose numbers are the text's own or a behaviour another test holds."""
 UNSOURCED = (
-    # The analytic executor's deployments of the paper's SSNP and the NP: the document takes
-    # them from c962afa:docs/results/adapt/{ssnp,np}_k0.1_s0_m10/adapt.json, a git object no
-    # committed file holds (docs/results/adapt/ is a later reproduction's: the SSNP's UCB
-    # median there is 4, its first regret 0.328). Checked against the git object by hand.
-    "| the paper's `ssnp`, UCB | analytic | 3 | 100 % | 0.395 |",
-    "| the NP, UCB | analytic | 4 | 100 % | |",
-    "| the paper's `ssnp`, UCB, first {n50} doors | analytic | 2 [2, 3.75] | 100 % | |",
-    "| the NP, UCB, first {n50} doors | analytic | 3 [2, 6] | 100 % | |",
-    "(median 4 → {np_pybullet}, 100 % → {np_pybullet_solved} solved) and to MuJoCo (3 →"
-    " {np_mujoco}, {np_mujoco_solved}) than the paper's SSNP does (3 → {ssnp_pybullet} with"
-    " PyBullet; 2 → {ssnp_mujoco} with MuJoCo, {ssnp_mujoco_solved} solved)",
     # No file of the set records the machine (adapt.json writes no environment).
     "on the 2-core CPU with one torch thread",
 )
-"""Phrases whose literal numbers no committed file or code gives (the numbers in braces are
-rendered from the files)."""
+"""Phrases whose literal numbers no committed file or code gives."""
+OLD = "c962afa"
+"""The record whose analytic deployments of the paper's SSNP and the NP the set is set against
+(docs/results/adapt/ holds a later reproduction's)."""
+
+
+def old_ucb(model: str) -> dict:
+    """UCB's summary of ``model``'s analytic deployment at :data:`OLD`."""
+    path = f"docs/results/adapt/{model}_k0.1_s0_m10/adapt.json"
+    return json.loads(at_commit(OLD, path))["strategies"]["ucb"]
+
+
+def first_doors(s: dict, n: int) -> dict:
+    """``s``'s summary over its first ``n`` doors (median, quartiles, solved share)."""
+    tried = np.asarray(s["interactions"][:n], float)
+    q25, q50, q75 = np.percentile(tried, [25, 50, 75])
+    solved = float(np.mean(s["solved"][:n]))
+    return {"interactions_median": q50, "interactions_q25": q25, "interactions_q75": q75,
+            "solved_fraction": solved}  # fmt: skip
 
 
 def percent(fraction: float) -> str:
@@ -109,6 +117,7 @@ def phrases() -> list[str]:
     seen = max(fixed["pyrender"]["keypoint_median_px"].values())
     fixed_look = load("engines/ssnp-geo_randomised_k0.1_s0_m10/run/metrics_fixed_look.json")
     before = load("geo/runs/ssnp-geo_k0.1_s0_m10/metrics.json")
+    old_ssnp, old_np = old_ucb("ssnp"), old_ucb("np")
     fields = {
         "n50": n50,
         "np_pybullet": f"{np_pb['interactions_median']:g}",
@@ -136,6 +145,7 @@ def phrases() -> list[str]:
         row(f"`ssnp-geo`, UCB, first {n50} doors", "MuJoCo", deployment(f"{geo}/mujoco_50")),
         row(f"the paper's `ssnp`, UCB, first {n50} doors", "MuJoCo", ssnp_mj),
         row(f"the NP, UCB, first {n50} doors", "MuJoCo", np_mj),
+        *old_rows(n50),
         row("`ssnp-geo`, UCB, shown MuJoCo's renders", "PyBullet", shown),
         row(
             "`ssnp-geo` trained on randomised looks, UCB, shown MuJoCo's renders",
@@ -175,7 +185,36 @@ def phrases() -> list[str]:
         f"and still median {deployment(f'{rand}/analytic')['interactions_median']:g},"
         f" {percent(deployment(f'{rand}/analytic')['solved_fraction'])} solved.",
         *FACTS,
-        *(phrase.format(**fields) for phrase in UNSOURCED),
+        "(median {} → {np_pybullet}, {} → {np_pybullet_solved} solved) and to MuJoCo ({} →"
+        " {np_mujoco}, {np_mujoco_solved}) than the paper's SSNP does ({} → {ssnp_pybullet} with"
+        " PyBullet; {} → {ssnp_mujoco} with MuJoCo, {ssnp_mujoco_solved} solved)".format(
+            f"{old_np['interactions_median']:g}",
+            percent(old_np["solved_fraction"]),
+            f"{first_doors(old_np, n50)['interactions_median']:g}",
+            f"{old_ssnp['interactions_median']:g}",
+            f"{first_doors(old_ssnp, n50)['interactions_median']:g}",
+            **fields,
+        ),
+        *UNSOURCED,
+    ]
+
+
+def old_rows(n50: int) -> list[str]:
+    """The analytic rows of the paper's SSNP and the NP, from :data:`OLD`'s deployments (the
+    first try's regret is given for the SSNP over all doors only)."""
+    ssnp, np_ = old_ucb("ssnp"), old_ucb("np")
+
+    def cells(label: str, s: dict, quartiles: bool, regret: str = "") -> str:
+        return (
+            f"| {label} | analytic | {tries(s, quartiles)} | {percent(s['solved_fraction'])} |"
+            f" {regret}|"
+        )
+
+    return [
+        cells("the paper's `ssnp`, UCB", ssnp, False, f"{ssnp['regret'][0]:.3f} "),
+        cells("the NP, UCB", np_, False),
+        cells(f"the paper's `ssnp`, UCB, first {n50} doors", first_doors(ssnp, n50), True),
+        cells(f"the NP, UCB, first {n50} doors", first_doors(np_, n50), True),
     ]
 
 
@@ -189,6 +228,7 @@ MUTATIONS = [
     ("| 9 [3, 17] | 86.5 % |", "| 9 [3, 17] | 85.5 % |"),  # a result
     ("falls from 0.680 to 0.181", "falls from 0.680 to 0.191"),
     ("about 36 min", "about 46 min"),
+    ("| analytic | 2 [2, 3.75] |", "| analytic | 2 [2, 3.25] |"),  # c962afa's deployment
     ("2000 random actions", "3000 random actions"),  # a setting of the code
     ("100 fresh candidates", "200 fresh candidates"),
     ("**The remedy, measured.**", "**The remedy, measured (2).**"),  # a number no phrase holds
