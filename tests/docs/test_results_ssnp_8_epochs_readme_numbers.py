@@ -3,17 +3,18 @@ code it comes from: a changed digit anywhere in its prose fails (tests/_doc_numb
 
 The 8- and 10-epoch figures are the set's runs as ``learning.report.results`` groups them (means
 and 95 % half-widths over seeds); the record's regret is docs/results/geo/c962afa_curves.json's
-(the curves of c962afa:docs/results/summary.json); its RMSE and training seconds no committed
-file holds (:data:`UNSOURCED`). Steps per epoch are ``learning.training.budget``'s arithmetic on
+(the curves of c962afa:docs/results/summary.json); its RMSE and training seconds are that file's,
+read with ``at_commit``. Steps per epoch are ``learning.training.budget``'s arithmetic on
 each run's ``config.json``; the projection is docs/results/speed/projection_step_budget.json.
 """
 
 from __future__ import annotations
 
+import json
 import math
 
 import pytest
-from _doc_numbers import RESULTS, load, paths, unchecked
+from _doc_numbers import RESULTS, at_commit, load, paths, unchecked
 
 from doors.data.store import GenerateConfig
 from learning.config import TrainConfig
@@ -34,13 +35,6 @@ FACTS = (
 ROWS = (("runs", 0.1), ("runs", 0.25), ("runs", 0.5), ("runs_10_epochs", 0.25))
 """The table's rows: the folder of runs and the fraction."""
 UNSOURCED = (
-    # The record's RMSE at x = 0 and training seconds, one row each of ROWS: the document takes
-    # them from c962afa:docs/results/summary.json (its curves' rmse, its train_time), a git
-    # object; geo/c962afa_curves.json extracts only its regret curves. They match it.
-    "{cells} / 0.0207 | {seconds} / 719 | {inside} |",
-    "{cells} / 0.0197 | {seconds} / 644 | {inside} |",
-    "{cells} / 0.0190 | {seconds} / 590 | {inside} |",
-    "{cells} / 0.0197 | {seconds} / 644 | {inside} |",
     # 439 s: no file holds it (docs/results/speed/projection.json: the SSNP at 8 epochs 431 s,
     # the NS 409 and 434 s; projection_step_budget.json: the SSNP 459 s, the NS 449 s).
     "({ssnp}–439 s against the NS's {ns} s at {k} %)",
@@ -130,14 +124,29 @@ def phrases() -> list[str]:
     before, after = projection["makespan_minutes_defaults"], projection["makespan_minutes"]
     fast = load("speed/projection.json")
     ns = [fast[schedule]["runs"]["ns_k0.1_s0_m10"] for schedule in ("defaults", "ssnp_8_epochs")]
-    unsourced = [template.format(**row) for template, row in zip(UNSOURCED, rows, strict=False)]
-    unsourced.append(
+    # the record's RMSE at x = 0 and training seconds: c962afa:docs/results/summary.json
+    old = json.loads(at_commit("c962afa", "docs/results/summary.json"))
+    table = []
+    for (_, k), row in zip(ROWS, rows, strict=True):
+        (rmse,) = [
+            c["mean"][x0]
+            for c in old["curves"]
+            if (c["model"], c["labeled"], c["metric"], c["images_per_door"])
+            == ("ssnp", k, "rmse", old["main_images_per_door"])
+        ]
+        (sec,) = [t["train_seconds"] for t in old["train_time"] if (t["model"], t["labeled"])
+                  == ("ssnp", k)]  # fmt: skip
+        table.append(
+            f"{row['cells']} / {rmse:.4f} | {row['seconds']} / {sec:.0f} | {row['inside']} |"
+        )
+    unsourced = [
         UNSOURCED[-1].format(
             ssnp=f"{fast['ssnp_8_epochs']['runs']['ssnp_k0.1_s0_m10']:.0f}",
             ns=f"{min(ns):.0f}–{max(ns):.0f}",
             k=f"{100 * low:g}",
-        )
-    )
+        ),
+        *table,
+    ]
     return [
         f"# The SSNP trained for {e8} (and, at {pct(k10)}, {e10}) epochs instead of"
         f" {record_epochs} (",
