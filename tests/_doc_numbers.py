@@ -12,11 +12,14 @@ sentence that says it is exploratory and names its command (an inline ``python -
 from __future__ import annotations
 
 import glob
+import importlib.util
 import json
 import re
 import subprocess
-from collections.abc import Iterable
+import sys
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import pytest
@@ -80,6 +83,21 @@ def and_list(items: Iterable[Any]) -> str:
     return ", ".join(words[:-1]) + f" and {words[-1]}" if len(words) > 1 else words[0]
 
 
+def percent(fraction: float) -> str:
+    """``80.5 %``, ``100 %``: a share as the documents write it."""
+    return f"{100 * fraction:.1f}".removesuffix(".0") + " %"
+
+
+def pct(fraction: float) -> str:
+    """``10 %``, ``2.5 %``: a labeled fraction as the documents write it."""
+    return f"{100 * fraction:g} %"
+
+
+def signed(value: float, digits: int = 3) -> str:
+    """``−0.335``, ``+0.016``: a difference with its sign, the minus as the prose writes it."""
+    return f"{value:+.{digits}f}".replace("-", "−")
+
+
 def unchecked(text: str, phrases: Iterable[str]) -> tuple[list[str], list[str]]:
     """The phrases the text lacks, and the numbers of its prose that no phrase holds (each with
     the text around it)."""
@@ -102,3 +120,36 @@ def unchecked(text: str, phrases: Iterable[str]) -> tuple[list[str], list[str]]:
         if not all(covered[m.start() : m.end()])
     ]
     return missing, loose
+
+
+def assert_rendered(text: str, phrases: Iterable[str]) -> None:
+    """The text states every phrase as rendered, and no number outside them (each document's
+    main test)."""
+    missing, loose = unchecked(text, phrases)
+    assert not missing, f"the document does not state these as their files give them: {missing}"
+    assert not loose, f"the document states numbers no test renders: {loose}"
+
+
+def assert_change_fails(
+    text: str,
+    before: str,
+    after: str,
+    phrases: Iterable[str],
+    prepare: Callable[[str], str] = lambda text: text,
+) -> None:
+    """Changing ``before`` to ``after`` in the text (``prepare``d as the document's test reads
+    it) leaves a phrase missing or a number loose: a document's test of its test."""
+    assert before in text, before
+    assert unchecked(prepare(text.replace(before, after, 1)), phrases) != ([], [])
+
+
+def sibling(folder: str, name: str) -> ModuleType:
+    """The test module tests/FOLDER/NAME.py (``test_committed_results``, whose renderers a
+    document's test reuses), loaded once by its path: tests/docs/ is not on its import path."""
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, ROOT / "tests" / folder / f"{name}.py")
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return sys.modules[name]

@@ -42,3 +42,27 @@ def test_a_file_of_a_commit_the_checkout_lacks_skips_saying_so():
     with pytest.raises(pytest.skip.Exception, match="needs 0000000 in the checkout's history"):
         at_commit("0000000", "README.md")
     assert at_commit("HEAD", "README.md").startswith("# SSNP doors")
+
+
+def test_the_number_formats():
+    from _doc_numbers import pct, percent, signed
+
+    assert (percent(0.805), percent(1.0), pct(0.1), pct(0.025)) == (
+        "80.5 %",
+        "100 %",
+        "10 %",
+        "2.5 %",
+    )
+    assert (signed(-0.3351), signed(0.016), signed(14.04, 1)) == ("−0.335", "+0.016", "+14.0")
+
+
+def test_a_change_of_a_rendered_number_fails_and_a_missing_before_is_an_error():
+    import pytest
+    from _doc_numbers import assert_change_fails, assert_rendered
+
+    assert_rendered("regret 0.071 here", ["regret 0.071"])
+    assert_change_fails("regret 0.071 here", "0.071", "0.051", ["regret 0.071"])
+    with pytest.raises(AssertionError):
+        assert_change_fails("regret 0.071 here", "0.071", "0.071", ["regret 0.071"])
+    with pytest.raises(AssertionError):
+        assert_change_fails("regret 0.071 here", "0.99", "0.98", ["regret 0.071"])

@@ -27,17 +27,26 @@ measured whole. Not yet checked (:data:`NOT_YET`): none.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import inspect
 import json
 import math
 import re
-import sys
 from functools import cache
 from statistics import mean
 
 import pytest
-from _doc_numbers import RESULTS, ROOT, at_commit, bounded, load, paths, unchecked
+from _doc_numbers import (
+    RESULTS,
+    ROOT,
+    assert_change_fails,
+    assert_rendered,
+    at_commit,
+    bounded,
+    load,
+    paths,
+    sibling,
+    unchecked,
+)
 
 from bench._report import BEGIN, generated_markdown, replace_generated
 from bench.bench_generate import bench_digest
@@ -57,20 +66,8 @@ RECORD = ROOT / "docs" / "benchmarks.json"
 END = "<!-- bench:end -->"
 
 
-def _sibling(folder: str, name: str):
-    """A test module of tests/FOLDER/ (``test_committed_results``), loaded by its path."""
-    if name not in sys.modules:
-        path = ROOT / "tests" / folder / f"{name}.py"
-        spec = importlib.util.spec_from_file_location(name, path)
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-committed = _sibling("learning", "test_committed_results")
-results_md = _sibling("docs", "test_results_md_numbers")
+committed = sibling("learning", "test_committed_results")
+results_md = sibling("docs", "test_results_md_numbers")
 percent, train_time = committed.percent, committed.train_time
 
 
@@ -96,11 +93,7 @@ def test_the_harness_section_is_what_bench_redraws_from_the_record():
 
 
 def test_every_number_of_the_harness_section_is_rendered_from_its_file():
-    missing, loose = unchecked(generated(DOC.read_text()), harness_phrases())
-    assert not missing, "docs/benchmarks.md's harness section is not what benchmarks.json gives"
-    assert not loose, (
-        f"docs/benchmarks.md's harness section states numbers no test renders: {loose}"
-    )
+    assert_rendered(generated(DOC.read_text()), harness_phrases())
 
 
 def harness_mutations() -> list[tuple[str, str]]:
@@ -681,11 +674,7 @@ def checked(text: str) -> str:
 
 
 def test_every_number_of_benchmarks_md_is_rendered_from_its_file():
-    missing, loose = unchecked(checked(DOC.read_text()), phrases())
-    assert not missing, (
-        f"docs/benchmarks.md does not state these as their files give them: {missing}"
-    )
-    assert not loose, f"docs/benchmarks.md states numbers no test renders: {loose}"
+    assert_rendered(checked(DOC.read_text()), phrases())
 
 
 MUTATIONS = [
@@ -715,6 +704,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_benchmarks_md_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(checked(text.replace(before, after, 1)), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases(), checked)

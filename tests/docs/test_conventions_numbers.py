@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from _doc_numbers import ROOT, unchecked
+from _doc_numbers import ROOT, assert_change_fails, assert_rendered
 
 import doors
 import planning
@@ -103,11 +103,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_conventions_md_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, (
-        f"docs/conventions.md does not state these as their files give them: {missing}"
-    )
-    assert not loose, f"docs/conventions.md states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -120,6 +116,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_conventions_md_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

@@ -17,7 +17,7 @@ from math import ceil
 
 import pytest
 import tomllib
-from _doc_numbers import RESULTS, ROOT, and_list, unchecked
+from _doc_numbers import RESULTS, ROOT, and_list, assert_change_fails, assert_rendered
 
 from bench.grid_schedule import Options, grid_order, grid_seconds, makespan
 from doors.data.store import GenerateConfig
@@ -129,11 +129,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_distributed_md_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, (
-        f"docs/distributed.md does not state these as their files give them: {missing}"
-    )
-    assert not loose, f"docs/distributed.md states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -147,6 +143,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_distributed_md_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

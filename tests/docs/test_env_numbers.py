@@ -14,7 +14,7 @@ import json
 import re
 
 import pytest
-from _doc_numbers import ROOT, unchecked
+from _doc_numbers import ROOT, assert_change_fails, assert_rendered
 
 from doors.data.channels import SEGMENTATION_CLASSES
 from doors.env import OpenDoorEnv
@@ -87,9 +87,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_env_md_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, f"docs/env.md does not state these as their files give them: {missing}"
-    assert not loose, f"docs/env.md states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -103,6 +101,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_env_md_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

@@ -21,7 +21,7 @@ from statistics import median
 
 import numpy as np
 import pytest
-from _doc_numbers import RESULTS, ROOT, span, unchecked
+from _doc_numbers import RESULTS, ROOT, assert_change_fails, assert_rendered, span
 
 import doors
 from bench import executors, physics
@@ -237,9 +237,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_physics_md_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, f"docs/physics.md does not state these as their files give them: {missing}"
-    assert not loose, f"docs/physics.md states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -254,6 +252,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_physics_md_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

@@ -19,7 +19,7 @@ import re
 
 import numpy as np
 import pytest
-from _doc_numbers import ROOT, unchecked
+from _doc_numbers import ROOT, assert_change_fails, assert_rendered
 
 import planning
 from planning import actions, presets
@@ -183,9 +183,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_planning_md_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, f"docs/planning.md does not state these as their files give them: {missing}"
-    assert not loose, f"docs/planning.md states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -202,6 +200,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_planning_md_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

@@ -9,7 +9,7 @@ The deployments' settings and figures are their ``adapt.json``'s (formatted as
 from __future__ import annotations
 
 import pytest
-from _doc_numbers import RESULTS, load, paths, span, unchecked
+from _doc_numbers import RESULTS, assert_change_fails, assert_rendered, load, paths, percent, span
 
 from learning.adapt.config import DEFAULTS
 from learning.config import TrainConfig
@@ -43,10 +43,6 @@ STRATEGIES = ("greedy", "ucb", "thompson", "random")
 def whole(fraction: float) -> str:
     """``80 %``, as ``adapt_table`` writes a share."""
     return f"{100 * fraction:.0f} %"
-
-
-def percent(fraction: float) -> str:
-    return f"{100 * fraction:.1f}".removesuffix(".0") + " %"
 
 
 def tries(s: dict) -> str:
@@ -162,9 +158,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_deployment_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), phrases())
-    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -180,6 +174,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_deployment_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, phrases())

@@ -14,7 +14,16 @@ from statistics import median
 
 import numpy as np
 import pytest
-from _doc_numbers import RESULTS, at_commit, load, paths, span, unchecked
+from _doc_numbers import (
+    RESULTS,
+    assert_change_fails,
+    assert_rendered,
+    at_commit,
+    load,
+    paths,
+    percent,
+    span,
+)
 
 from doors.data.store import GenerateConfig
 from learning.adapt.config import DEFAULTS
@@ -51,10 +60,6 @@ def first_doors(s: dict, n: int) -> dict:
     solved = float(np.mean(s["solved"][:n]))
     return {"interactions_median": q50, "interactions_q25": q25, "interactions_q75": q75,
             "solved_fraction": solved}  # fmt: skip
-
-
-def percent(fraction: float) -> str:
-    return f"{100 * fraction:.1f}".removesuffix(".0") + " %"
 
 
 def deployment(folder: str, strategy: str = "ucb") -> dict:
@@ -219,9 +224,7 @@ def old_rows(n50: int) -> list[str]:
 
 
 def test_every_number_of_the_engines_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), phrases())
-    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -237,6 +240,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_engines_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, phrases())

@@ -10,7 +10,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from _doc_numbers import RESULTS, load, unchecked
+from _doc_numbers import RESULTS, assert_change_fails, assert_rendered, load
 
 from bench.executors import NEAR_BEST, table
 
@@ -65,9 +65,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_executors_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), phrases())
-    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -81,6 +79,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_executors_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, phrases())

@@ -11,7 +11,15 @@ from __future__ import annotations
 import math
 
 import pytest
-from _doc_numbers import RESULTS, and_list, load, paths, unchecked
+from _doc_numbers import (
+    RESULTS,
+    and_list,
+    assert_change_fails,
+    assert_rendered,
+    load,
+    paths,
+    pct,
+)
 
 from doors.data.store import DOORS_ONLY_VERSION
 from learning.experiments.config import DEFAULT_FRACTIONS, DEFAULT_SEEDS
@@ -34,10 +42,6 @@ UNSOURCED = (
 GEO_MODELS = ("ssnp-geo", "ns-geo", "probe-geo")
 COMMITS = {"b895258": "runs/geo/", "fcef232": "reports/geo/", "2ff4267": "reports/geo_ssnp/"}
 """Where each commit's runs wrote (their ``config.json``'s ``out``)."""
-
-
-def pct(fraction: float) -> str:
-    return f"{100 * fraction:g} %"
 
 
 def trained(commit: str) -> set[tuple[str, float, int]]:
@@ -149,9 +153,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_geo_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), phrases())
-    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -166,6 +168,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_geo_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, phrases())

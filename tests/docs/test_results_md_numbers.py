@@ -18,17 +18,28 @@ varied look" (:func:`varied_quotes`).
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import inspect
 import json
 import math
 import re
-import sys
 from functools import cache
 from statistics import NormalDist, mean, median
 
 import pytest
-from _doc_numbers import RESULTS, ROOT, and_list, at_commit, bounded, load, paths, span, unchecked
+from _doc_numbers import (
+    RESULTS,
+    ROOT,
+    and_list,
+    assert_change_fails,
+    assert_rendered,
+    at_commit,
+    bounded,
+    load,
+    paths,
+    sibling,
+    signed,
+    span,
+)
 
 from bench.corruptions import LEVELS, SEVERITIES
 from doors.data.store import GenerateConfig
@@ -48,20 +59,7 @@ from planning.regret import OPENED_REGRET
 DOC = ROOT / "docs" / "results.md"
 
 
-def _sibling(name: str):
-    """A module of tests/learning/ (``test_committed_results``), loaded by its path."""
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name, ROOT / "tests" / "learning" / f"{name}.py"
-        )
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-committed = _sibling("test_committed_results")
+committed = sibling("learning", "test_committed_results")
 record, curve, percent = committed.record, committed.curve, committed.percent
 
 
@@ -216,11 +214,6 @@ def running_quotes() -> list[str]:
         f"; {old.group(1)} for the record of",
         f"at {percent(demo.fractions[0])} labeled only {len(labeled)} doors are labeled",
     ]
-
-
-def signed(value: float, digits: int = 3) -> str:
-    """``−0.335``, ``+0.016``: with its sign, the minus as the prose writes it."""
-    return f"{value:+.{digits}f}".replace("-", "−")
 
 
 PART = re.compile(
@@ -900,9 +893,7 @@ def checked(text: str) -> str:
 
 
 def test_every_number_of_results_md_is_rendered_from_its_file():
-    missing, loose = unchecked(checked(DOC.read_text()), phrases())
-    assert not missing, f"docs/results.md does not state these as their files give them: {missing}"
-    assert not loose, f"docs/results.md states numbers no test renders: {loose}"
+    assert_rendered(checked(DOC.read_text()), phrases())
 
 
 MUTATIONS = [
@@ -939,6 +930,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before_", "after"), MUTATIONS)
 def test_a_changed_number_of_results_md_fails(before_, after):
-    text = DOC.read_text()
-    assert before_ in text
-    assert unchecked(checked(text.replace(before_, after, 1)), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before_, after, phrases(), checked)

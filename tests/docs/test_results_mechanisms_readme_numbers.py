@@ -11,13 +11,21 @@ the questions' intervals are tests/learning/test_mechanism_results.py's ``readme
 
 from __future__ import annotations
 
-import importlib.util
 import inspect
 import re
-import sys
 
 import pytest
-from _doc_numbers import RESULTS, and_list, load, paths, span, unchecked
+from _doc_numbers import (
+    RESULTS,
+    and_list,
+    assert_change_fails,
+    assert_rendered,
+    load,
+    paths,
+    sibling,
+    signed,
+    span,
+)
 from PIL import Image
 
 from bench.mechanisms import compare
@@ -48,23 +56,6 @@ FACTS = (
     "| ≥ 95 %, ≤ 3, ≥ 99 % |",
 )
 """Phrases whose numbers are the text's own (a citation, a claim's number, the issue's targets)."""
-
-
-def _sibling(name: str):
-    """A module of tests/learning/ (``test_mechanism_results``), loaded by its path."""
-    if name not in sys.modules:
-        path = RESULTS.parents[1] / "tests" / "learning" / f"{name}.py"
-        spec = importlib.util.spec_from_file_location(name, path)
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-def signed(value: float) -> str:
-    """``−0.030``, ``+0.027``: as the README's prose signs a difference (a true minus)."""
-    return f"{value:+.3f}".replace("-", "−")
 
 
 def setup_phrases(m: dict) -> list[str]:
@@ -121,7 +112,7 @@ def table_phrases(m: dict) -> list[str]:
             f"| {q['kind']} | {q['question']} | {mean_:+.3f} [{low:+.3f}, {high:+.3f}] over"
             f" {q['n']} {q['units']} | {q['verdict']} |"
         )
-    return phrases + _sibling("test_mechanism_results").readme_quotes(m)
+    return phrases + sibling("learning", "test_mechanism_results").readme_quotes(m)
 
 
 def findings_phrases(m: dict) -> list[str]:
@@ -237,9 +228,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_mechanisms_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, f"{DOC.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{DOC.name} states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -256,6 +245,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_mechanisms_readme_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

@@ -19,7 +19,16 @@ from pathlib import Path
 
 import _rendered
 import pytest
-from _doc_numbers import RESULTS, ROOT, and_list, at_commit, load, paths, unchecked
+from _doc_numbers import (
+    RESULTS,
+    ROOT,
+    and_list,
+    assert_change_fails,
+    assert_rendered,
+    at_commit,
+    load,
+    paths,
+)
 
 from bench.grid_schedule import grid_order, grid_seconds, makespan
 from doors.data.store import GenerateConfig
@@ -298,9 +307,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_results_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, f"{DOC.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{DOC.name} states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -317,6 +324,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_results_readme_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

@@ -20,7 +20,16 @@ import struct
 from statistics import median
 
 import pytest
-from _doc_numbers import RESULTS, at_commit, load, paths, span, unchecked
+from _doc_numbers import (
+    RESULTS,
+    assert_change_fails,
+    assert_rendered,
+    at_commit,
+    load,
+    paths,
+    percent,
+    span,
+)
 
 from bench.corruptions import LEVELS, SEVERITIES
 from doors.data import looks
@@ -110,10 +119,6 @@ def final_l1(folder: str) -> float:
     """The training L1 [px] of a front-end's last keypoint epoch (its ``metrics.jsonl``)."""
     text = (RESULTS / folder / "metrics.jsonl").read_text()
     return [float(v) for v in re.findall(r'"keypoint_l1": ([\d.]+)', text)][-1]
-
-
-def percent(fraction: float) -> str:
-    return f"{100 * fraction:.1f}".removesuffix(".0") + " %"
 
 
 def deployment_row(label: str, path: str) -> str:
@@ -405,9 +410,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_renderers_varied_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), phrases())
-    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -428,6 +431,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_renderers_varied_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, phrases())

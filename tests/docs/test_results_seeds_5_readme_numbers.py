@@ -8,13 +8,19 @@ summary.json, and the runs it added the folders of its ``runs/``.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
-import sys
 
 import pytest
-from _doc_numbers import RESULTS, ROOT, and_list, load, paths, unchecked
+from _doc_numbers import (
+    RESULTS,
+    and_list,
+    assert_change_fails,
+    assert_rendered,
+    load,
+    paths,
+    sibling,
+)
 
 from doors.data.store import GenerateConfig
 from learning.evaluate import DEFAULT_MAX_CONTEXT
@@ -40,20 +46,7 @@ PART = re.compile(
 what, verdict."""
 
 
-def _sibling(name: str):
-    """A module of tests/learning/ (``test_committed_results``), loaded by its path."""
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name, ROOT / "tests" / "learning" / f"{name}.py"
-        )
-        assert spec is not None and spec.loader is not None
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-committed = _sibling("test_committed_results")
+committed = sibling("learning", "test_committed_results")
 
 
 def parts(claim: dict) -> list[tuple[str, ...]]:
@@ -247,9 +240,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_seeds_5_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), phrases())
-    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -268,6 +259,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_seeds_5_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, phrases())

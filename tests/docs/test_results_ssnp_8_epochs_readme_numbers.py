@@ -14,7 +14,15 @@ import json
 import math
 
 import pytest
-from _doc_numbers import RESULTS, at_commit, load, paths, unchecked
+from _doc_numbers import (
+    RESULTS,
+    assert_change_fails,
+    assert_rendered,
+    at_commit,
+    load,
+    paths,
+    pct,
+)
 
 from doors.data.store import GenerateConfig
 from learning.config import TrainConfig
@@ -41,10 +49,6 @@ UNSOURCED = (
 )
 """Phrases whose literal numbers no committed file or code gives (the fields in braces are
 rendered from the files)."""
-
-
-def pct(fraction: float) -> str:
-    return f"{100 * fraction:g} %"
 
 
 def config(folder: str, labeled: float) -> TrainConfig:
@@ -195,9 +199,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_the_ssnp_8_epochs_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), phrases())
-    assert not missing, f"{README.name} does not state these as their files give them: {missing}"
-    assert not loose, f"{README.name} states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -212,6 +214,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_ssnp_8_epochs_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, phrases())

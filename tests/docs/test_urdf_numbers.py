@@ -24,7 +24,7 @@ from functools import cache
 
 import numpy as np
 import pytest
-from _doc_numbers import ROOT, unchecked
+from _doc_numbers import ROOT, assert_change_fails, assert_rendered
 
 import doors
 from doors import mjcf, slider, urdf
@@ -363,9 +363,7 @@ def phrases() -> list[str]:
 
 
 def test_every_number_of_urdf_md_is_rendered_from_its_file():
-    missing, loose = unchecked(DOC.read_text(), phrases())
-    assert not missing, f"docs/urdf.md does not state these as their files give them: {missing}"
-    assert not loose, f"docs/urdf.md states numbers no test renders: {loose}"
+    assert_rendered(DOC.read_text(), phrases())
 
 
 MUTATIONS = [
@@ -384,6 +382,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_urdf_md_fails(before, after):
-    text = DOC.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), phrases()) != ([], [])
+    assert_change_fails(DOC.read_text(), before, after, phrases())

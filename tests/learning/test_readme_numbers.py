@@ -19,7 +19,16 @@ from statistics import mean
 
 import pytest
 import tomllib
-from _doc_numbers import RESULTS, ROOT, and_list, load, paths, span, unchecked
+from _doc_numbers import (
+    RESULTS,
+    ROOT,
+    and_list,
+    assert_change_fails,
+    assert_rendered,
+    load,
+    paths,
+    span,
+)
 from test_committed_results import curve, deployed, readme_quotes, record
 
 import doors
@@ -209,9 +218,7 @@ def quotes() -> list[str]:
 
 
 def test_every_number_of_the_readme_is_rendered_from_its_file():
-    missing, loose = unchecked(README.read_text(), quotes())
-    assert not missing, f"README.md does not state these as their files give them: {missing}"
-    assert not loose, f"README.md states numbers no test renders: {loose}"
+    assert_rendered(README.read_text(), quotes())
 
 
 MUTATIONS = [
@@ -230,6 +237,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize(("before", "after"), MUTATIONS)
 def test_a_changed_number_of_the_readme_fails(before, after):
-    text = README.read_text()
-    assert before in text
-    assert unchecked(text.replace(before, after, 1), quotes()) != ([], [])
+    assert_change_fails(README.read_text(), before, after, quotes())
