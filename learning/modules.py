@@ -76,6 +76,23 @@ class RewardHead(nn.Module):
         loc, raw = self.net(x).unbind(-1)
         return loc, floored_std(raw, self.floor)
 
+    def of_queries(self, context: Tensor | None, features: Tensor) -> tuple[Tensor, Tensor]:
+        """The Normal over each query's reward, (B, q) each, from the queries' features
+        (B, q, F) beside the door's context (B, C) (none: the features alone)."""
+        if context is None:
+            return self(features)
+        c = context.unsqueeze(1).expand(-1, features.shape[1], -1)
+        return self(torch.cat([c, features], -1))
+
+    def nll(
+        self, context: Tensor | None, features: Tensor, rewards: Tensor
+    ) -> tuple[Tensor, dict[str, Tensor]]:
+        """The mean negative log-likelihood of ``rewards`` (B, q, normalised units) under
+        :meth:`of_queries`, and its term (``reward_nll``)."""
+        loc, scale = self.of_queries(context, features)
+        nll = -normal(loc, scale).log_prob(rewards)
+        return nll.mean(), {"reward_nll": nll.mean()}
+
 
 class Standardiser(nn.Module):
     """Affine map of vectors (..., dim) to zero mean and unit spread per entry (buffers).

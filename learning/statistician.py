@@ -30,7 +30,6 @@ from learning.modules import (
     image_encoder,
     kl,
     masked_mean,
-    normal,
     prepare_images,
     rsample,
     standard_normal,
@@ -154,13 +153,9 @@ class NSBaseline(DoorModel):
         self, batch: Any, beta: float, generator: torch.Generator | None
     ) -> tuple[Tensor, dict[str, Tensor]]:
         """Phase 2: reward NLL per reward (normalised units); ``batch.context`` is precomputed."""
-        loc, scale = self._head(batch.context, batch.features)
-        nll = -normal(loc, scale).log_prob(self.reward_scale.normalise(batch.rewards))
-        return nll.mean(), {"reward_nll": nll.mean()}
-
-    def _head(self, context: Tensor, features: Tensor) -> tuple[Tensor, Tensor]:
-        c = context.unsqueeze(1).expand(-1, features.shape[1], -1)
-        return self.head(torch.cat([c, features], -1))
+        return self.head.nll(
+            batch.context, batch.features, self.reward_scale.normalise(batch.rewards)
+        )
 
     def reward_distribution(
         self,
@@ -172,5 +167,5 @@ class NSBaseline(DoorModel):
         generator: torch.Generator | None,
     ) -> tuple[Tensor, Tensor]:
         """Predictive Normal [m], each (1, B, q): one function per door, context ignored."""
-        loc, scale = self.reward_scale.denormalise(*self._head(context, query_features))
+        loc, scale = self.reward_scale.denormalise(*self.head.of_queries(context, query_features))
         return loc.unsqueeze(0), scale.unsqueeze(0)

@@ -12,7 +12,7 @@ from torch import Tensor
 
 from learning.config import ModelConfig
 from learning.interface import DoorModel
-from learning.modules import RewardHead, RewardScale, normal
+from learning.modules import RewardHead, RewardScale
 from learning.registry import ModelInfo
 
 TOY = ModelInfo("toy", "toy (action MLP)", "C9", epochs=3, adapts=False, grid=False)
@@ -36,9 +36,7 @@ class ActionRegressor(DoorModel):
 
     def loss(self, batch: Any, beta: float, generator: torch.Generator | None):
         """Reward NLL per reward (normalised units) of the batch's labeled doors."""
-        loc, scale = self.head(batch.features)
-        nll = -normal(loc, scale).log_prob(self.reward_scale.normalise(batch.rewards))
-        return nll.mean(), {"reward_nll": nll.mean()}
+        return self.head.nll(None, batch.features, self.reward_scale.normalise(batch.rewards))
 
     def reward_distribution(
         self,
@@ -93,13 +91,9 @@ class ColourRegressor(DoorModel):
         return error, {"colour_mse": error.detach()}
 
     def finetune_loss(self, batch: Any, beta: float, generator: torch.Generator | None):
-        loc, scale = self._head(batch.context, batch.features)
-        nll = -normal(loc, scale).log_prob(self.reward_scale.normalise(batch.rewards))
-        return nll.mean(), {"reward_nll": nll.mean()}
-
-    def _head(self, context: Tensor, features: Tensor) -> tuple[Tensor, Tensor]:
-        c = context.unsqueeze(1).expand(-1, features.shape[1], -1)
-        return self.head(torch.cat([c, features], -1))
+        return self.head.nll(
+            batch.context, batch.features, self.reward_scale.normalise(batch.rewards)
+        )
 
     def reward_distribution(
         self,
@@ -110,5 +104,5 @@ class ColourRegressor(DoorModel):
         n_samples: int,
         generator: Any,
     ) -> tuple[Tensor, Tensor]:
-        loc, scale = self.reward_scale.denormalise(*self._head(context, query_features))
+        loc, scale = self.reward_scale.denormalise(*self.head.of_queries(context, query_features))
         return loc.unsqueeze(0), scale.unsqueeze(0)
