@@ -44,8 +44,47 @@ def prose(text: str) -> str:
 def bounded(text: str) -> str:
     """The text with each table row and heading ending a sentence: an exploratory cell then
     holds its own row, not the table and the paragraph before it (a document's test applies it
-    before :func:`unchecked` where its tables mix measured and exploratory rows)."""
-    return re.sub(r"(?m)^(\s*[|#].*\S)\s*$", r"\1.", text)
+    before :func:`unchecked` where its tables mix measured and exploratory rows). A table whose
+    caption (the paragraph above it, code blocks aside) says it is exploratory, names its
+    command and runs on into the table (ends with a colon) is that caption's sentence, up to its
+    last row."""
+    lines = text.split("\n")
+    for start, stop in _tables(lines):
+        ends = [stop - 1] if _holds_table(lines, start) else range(start, stop)
+        for i in ends:
+            lines[i] = lines[i].rstrip() + "."
+    return "\n".join(re.sub(r"^(\s*#.*\S)\s*$", r"\1.", line) for line in lines)
+
+
+def _tables(lines: list[str]) -> list[tuple[int, int]]:
+    """The (first, past the last) line of each table."""
+    found, i = [], 0
+    while i < len(lines):
+        if lines[i].lstrip().startswith("|"):
+            start = i
+            while i < len(lines) and lines[i].lstrip().startswith("|"):
+                i += 1
+            found.append((start, i))
+        i += 1
+    return found
+
+
+def _holds_table(lines: list[str], start: int) -> bool:
+    """Whether the caption above the table starting at ``start`` holds it (:func:`bounded`)."""
+    i, fenced = start - 1, False
+    while i >= 0 and (fenced or not lines[i].strip() or lines[i].startswith("```")):
+        fenced ^= lines[i].startswith("```")
+        i -= 1
+    paragraph = []
+    while i >= 0 and lines[i].strip() and not lines[i].lstrip().startswith(("|", "#", "```")):
+        paragraph.insert(0, lines[i])
+        i -= 1
+    caption = " ".join(paragraph)
+    return (
+        caption.rstrip().endswith(":")
+        and "exploratory" in caption
+        and bool(_COMMANDS.search(caption))
+    )
 
 
 def load(path: str) -> Any:

@@ -66,3 +66,17 @@ def test_a_change_of_a_rendered_number_fails_and_a_missing_before_is_an_error():
         assert_change_fails("regret 0.071 here", "0.071", "0.071", ["regret 0.071"])
     with pytest.raises(AssertionError):
         assert_change_fails("regret 0.071 here", "0.99", "0.98", ["regret 0.071"])
+
+
+def test_a_table_ends_its_rows_unless_an_exploratory_caption_runs_into_it():
+    from _doc_numbers import bounded
+
+    measured = "The runs:\n\n| a | 1 |\n| b | 2 |\n\n## Next 3"
+    assert bounded(measured) == "The runs:\n\n| a | 1 |.\n| b | 2 |.\n\n## Next 3."
+    caption = (
+        "The exploratory runs, `python -m bench.x`, all:\n\n```\nx\n```\n\n| a | 1 |\n| b | 2 |"
+    )
+    assert unchecked(bounded(caption), []) == ([], [])
+    assert len(unchecked(bounded(caption.replace("xploratory", "arly")), [])[1]) == 2
+    ended = caption.replace("all:", "all.")  # a caption that ends is not the table's sentence
+    assert len(unchecked(bounded(ended), [])[1]) == 2

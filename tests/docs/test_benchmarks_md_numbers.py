@@ -8,9 +8,9 @@ redraws from the committed record, and every number of that part's prose lies in
 text.
 
 The hand-written sections are read off the prose (tests/_doc_numbers.py's rules), each table
-row and heading ending a sentence (:func:`bounded`), but for the tables of :data:`CAPTIONED`,
-every figure of which is exploratory: their caption, the sentence before them, says so and names
-the command, and runs to the table's last row. Each number must lie inside a phrase of
+row and heading ending a sentence (:func:`bounded`), but for the tables whose every figure is
+exploratory: their caption, the sentence before them, says so, names the command and runs on to
+the table's last row. Each number must lie inside a phrase of
 :func:`phrases`, rendered from a committed file (docs/results/speed/: profile.json,
 profile_before.json, jobs.txt, projection*.json; docs/results/summary.json, its runs and
 reproduce_times.log; docs/benchmarks.json; earlier records as commits c962afa, 3034a67, 1190c35
@@ -627,50 +627,15 @@ def phrases() -> tuple[str, ...]:
     )
 
 
-CAPTIONED = (
-    "| pyrender lit shader, colour + depth read-back",
-    "| pyrender flat (`doors.data.render`) | 1 | 68.8 |",
-    "| 1 | 26.0 | 40.4 |",
-    "| 1000 + 50 | fixed | 9.7 |",
-    "| door | 2 | 18.5 | 56.9 |",
-    "| door | busybox | 44,068 |",
-    "| busybox | 45,885 | 29,780 |",
-    "| `generate_block`, 100 doors × 10 images at 64 px |",
-    "| the demo's grid (12 small runs, train + evaluate) |",
-    "| `doors.generate`, 1000 + 50 doors at 64 px, the command's wall clock |",
-    "| SSNP training step, 2 threads (torch's default) |",
-)
-"""The first rows of the tables whose every figure is exploratory: their caption, the sentence
-before the table, says so and names the command, and holds the whole table (its rows do not end
-sentences but the last, which ends the caption's)."""
-
-_HELD = "\x00"
-
-
-def captioned(text: str) -> str:
-    """``text`` with the rows of each table of :data:`CAPTIONED` but its last marked so that
-    :func:`bounded` does not end a sentence there (:func:`checked` removes the marks)."""
-    lines = text.split("\n")
-    for first in CAPTIONED:
-        (start,) = [i for i, line in enumerate(lines) if line.startswith(first)]
-        while start > 0 and lines[start - 1].startswith("|"):
-            start -= 1
-        stop = start
-        while stop + 1 < len(lines) and lines[stop + 1].startswith("|"):
-            stop += 1
-        for i in range(start, stop):
-            lines[i] = _HELD + lines[i]
-    return "\n".join(lines)
-
-
 def checked(text: str) -> str:
     """The hand-written sections of the document but those of :data:`NOT_YET`, each table row and
-    heading ending a sentence but the rows of :data:`CAPTIONED`'s tables."""
+    heading ending a sentence but the rows of a table an exploratory caption holds
+    (:func:`bounded`)."""
     start, stop = text.index(BEGIN), text.index(END) + len(END)
     sections = re.split(r"(?m)^(?=## )", text[:start] + text[stop:])
     left = [s for s in sections if not s.startswith(NOT_YET)]
     assert len(sections) - len(left) == len(NOT_YET)
-    return bounded(captioned("".join(left))).replace(_HELD, "")
+    return bounded("".join(left))
 
 
 def test_every_number_of_benchmarks_md_is_rendered_from_its_file():
