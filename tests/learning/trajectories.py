@@ -150,14 +150,14 @@ def shifted_streams() -> Iterator[None]:
 
 
 def meaningful_moves(
-    store: Path, store_64: Path, frontend: Path, work: Path
+    base: dict[str, Any], store: Path, store_64: Path, frontend: Path, work: Path
 ) -> dict[str, dict[str, float]]:
-    """Each trajectory's move under each change that a real change of training makes (the
-    module docstring): trajectory -> change -> deviation; 0 where the model lacks the term."""
+    """Each trajectory's move from ``base`` (:func:`trajectories`) under each change that a real
+    change of training makes (the module docstring): trajectory -> change -> deviation; 0 where
+    the model lacks the term."""
     from learning.config import ModelConfig, TrainConfig
     from learning.frontend.config import FrontEndConfig
 
-    base = trajectories(store, store_64, frontend)
     fe = FrontEndConfig()
     fe_changes: dict[str, dict[str, Any]] = {
         "lr 0.1 %": {"lr": fe.lr * 1.001},
@@ -190,9 +190,9 @@ def meaningful_moves(
     return moves
 
 
-def benign_moves(store: Path, store_64: Path, frontend: Path, work: Path) -> dict[str, float]:
-    """Each trajectory's move on SSE4 kernels and two threads, in a child process."""
-    base = trajectories(store, store_64, frontend)
+def benign_moves(base: dict[str, Any], store: Path, store_64: Path, work: Path) -> dict[str, float]:
+    """Each trajectory's move from ``base`` on SSE4 kernels and two threads, in a child
+    process."""
     child_frontend = work / "frontend_sse4"
     command = [sys.executable, "-m", "tests.learning.trajectories", "losses"]
     command += [str(store), str(store_64), str(child_frontend)]
@@ -251,11 +251,12 @@ def main(argv: list[str] | None = None) -> int:
 
         def measure(work: Path) -> dict[str, Any]:
             store, store_64, frontend = _stores(work)
+            base = trajectories(store, store_64, frontend)
             return {
                 "command": "python -m tests.learning.trajectories tolerance",
                 "measure": "max over a trajectory of |a - b| / max(|b|, 1e-3)",
-                "benign": benign_moves(store, store_64, frontend, work),
-                "meaningful": meaningful_moves(store, store_64, frontend, work),
+                "benign": benign_moves(base, store, store_64, work),
+                "meaningful": meaningful_moves(base, store, store_64, frontend, work),
             }
 
         record = _in_work(measure)
