@@ -16,7 +16,6 @@ Two measurements, each engine ``--workers`` wide, alternating, ``--repeats`` tim
 
 from __future__ import annotations
 
-import argparse
 import shutil
 import statistics
 import time
@@ -26,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from doors.cli import ArgumentParser, needs_extra, run_cli
-from doors.config_flags import add_flags, check_positive, from_flags
+from doors.cli import needs_extra, options_parser, run_cli
+from doors.config_flags import check_positive, from_flags
 from doors.engine import ENGINES, Engine, make_engine
 
 with needs_extra(__name__, "data"):
@@ -93,12 +92,9 @@ class Options:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(
-        prog="python -m bench.bench_engine",
-        description=__doc__.split("\n")[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
+    parser = options_parser(
+        Options(), prog="python -m bench.bench_engine", description=__doc__.split("\n")[0]
     )
-    add_flags(parser, Options())
     args = from_flags(parser, parser.parse_args(argv), Options)
     config = GenerateConfig(n=args.n, n_test=args.n_test)
     out = Path(args.out)

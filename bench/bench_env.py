@@ -21,12 +21,11 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, before numpy loads its BLAS
 
-import argparse  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
 
-from doors.cli import ArgumentParser, needs_extra, run_cli  # noqa: E402
-from doors.config_flags import add_flags, check_positive, from_flags  # noqa: E402
+from doors.cli import needs_extra, options_parser, run_cli  # noqa: E402
+from doors.config_flags import check_positive, from_flags  # noqa: E402
 
 with needs_extra(__name__, "gym"):
     from doors.data.generation import render_door
@@ -90,12 +89,9 @@ class Options:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(
-        prog="python -m bench.bench_env",
-        description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
+    parser = options_parser(
+        Options(), prog="python -m bench.bench_env", description=__doc__.split("\n\n")[0]
     )
-    add_flags(parser, Options())
     args = from_flags(parser, parser.parse_args(argv), Options)
     rate = tries_per_second(args.envs, args.steps)
     reset, render = reset_seconds(args.resets)

@@ -31,7 +31,6 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # before numpy loads its BLAS
 
-import argparse  # noqa: E402
 import concurrent.futures  # noqa: E402
 import math  # noqa: E402
 import multiprocessing  # noqa: E402
@@ -44,8 +43,8 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from doors.cli import ArgumentParser, needs_extra, run_cli  # noqa: E402
-from doors.config_flags import add_flags, from_flags  # noqa: E402
+from doors.cli import ArgumentParser, needs_extra, options_parser, run_cli  # noqa: E402
+from doors.config_flags import from_flags  # noqa: E402
 from doors.errors import DoorError  # noqa: E402
 from doors.params import get_preset  # noqa: E402
 from doors.urdf import door_urdf  # noqa: E402
@@ -272,13 +271,9 @@ class Options:
 
 
 def build_parser() -> ArgumentParser:
-    parser = ArgumentParser(
-        description=__doc__.splitlines()[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
+    parser = options_parser(
         Options(),
+        description=__doc__.splitlines()[0],
         switches=["skip_generator", "generator_only"],
         described={"generator_only": "False", "picture": ""},
     )

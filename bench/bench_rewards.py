@@ -17,7 +17,6 @@ import os
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, before numpy loads its BLAS
 
-import argparse  # noqa: E402
 import platform  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
@@ -25,8 +24,8 @@ from dataclasses import dataclass  # noqa: E402
 import numpy as np  # noqa: E402
 
 import doors  # noqa: E402
-from doors.cli import ArgumentParser, run_cli  # noqa: E402
-from doors.config_flags import add_flags, check_positive, from_flags  # noqa: E402
+from doors.cli import options_parser, run_cli  # noqa: E402
+from doors.config_flags import check_positive, from_flags  # noqa: E402
 from doors.mechanism import MECHANISMS, sample_mechanism  # noqa: E402
 from planning import ActionSpace, rewards  # noqa: E402
 from planning.actions import primitives_for  # noqa: E402
@@ -107,14 +106,10 @@ class Options:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog="python -m bench.bench_rewards",
         description=__doc__,
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
-        Options(),
         choices={"mechanisms": MECHANISMS},
         described={"mechanisms": "['door']"},
     )

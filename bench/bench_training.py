@@ -23,7 +23,6 @@ several threads, threads waiting for a descheduled peer also burn CPU time).
 
 from __future__ import annotations
 
-import argparse
 import json
 import multiprocessing
 import os
@@ -36,8 +35,8 @@ from typing import Any
 
 import numpy as np
 
-from doors.cli import ArgumentParser, needs_extra, run_cli
-from doors.config_flags import add_flags, check_positive, from_flags
+from doors.cli import needs_extra, options_parser, run_cli
+from doors.config_flags import check_positive, from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -187,13 +186,9 @@ class Options:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(
-        description=__doc__.splitlines()[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
+    parser = options_parser(
         Options(),
+        description=__doc__.splitlines()[0],
         switches=["run"],
         nargs={"jobs": "*"},
         described={"run": "False", "jobs": "[]"},

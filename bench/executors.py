@@ -13,7 +13,6 @@ Markdown table.
 
 from __future__ import annotations
 
-import argparse
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,8 +23,15 @@ import numpy as np
 import doors
 import planning
 from doors.atomic import write_json
-from doors.cli import ArgumentParser, needs_extra, random_seed, reports_errors, run_cli
-from doors.config_flags import add_flags, check_positive, from_flags
+from doors.cli import (
+    ArgumentParser,
+    needs_extra,
+    options_parser,
+    random_seed,
+    reports_errors,
+    run_cli,
+)
+from doors.config_flags import check_positive, from_flags
 from doors.errors import DoorError
 from doors.mechanism import MECHANISMS, sample_mechanism
 from planning.actions import primitives_for
@@ -130,14 +136,10 @@ class Options:
 
 
 def build_parser() -> ArgumentParser:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog=PROG,
         description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
-        Options(),
         choices={"mechanism": MECHANISMS, "engines": ENGINES},
         types={"seed": random_seed},
         described={"engines": "", "out": "None"},

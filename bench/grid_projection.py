@@ -33,8 +33,8 @@ from pathlib import Path
 from typing import Any
 
 from doors.atomic import write_json
-from doors.cli import ArgumentParser, needs_extra, run_cli
-from doors.config_flags import add_flags, check_positive, from_flags
+from doors.cli import needs_extra, options_parser, run_cli
+from doors.config_flags import check_positive, from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -264,14 +264,10 @@ class Options:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog="python -m bench.grid_projection",
         description=__doc__.splitlines()[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
-        Options(),
         types={"epochs": _epochs_flag},
         nargs={"epochs": "*"},
         metavars={"epochs": "MODEL=N"},

@@ -20,8 +20,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from doors.cli import ArgumentParser, needs_extra, run_cli
-from doors.config_flags import add_flags, check_positive, from_flags
+from doors.cli import needs_extra, options_parser, run_cli
+from doors.config_flags import check_positive, from_flags
 
 with needs_extra(__name__, "learning"):  # the grid's order is learning.experiments'
     from learning.experiments import RunSpec, plan_grid, run_seconds
@@ -73,12 +73,12 @@ class Options:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog="python -m bench.grid_schedule",
         description="Estimate a grid's wall time on more cores from its runs' measured times.",
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
+        described={"cores": "[2, 4, 8, 16, 32, 64]"},
     )
-    add_flags(parser, Options(), described={"cores": "[2, 4, 8, 16, 32, 64]"})
     return parser
 
 

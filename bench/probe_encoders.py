@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
-from doors.config_flags import add_flags, from_flags
+from doors.cli import needs_extra, options_parser, reports_errors, run_cli
+from doors.config_flags import from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -148,15 +148,11 @@ class Options:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog=PROG,
         description="Train the probe's parameter reader with one encoder and print its "
         "per-parameter test error (in spreads) after each epoch.",
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
-        Options(),
         switches=["limit_bound"],
         described={"channels": "[16, 32, 64]", "limit_bound": "False"},
     )

@@ -24,7 +24,6 @@ Parts timed alone do not sum exactly to a step (caches are warmer, allocations d
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import tempfile
@@ -35,8 +34,8 @@ from pathlib import Path
 from typing import Any
 
 from doors.atomic import write_json
-from doors.cli import ArgumentParser, needs_extra, run_cli
-from doors.config_flags import add_flags, from_flags
+from doors.cli import needs_extra, options_parser, run_cli
+from doors.config_flags import from_flags
 
 with needs_extra(__name__, "learning"):
     import torch
@@ -226,14 +225,10 @@ class Options:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog="python -m bench.profile_training",
         description=__doc__.splitlines()[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
-        Options(),
         choices={"models": ["ssnp", "ns"]},
         switches=["ops"],
         described={"threads": "[1, 2]", "models": "", "ops": "False", "out": "None"},

@@ -14,7 +14,6 @@ fewer corruptions (``none``: no corruption).
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,8 +22,8 @@ import numpy as np
 
 from bench.corruptions import CORRUPTIONS, SEVERITIES, corrupt
 from doors.atomic import save_figure, write_json, write_text
-from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
-from doors.config_flags import add_flags, check_positive, from_flags
+from doors.cli import ArgumentParser, needs_extra, options_parser, reports_errors, run_cli
+from doors.config_flags import check_positive, from_flags
 from doors.errors import DoorError
 from learning.errors import LearningError
 
@@ -133,14 +132,10 @@ class Options:
 
 
 def build_parser() -> ArgumentParser:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog=PROG,
         description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
-        Options(),
         choices={"corruptions": [*CORRUPTIONS, "none"]},
         described={"frontend": "None", "corruptions": str(list(CORRUPTIONS))},
     )

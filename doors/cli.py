@@ -60,6 +60,20 @@ class ArgumentParser(argparse.ArgumentParser):
         fail(self.prog, message)
 
 
+def options_parser(
+    options: Any, *, prog: str | None = None, description: str | None = None, **flags: Any
+) -> ArgumentParser:
+    """A command line whose flags are the fields of the options dataclass instance ``options``
+    (:func:`doors.config_flags.add_flags` with ``flags``), each help naming its own default."""
+    from doors.config_flags import add_flags
+
+    parser = ArgumentParser(
+        prog=prog, description=description, formatter_class=argparse.HelpFormatter
+    )
+    add_flags(parser, options, **flags)
+    return parser
+
+
 def fail(prog: str, message: str) -> NoReturn:
     """Print ``prog: error: message`` on stderr, on one line whatever the message, and exit with
     status 2."""

@@ -3,7 +3,6 @@ them."""
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -11,8 +10,8 @@ from typing import Any
 import numpy as np
 
 import doors
-from doors.cli import ArgumentParser, random_seed, run_cli
-from doors.config_flags import add_flags, check_positive, from_flags
+from doors.cli import options_parser, random_seed, run_cli
+from doors.config_flags import check_positive, from_flags
 from doors.errors import require
 from doors.mechanism import MECHANISMS, sample_mechanism
 from planning.actions import PRIMITIVES, ActionSpace, optimal_action, primitives_for
@@ -161,16 +160,12 @@ class RolloutOptions:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m planning.rollout``: execute actions on a sampled door or slider, print, plot."""
-    parser = ArgumentParser(
+    parser = options_parser(
+        RolloutOptions(),
         prog="python -m planning.rollout",
         description="Execute opening actions on a sampled door (or slider) with the slip/jam "
         "model: print the outcome and reward of each, optionally plot them. Without --action, "
         "runs the mechanism's optimal action and a few random ones of its own primitive.",
-        formatter_class=argparse.HelpFormatter,  # the help strings name their defaults
-    )
-    add_flags(
-        parser,
-        RolloutOptions(),
         choices={
             "mechanism": MECHANISMS,
             "preset": sorted(doors.PRESETS),

@@ -177,3 +177,19 @@ def test_from_flags_builds_the_options_and_names_the_flag_of_a_bad_count(capsys)
         from_flags(parser, parser.parse_args(["--doors", "0"]), Counts)
     assert exc.value.code == 2
     assert capsys.readouterr().err == "p: error: --doors must be a positive integer, got 0\n"
+
+
+def test_an_options_parser_has_each_fields_flag_and_names_its_default():
+    from dataclasses import dataclass
+
+    from doors.cli import options_parser
+
+    @dataclass(frozen=True)
+    class Options:
+        doors: int = 20
+        """doors to time"""
+
+    parser = options_parser(Options(), prog="python -m x", description="Time x.")
+    assert parser.prog == "python -m x" and parser.description == "Time x."
+    assert "doors to time (default: 20)" in " ".join(parser.format_help().split())
+    assert parser.parse_args(["--doors", "3"]).doors == 3
