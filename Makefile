@@ -56,6 +56,8 @@ timed = start=$$(date -u +%FT%TZ); t0=$$(date +%s); $(1); \
 	>> $(REPRODUCE_LOG); exit $$status
 GEO_RUN = $(OUT)/perception/runs/ssnp-geo_k0.1_s0_m10
 MIXED_GEO_RUN = $(OUT)/mechanisms/runs/ssnp-geo_k0.1_s0_m10
+# the line that starts each set's part of the log: the target, the CPU and the commit
+log_header = @mkdir -p $(dir $(REPRODUCE_LOG)); echo "$$(date -u +%FT%TZ) make $(1) on $$(nproc) CPUs ($$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $$(grep -o -m1 avx512f /proc/cpuinfo || echo no avx512f)), JOBS=$(JOBS), commit $$(git rev-parse --short HEAD 2>/dev/null)" >> $(REPRODUCE_LOG)
 # an adaptive deployment into $(2) unless it is complete there: $(call deploy,RUN,DIR,FLAGS)
 deploy = test -f $(2)/adapt.json || $(PY) -m learning.adapt --run $(1) --out $(2) $(3)
 
@@ -64,19 +66,20 @@ deploy = test -f $(2)/adapt.json || $(PY) -m learning.adapt --run $(1) --out $(2
 reproduce: reproduce-paper reproduce-perception reproduce-mechanisms reproduce-engines
 
 reproduce-paper:
-	@mkdir -p $(dir $(REPRODUCE_LOG))
-	@echo "$$(date -u +%FT%TZ) make reproduce on $$(nproc) CPUs ($$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $$(grep -o -m1 avx512f /proc/cpuinfo || echo no avx512f)), JOBS=$(JOBS), commit $$(git rev-parse --short HEAD 2>/dev/null)" >> $(REPRODUCE_LOG)
+	$(call log_header,reproduce-paper)
 	$(call timed,$(MAKE) --no-print-directory setup)
 	$(call timed,$(PY) -m doors.generate --n $(N) --n-test $(N_TEST) --out $(DATA)/doors --resume)
 	$(call timed,$(PY) -m learning.experiments --data $(DATA)/doors --out $(OUT)/paper --jobs $(JOBS))
 
 # The front-end of each seed and the models built on it, at every fraction (docs/results/geo/).
 reproduce-perception: setup
+	$(call log_header,reproduce-perception)
 	$(call timed,$(PY) -m doors.generate --n $(N) --n-test $(N_TEST) --out $(DATA)/doors --resume)
 	$(call timed,$(PY) -m learning.experiments --data $(DATA)/doors --out $(OUT)/perception --models ssnp-geo ns-geo probe-geo --images-per-door 10 --adapt-models ssnp-geo --jobs $(JOBS))
 
 # Doors and sliders in one store, half each (docs/results/mechanisms/), beside the doors-only sets.
 reproduce-mechanisms: setup
+	$(call log_header,reproduce-mechanisms)
 	$(call timed,$(PY) -m doors.generate --n $(N) --n-test $(N_MIXED_TEST) --mechanisms door slider --out $(DATA)/mixed --resume)
 	$(call timed,$(PY) -m learning.experiments --data $(DATA)/mixed --out $(OUT)/mechanisms --models ssnp np ns oracle probe ssnp-geo --fractions 0.1 --images-per-door 10 --adapt-models ssnp np ssnp-geo --jobs $(JOBS))
 	$(call timed,$(call deploy,$(MIXED_GEO_RUN),$(OUT)/mechanisms/adapt_pybullet/ssnp-geo_k0.1_s0_m10,--data $(DATA)/mixed --executor pybullet --strategy ucb))
@@ -85,6 +88,7 @@ reproduce-mechanisms: setup
 # The deployments with a physics engine executing the tries, or shown MuJoCo's renders
 # (docs/results/engines/), on the runs of the paper's grid and of the perception set.
 reproduce-engines: setup
+	$(call log_header,reproduce-engines)
 	$(call timed,$(call deploy,$(GEO_RUN),$(OUT)/engines/ssnp-geo_k0.1_s0_m10/pybullet,--data $(DATA)/doors --executor pybullet --strategy ucb random))
 	$(call timed,$(call deploy,$(GEO_RUN),$(OUT)/engines/ssnp-geo_k0.1_s0_m10/mujoco_50,--data $(DATA)/doors --executor mujoco --strategy ucb --max-doors 50))
 	$(call timed,$(call deploy,$(GEO_RUN),$(OUT)/engines/ssnp-geo_k0.1_s0_m10/pybullet_mujoco_renders,--data $(DATA)/doors --executor pybullet --renderer mujoco --strategy ucb))

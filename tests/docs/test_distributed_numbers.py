@@ -93,7 +93,7 @@ def grid_quotes() -> list[str]:
     # "more cores change little": the first core count whose grid is within a minute of the floor
     flat = min(c for c in Options().cores if round(makespan(durations, c) / 60) - floor <= 1)
     log = (RESULTS / "reproduce_times.log").read_text()
-    cpus = re.search(r"make reproduce on (\d+) CPUs", log)
+    cpus = re.search(r"make reproduce(?:-\w+)? on (\d+) CPUs", log)
     step = re.search(r" (\d+) s status 0: \S+ -m learning.experiments ", log)
     assert cpus is not None and step is not None
     stages = json.loads((ROOT / "docs" / "benchmarks.json").read_text())["stages"]

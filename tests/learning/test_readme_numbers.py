@@ -110,7 +110,7 @@ def record_quotes() -> list[str]:
     models_, fractions, seeds = (sorted({key[i] for key in grid}) for i in range(3))
     ssnp = deployed(s, "ssnp")
     (ssnp_deployed,) = [a for a in s["adapt"] if a["model"] == "ssnp"]
-    cpus = re.search(r"make reproduce on (\d+) CPUs", log)
+    cpus = re.search(r"make reproduce(?:-\w+)? on (\d+) CPUs", log)
     assert cpus is not None
     plateau = re.search(r"after about (\d+) actions", s["claims"][1]["statement"])
     assert plateau is not None
