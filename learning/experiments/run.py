@@ -106,7 +106,8 @@ def run_one(
 ) -> dict[str, Any] | None:
     """Bring one run to ``complete`` (train or resume, then evaluate); returns its metrics.
 
-    Returns None, doing nothing, when another process holds the run and ``wait`` is False.
+    Returns None, doing nothing, when another process holds the run, or is training the
+    front-end it needs, and ``wait`` is False.
     ``quiet`` hides the training progress bar; ``steps`` default to the real ones.
     """
     steps = steps or RunSteps()
@@ -117,8 +118,13 @@ def run_one(
         status = run_status(run_dir)
         if status in ("new", "interrupted"):
             cfg = train_config(spec, data, run_dir, options.get(spec.model, {}))
-            if info(spec.model).frontend:  # trained once per seed, whichever run needs it first
-                with run_lock(runs_dir, f"frontend_s{spec.seed}", wait=True):
+            # trained once per seed, by whichever run needs it first; a run whose front-end
+            # another process is training is left for later like a held run, so that the
+            # next worker trains the next seed's front-end instead of waiting for this one
+            if info(spec.model).frontend:
+                with run_lock(runs_dir, f"frontend_s{spec.seed}", wait) as frontend_held:
+                    if not frontend_held:
+                        return None
                     frontend = Path(cfg.run_frontend)
                     steps.train_frontend(Path(cfg.data), spec.seed, frontend, not quiet)
             try:

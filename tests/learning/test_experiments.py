@@ -272,6 +272,37 @@ def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path):
     assert [r.name for r in results] == [s.name for s in specs]
 
 
+def test_a_run_whose_front_end_another_process_trains_waits_while_the_next_seed_goes_on(
+    store, tmp_path
+):
+    fake = FakeTraining()
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    specs = ex.plan_grid(["ssnp-geo", "probe-geo"], [0.1], [0, 1], [3], stored_images=3)
+    held, release = threading.Event(), threading.Event()
+
+    def other_process():  # another worker training seed 0's front-end
+        with ex.run_lock(runs, "frontend_s0", wait=True):
+            held.set()
+            release.wait(30)
+
+    def train(cfg, resume, progress):  # it finishes once the grid has done seed 1's runs
+        fake.train(cfg, resume, progress)
+        if cfg.seed == 1 and cfg.model == "probe-geo":
+            release.set()
+
+    holder = threading.Thread(target=other_process)
+    holder.start()
+    held.wait(30)
+    steps = dataclasses.replace(fake.steps, train_run=train)
+    results = ex.run_grid(specs, store, runs, progress=False, steps=steps)
+    holder.join()
+    trained = [(cfg.model, cfg.seed) for cfg, _ in fake.trained]
+    seed_1 = [("ssnp-geo", 1), ("probe-geo", 1)]
+    assert trained == [*seed_1, ("ssnp-geo", 0), ("probe-geo", 0)]
+    assert [r.name for r in results] == [s.name for s in specs]
+
+
 def test_jobs_train_in_parallel_processes_as_a_serial_grid_does(tmp_path):
     data = write_tiny_store(tmp_path / "doors", n_train=16, n_test=4)
     argv = ["--data", str(data), "--models", "np", "--fractions", "0.5", "--seeds", "0", "1"]
