@@ -28,7 +28,11 @@ CLIS = {
     "bench.readout": ([], "data", "torch", "learning"),
     "bench.profile_training": ([], "data", "torch", "learning"),
     "bench.grid_projection": ([], "data", "torch", "learning"),
+    "bench.slider_release": ([], "learning", "pybullet", "physics"),
     "bench.mechanisms": ([], "data", "matplotlib", "learning"),
+    "bench.store_size": (["store"], "sim", "zarr", "data"),
+    "bench.store_diff": (["store"], "sim", "zarr", "data"),
+    "bench.slider_miss": ([], "data", "pybullet", "physics"),
 }
 
 HEAVY = (

@@ -14,9 +14,9 @@ the table's last row. Each number must lie inside a phrase of
 :func:`phrases`, rendered from a committed file (docs/results/speed/: profile.json,
 profile_before.json, jobs.txt, projection*.json; docs/results/summary.json, its runs and
 reproduce_times.log; docs/benchmarks.json; earlier records as commits c962afa, 3034a67, 1190c35
-and b93a158 hold them), from the code's defaults, from :data:`FACTS`, or from :data:`UNSOURCED`
-(the phrases whose numbers neither a file nor a named command gives, listed for a decision); or
-inside an exploratory sentence that names its command.
+and b93a158 hold them), from the code's defaults (an SSNP step's FLOPs as
+``torch.utils.flop_counter.FlopCounterMode`` counts them: :func:`flops`) or from :data:`FACTS`;
+or inside an exploratory sentence that names its command.
 
 Sections checked (by their headings): all of them, the introduction, reward labelling, dataset
 generation, the varied look, sliders, the SSNP's training step, store digests, issue 11's SSNP,
@@ -31,10 +31,12 @@ import inspect
 import json
 import math
 import re
+from collections.abc import Callable
 from functools import cache
 from statistics import mean
 
 import pytest
+import torch
 from _doc_numbers import (
     RESULTS,
     ROOT,
@@ -47,6 +49,7 @@ from _doc_numbers import (
     sibling,
     unchecked,
 )
+from torch.utils.flop_counter import FlopCounterMode
 
 from bench._report import BEGIN, generated_markdown, replace_generated
 from bench.bench_generate import bench_digest
@@ -54,8 +57,10 @@ from doors.data.looks import LIT_SHARE
 from doors.data.store import GenerateConfig
 from learning import experiments as ex
 from learning.config import TrainConfig
-from learning.data import epoch_doors
+from learning.data import Batch, Featurizer, epoch_doors
 from learning.evaluate import DEFAULT_MAX_CONTEXT
+from learning.models import build_model
+from learning.modules import prepare_images
 from learning.registry import info
 from learning.report.results import Grid, load_results
 from learning.training.budget import door_splits, resolved, steps_per_epoch
@@ -143,40 +148,6 @@ FACTS = (
 )
 """Phrases whose numbers are the text's own (the issues' targets, the claim's number)."""
 
-UNSOURCED = (
-    # "How close to the CPU's arithmetic": FlopCounterMode and an SGEMM timing, "neither script
-    # is committed", no file holds their figures (the encoder's and decoder's ms are profile.json's
-    # and rendered).
-    "One SSNP step is 5.25 GFLOP (",
-    "1.60 forward and 3.06 backward in convolutions, 0.58 in matrix products)",
-    "single- thread SGEMM peak is 79 GFLOPS (a 2048² matrix product)",
-    "The encoder runs at 2.52 GFLOP /",
-    "= 55 GFLOPS (70 % of it), the decoder at 2.65 /",
-    "= 39 GFLOPS (49 %): its last transposed convolution (16 → 3 channels at 32 px) runs at about"
-    " 5 GFLOPS forward",
-    "runs at 33 GFLOPS, 42 % of the peak",
-    "(7 ms per action step for about 60 MFLOP)",
-    "`a @ b` of two 2048 × 2048 float32 matrices",
-    # "What was tried and not kept": A/B timings whose scripts are not committed either.
-    "no gain over the whole step (ratio 1.01)",
-    "each transposed convolution alone is 10–30 % faster",
-    "(99 against 97 ms)",
-    "as four 2 × 2 sub-pixel convolutions (same FLOPs): 1.5–4× slower",
-    "padding the last one's 3 output channels to 8 or 16: slower",
-    "16 % faster steps (202 against 239 ms) after 80 s of compilation",
-    "only after about 2000 steps",
-    "0.4 ms of a 7 ms action step, under 1 % of the total",
-    # The second call's time and its step times' spread: no file holds when the projection
-    # was taken; the files give 14–22 % between the image phases' step times of the two calls
-    # (ssnp, ns, probe at 10 images: projection.json against benchmarks.json) and 20 % between
-    # the projected makespans.
-    "The same projection taken 40 minutes later",
-    "the step times of two calls on this machine differ by 15–20 %",
-    # The machine's oneDNN and MKL versions: no committed file records them.
-    "(oneDNN 3.12, MKL 2024.2)",
-)
-"""Phrases whose literal numbers no committed file or named command gives."""
-
 NOT_YET: tuple[str, ...] = ()
 """The headings (their start) of the hand-written sections whose numbers are not checked yet."""
 
@@ -230,7 +201,7 @@ def machine_quotes() -> list[str]:
     return [
         f'Measured on this session\'s machine: {env["usable_cpus"]} vCPUs "{env["cpu"]}" with'
         f" {env['torch_cpu_capability']} and FMA but no AVX-512 or AMX",
-        f"torch {env['torch']} (oneDNN",
+        f"torch {env['torch']} with the oneDNN and MKL of its wheel",
         f"idle but for the measurement (load average about {average:.1f})",
     ]
 
@@ -272,8 +243,106 @@ def profile_quotes() -> list[str]:
         f" ({100 * b['prepare'] / b['total']:.0f} %)",
         f"of ones gives the same bits (sums of integers are exact in any order;"
         f" tests/learning/test_models.py) in {ssnp['prepare']:.1f} ms",
-        f"The encoder runs at 2.52 GFLOP / {ssnp['encoder']:.1f} ms",
-        f"the decoder at 2.65 / {ssnp['decoder']:.1f} ms",
+    ]
+
+
+MATRIX_PRODUCTS = {torch.ops.aten.mm, torch.ops.aten.addmm, torch.ops.aten.bmm}
+"""The operators FlopCounterMode counts that are matrix products."""
+
+
+def counted(run: Callable[[], object]) -> tuple[int, dict]:
+    """FlopCounterMode's FLOPs of ``run()``: in all, and by operator."""
+    with FlopCounterMode(display=False) as counter:
+        run()
+    return counter.get_total_flops(), counter.get_flop_counts()["Global"]
+
+
+def _backward(output: torch.Tensor) -> None:
+    output.backward(torch.ones_like(output))
+
+
+@cache
+def flops() -> dict[str, float]:
+    """The FLOPs (FlopCounterMode's) of the default SSNP on bench.bench_training's batch (the
+    defaults': TrainConfig's doors, the store's images, actions and resolution, its preset's
+    action features, one door in 1 / labeled labeled): one ``model.loss(batch).backward()`` in
+    all and by kind, the image encoder's and decoder's forward and backward as
+    bench.profile_training times them, and one of the action model's own steps (a batch of
+    labeled doors with their contexts, as learning.training.loop.context_batches gives it)."""
+    cfg, store = TrainConfig(), GenerateConfig()
+    doors, m, n, r = cfg.batch_size, store.images, store.actions, store.resolution
+    dim = Featurizer(store.preset).dim
+    torch.manual_seed(0)
+    model = build_model("ssnp", cfg.model_config, feature_dim=dim)
+    generator = torch.Generator().manual_seed(0)
+    labeled = torch.arange(doors) % round(1 / cfg.labeled) == 0
+    batch = Batch(
+        features=torch.rand(doors, n, dim) * 2 - 1,
+        rewards=torch.where(labeled[:, None], torch.rand(doors, n) * 0.1, torch.nan),
+        labeled=labeled,
+        images=torch.randint(0, 256, (doors, m, r, r, 3), dtype=torch.uint8),
+    )
+    step, by_op = counted(lambda: model.loss(batch, 1.0, generator)[0].backward())
+    conv, conv_back = torch.ops.aten.convolution, torch.ops.aten.convolution_backward
+    assert set(by_op) <= {conv, conv_back, *MATRIX_PRODUCTS}
+    stat = model.statistician
+    x = prepare_images(batch.images, stat.image_size).flatten(0, 1)
+    latent = torch.randn(x.shape[0], stat.decoder.net[0].in_features, requires_grad=True)
+    actions = Batch(
+        features=torch.rand(doors, n, dim) * 2 - 1,
+        rewards=torch.rand(doors, n) * 0.1,
+        labeled=torch.ones(doors, dtype=torch.bool),
+        context=torch.randn(doors, cfg.model_config.c_dim),
+    )
+    return {
+        "step": step,
+        "forward": by_op[conv],
+        "backward": by_op[conv_back],
+        "products": sum(by_op.get(op, 0) for op in MATRIX_PRODUCTS),
+        "encoder": counted(lambda: _backward(stat.encoder(x)))[0],
+        "decoder": counted(lambda: _backward(stat.decoder(latent)))[0],
+        "action step": counted(lambda: model.action_loss(actions, 1.0, generator)[0].backward())[0],
+    }
+
+
+def sgemm_peak(text: str) -> float:
+    """The single-thread SGEMM peak [GFLOPS] as the document's exploratory sentence gives it:
+    the rates after it are quoted as its shares."""
+    (peak,) = re.findall(r"single-thread SGEMM peak is ([\d.]+) GFLOPS", " ".join(text.split()))
+    return float(peak)
+
+
+def arithmetic_quotes() -> list[str]:
+    """**How close to the CPU's arithmetic**: the FLOPs (:func:`flops`), the profile's times
+    (docs/results/speed/profile.json) and the peak its exploratory sentence measures."""
+    cfg = TrainConfig()
+    f = {part: value / 1e9 for part, value in flops().items()}
+    ms = {(r["model"], r["threads"]): r for r in load("speed/profile.json")["results"]}
+    ssnp = ms["ssnp", 1]["ms"]
+    peak = sgemm_peak(DOC.read_text())
+    encoder, decoder = f["encoder"] / ssnp["encoder"] * 1e3, f["decoder"] / ssnp["decoder"] * 1e3
+    rate = f["step"] / ssnp["total"] * 1e3
+    dim = Featurizer(GenerateConfig().preset).dim
+    last = build_model("ssnp", cfg.model_config, feature_dim=dim).statistician.decoder.net[-1]
+    assert isinstance(last, torch.nn.ConvTranspose2d)
+    (kernel,), (stride,) = set(last.kernel_size), set(last.stride)
+    assert stride**2 == 4  # "four" sub-pixel convolutions, of kernel // stride pixels a side
+    return [
+        f"One SSNP step is {f['step']:.2f} GFLOP",
+        f"(`FlopCounterMode`: {f['forward']:.2f} forward and {f['backward']:.2f} backward in"
+        f" convolutions, {f['products']:.2f} in matrix products)",
+        f"The encoder runs at {f['encoder']:.2f} GFLOP / {ssnp['encoder']:.1f} ms ="
+        f" {encoder:.0f} GFLOPS ({100 * encoder / peak:.0f} % of it), the decoder at"
+        f" {f['decoder']:.2f} / {ssnp['decoder']:.1f} ms = {decoder:.0f} GFLOPS"
+        f" ({100 * decoder / peak:.0f} %)",
+        f"Its last transposed convolution ({last.in_channels} → {last.out_channels} channels at"
+        f" {cfg.model_config.image_size} px)",
+        f"The step as a whole runs at {rate:.0f} GFLOPS, {100 * rate / peak:.0f} % of the peak",
+        f"({ssnp['action steps'] / cfg.action_steps:.0f} ms per action step for about"
+        f" {round(f['action step'] * 1e3, -1):.0f} MFLOP)",
+        f"as four {kernel // stride} × {kernel // stride} sub-pixel convolutions (same FLOPs)",
+        # the widths tried, the text's own
+        f"padding the last one's {last.out_channels} output channels to 8 or 16: slower",
     ]
 
 
@@ -349,6 +418,15 @@ def projection_quotes() -> list[str]:
     hours = re.search(r"([\d.]+) h of one-thread steps", grid["note"])
     assert hours is not None
     unshared = harness["the same, every label-free phase trained by every run"]["value"]
+    # The two calls' step times of the image phases at the store's images per door, and their
+    # projected grids at the defaults: the harness's (docs/benchmarks.json) against projection.json.
+    m = GenerateConfig().images
+    spread = []
+    for model, phase in (("ssnp", "train"), ("ns", "pretrain"), ("probe", "pretrain")):
+        timed = d["phases"][f"{model}_m{m}"][phase]
+        rate = harness[f"{model} {phase}, {m} images per door: images per second"]["value"]
+        spread.append(100 * (timed["images_per_step"] / rate / timed["step_seconds"] - 1))
+    grids = 100 * (grid["value"] / d["makespan_minutes"] - 1)
     ratio = harness["shared / unshared"]["value"]
     assert f"{ratio:.2f}" == f"{d['makespan_minutes'] / d['makespan_minutes_unshared']:.2f}"
     assert round(1 - ratio, 1) == 0.2  # "a fifth"
@@ -368,6 +446,9 @@ def projection_quotes() -> list[str]:
         f"(the harness table above, on its own {store}-door store) gives"
         f" {grid['value']:.0f} min ({hours.group(1)} h) at the defaults and {unshared:.0f} without"
         " the shared phases",
+        f"the step times of the image phases ({m} images per door) of two calls on this machine"
+        f" differ by {min(spread):.0f}–{max(spread):.0f} % and their projected grids by"
+        f" {grids:.0f} %",
         f"{runs['ssnp_k0.5_s0_m10']:.0f} s ({full} epochs) against about {round(ns_half, -1):.0f}"
         " s.",
         f"saves a fifth of the {d['cores']}-worker grid",  # 1 − the ratio above: 0.20
@@ -611,6 +692,7 @@ def phrases() -> tuple[str, ...]:
     return (
         *machine_quotes(),
         *profile_quotes(),
+        *arithmetic_quotes(),
         *jobs_quotes(),
         *projection_quotes(),
         *demo_quotes(),
@@ -623,7 +705,6 @@ def phrases() -> tuple[str, ...]:
         *parallel_quotes(),
         *reproduce_quotes(),
         *FACTS,
-        *UNSOURCED,
     )
 
 
@@ -664,6 +745,12 @@ MUTATIONS = [
     # a caption that no longer says exploratory: its table's figures are loose
     ("UTC, the figures\nexploratory (`python", "UTC, the figures\n(`python"),
     ("**The profile**", "**The profile 2**"),  # a number no phrase holds
+    ("step is 5.25 GFLOP", "step is 5.26 GFLOP"),  # FlopCounterMode's count (flops)
+    ("for about 120 MFLOP", "for about 60 MFLOP"),  # an action step's count (flops)
+    ("GFLOPS (70 % of it)", "GFLOPS (71 % of it)"),  # a share of the exploratory peak
+    ("(16 → 3 channels at 32 px)", "(16 → 4 channels at 32 px)"),  # the decoder's last layer
+    ("four 2 × 2 sub-pixel", "four 3 × 3 sub-pixel"),  # its kernel and stride
+    ("differ by 14–22 %", "differ by 15–20 %"),  # benchmarks.json against projection.json
 ]
 
 

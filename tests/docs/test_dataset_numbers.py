@@ -5,8 +5,11 @@ The generator's defaults and checks come from ``doors.data.store`` (``GenerateCo
 schema versions, the codecs), the labels from ``doors.data.channels``, ``doors.data.keypoints``,
 ``planning`` and ``doors.MECHANISMS``, the cameras from ``doors.data.cameras``, the looks from
 ``doors.data.looks`` (the constants it names, and the ranges its samplers draw from, read off
-their source), the lit shader's cost from docs/benchmarks.json. Measurements that no committed
-file holds are exploratory sentences that name their command.
+their source), the lit shader's cost from docs/benchmarks.json, the grasp point's visibility from
+the keypoint labels of the default dataset's first doors (``doors.data.generation.door_views``
+and ``doors.data.keypoints.view_keypoints``, no rendering). Measurements that no committed file
+holds (the store's size on disk: ``python -m bench.store_size``) are exploratory sentences that
+name their command.
 """
 
 from __future__ import annotations
@@ -15,15 +18,17 @@ import inspect
 import json
 import math
 import re
+from functools import cache
 
+import numpy as np
 import pytest
 from _doc_numbers import ROOT, assert_change_fails, assert_rendered
 
 import doors
 from doors.data import cameras, looks, render, store
 from doors.data.channels import SEGMENTATION_CLASSES
-from doors.data.generation import SPLIT_IDS
-from doors.data.keypoints import KEYPOINTS, SLIDER_KEYPOINTS
+from doors.data.generation import SPLIT_IDS, door_views
+from doors.data.keypoints import KEYPOINTS, SLIDER_KEYPOINTS, view_keypoints
 from doors.data.store import GenerateConfig
 from learning.experiments.config import DEFAULT_FRACTIONS
 from planning.actions import PRIMITIVES
@@ -51,16 +56,6 @@ FACTS = (
 )
 """Phrases whose numbers are the text's own, a format it defines, or a behaviour another test
 holds."""
-UNSOURCED = (
-    # the store's size on disk: measured by hand (du), no command or file
-    "The default dataset takes 61 MB on disk",
-    "the keypoint labels 5 MB",
-    # the views' visibility: no command, test or file gives these shares
-    "Measured over 1000 images of 100 `busybox` doors: the grasp point falls inside the frame in"
-    " 98 % of the images and is visible (not hidden by the leaf turned away) in 86 %; every door"
-    " shows its handle in at least one of its 10 images.",
-)
-"""Phrases whose numbers no committed file or named command gives (reported, not checked)."""
 
 
 def drawn(function, pattern: str) -> str:
@@ -214,8 +209,38 @@ def look_quotes() -> list[str]:
     ]
 
 
+VIEWED = 100
+"""The default dataset's first training doors whose views the text measures."""
+
+
+@cache
+def view_quotes() -> tuple[str, ...]:
+    """The grasp point's place in the views of the first :data:`VIEWED` training doors of the
+    default dataset: inside the frame, and visible (the stored ``keypoint_visible``)."""
+    config = GenerateConfig()
+    grasp = KEYPOINTS.index("handle")
+    inside, visible = [], []
+    for index in range(VIEWED):
+        params, angles, cameras = door_views(config, "train", index)
+        pixels, seen = view_keypoints(params, angles, cameras, config.resolution)
+        with np.errstate(invalid="ignore"):  # NaN: behind the camera
+            inside.append(
+                np.all((pixels[:, grasp] >= 0) & (pixels[:, grasp] < config.resolution), -1)
+            )
+        visible.append(seen[:, grasp])
+    inside, visible = np.array(inside), np.array(visible)
+    assert visible.any(axis=1).all()  # "every door shows its handle"
+    return (
+        f"the default dataset's first {VIEWED} training doors ({inside.size} images of\n"
+        f"`{config.preset}` doors, computed without rendering): the grasp point falls inside the"
+        f" frame in {100 * inside.mean():.0f} % of the images and is visible (not hidden by the"
+        f" leaf turned away) in {100 * visible.mean():.0f} %; every door shows its handle in at"
+        f" least one of its {config.images} images.",
+    )
+
+
 def phrases() -> list[str]:
-    return [*settings_quotes(), *schema_quotes(), *look_quotes(), *FACTS, *UNSOURCED]
+    return [*settings_quotes(), *schema_quotes(), *look_quotes(), *view_quotes(), *FACTS]
 
 
 def test_every_number_of_dataset_md_is_rendered_from_its_file():
@@ -227,6 +252,10 @@ MUTATIONS = [
     ("`schema_version` 4", "`schema_version` 5"),
     ("ambient 0.1–0.7", "ambient 0.1–0.8"),  # a look's range
     ("~2× slower", "~3× slower"),  # a benchmark
+    (
+        "visible (not hidden by the leaf turned away) in 74 %",
+        "visible (not hidden by the leaf turned away) in 86 %",
+    ),  # a computed share
     ("## Running on a cluster", "## Running on 2 clusters"),  # a number no phrase holds
 ]
 

@@ -33,14 +33,6 @@ FACTS = (
 )
 """Phrases whose numbers are behaviours other tests hold (tests/doors/test_cli.py,
 tests/learning/test_ray_engine.py)."""
-UNSOURCED = (
-    # A third run of the warm comparison, against the table's; no command or file gives it.
-    "Started side by side and warm, interleaved over 5 repeats, Ray was 2.8 % faster than the"
-    " pool (8.85 against 9.10 s).",
-    # Ray's idle cost: measured by hand, no command named.
-    "Idle, Ray's own processes used under 1 CPU-second in 30 s.",
-)
-"""Phrases whose numbers no committed file or named command gives (reported, not checked)."""
 
 
 def megabytes(config: GenerateConfig, resolution: int) -> str:
@@ -125,7 +117,7 @@ def phrases() -> list[str]:
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
     (ray,) = pyproject["project"]["optional-dependencies"]["ray"]
     assert f"Ray {ray.removeprefix('ray==')}" in DOC.read_text()  # the code block's pin
-    return [*store_quotes(), *grid_quotes(), *FACTS, *UNSOURCED]
+    return [*store_quotes(), *grid_quotes(), *FACTS]
 
 
 def test_every_number_of_distributed_md_is_rendered_from_its_file():

@@ -11,8 +11,8 @@ ssnp / probe / oracle curves also from docs/results/geo/c962afa_curves.json).
 Every section is checked, one at a time (:data:`SECTIONS`, by heading): a phrase must be in
 its own section. :data:`FACTS` are the phrases whose numbers are the text's own; :data:`TRIED`
 the exploratory rows of "What was tried" (their command is the table's introduction's), as the
-document states them; :data:`UNSOURCED` the phrases whose numbers have no committed source and
-no command, left to the maintainers.
+document states them; :data:`ISSUE_27_TARGET` the geometry issue's target, the text's own, checked
+against the front-ends' reports.
 """
 
 from __future__ import annotations
@@ -438,6 +438,28 @@ def geo_regrets(model: str, labeled: float = 0.1) -> list[list[float]]:
     return [load(p)["regret"] for p in found]
 
 
+ISSUE_27_TARGET = 0.35
+"""Issue 27's target for the front-end's handle offset and width [spread], as the issue states it
+(the text's own): every seed's test error is checked to lie within it."""
+GEO_COMMIT = "b895258"
+"""The commit whose code trained docs/results/geo/'s front-ends (docs/results/geo/README.md)."""
+
+
+def geo_frontend_channels() -> int:
+    """The keypoint net's width of docs/results/geo/'s front-ends (on the fixed look's store,
+    data/doors): their config.json's ``channels``, or, where it predates the field, the fixed
+    ``CHANNELS`` of the code that trained them (:data:`GEO_COMMIT`)."""
+    configs = [load(p) for p in paths("geo/frontend_s*/config.json")]
+    assert {c["data"] for c in configs} == {"data/doors"}
+    (width,) = {c.get("channels") for c in configs}
+    if width is None:
+        code = at_commit(GEO_COMMIT, "learning/frontend/model.py")
+        found = re.search(r"^CHANNELS = (\d+)$", code, re.M)
+        assert found is not None
+        width = int(found.group(1))
+    return width
+
+
 def frontends() -> list[dict]:
     return [load(p) for p in paths("geo/frontend_s*/report.json")]
 
@@ -461,6 +483,9 @@ def geo_what_it_is() -> list[str]:
     bound = opening_limit_bound(PRESETS["busybox"].opening_limit, store.images, trials=20_000)
     return [
         f"a view at {store.resolution} px (the store's own resolution",
+        f"of issue 27 put {store.resolution} px ahead",
+        f"the results of 2026-12-21 below were trained at {geo_frontend_channels()} on the fixed"
+        " look",
         f"ahead of {mc.image_size} px) with CoordConv channels, a {kernel}×{kernel}"
         f" stride-{stride} convolution to a {store.resolution // stride}×"
         f"{store.resolution // stride} map of `--channels` channels (default {CHANNELS};",
@@ -512,8 +537,14 @@ def geo_reads() -> list[str]:
     gap = [r["test_error"]["handle_offset"] - r["train_error"]["handle_offset"] for r in reports]
     l1 = [last_keypoint_l1(s) for s in range(len(reports))]
     offsets = [r["test_error"]["handle_offset"] for r in reports]
+    assert all(
+        r["test_error"][k] < ISSUE_27_TARGET for r in reports for k in ("handle_offset", "width")
+    )
     return [
         f"({len(reports)} seeds; each seed's",
+        "Every seed reads the handle offset and the width within the issue's"
+        f" {ISSUE_27_TARGET:g} of their spread",
+        f"keypoints placed to one pixel of a {GenerateConfig().resolution} px view.",
         "| seed | handle offset | width | hinge side | handle height | height | opening limit |"
         " handle offset, training doors | handle keypoint, median [px at"
         f" {GenerateConfig().resolution} px] |",
@@ -1013,25 +1044,6 @@ def test_every_section_of_learning_md_is_checked():
     assert list(sections(DOC.read_text())) == list(SECTIONS)
 
 
-UNSOURCED = (
-    # the issue's observation, made with a script not in the repository; no file holds it
-    "SSNP and NP at 10 %, seed 0, with a script that is not in the repository",
-    # a throw-away script's thresholds, not in the project; no file or command gives them
-    "with τ = 0.9 or 1.0 × the best mean",
-    # issue 27's information bound: computed in the issue, in no committed file
-    "put 64 px about 0.07 of the handle offset's spread",
-    "computed for keypoints placed to one pixel (0.29 at 64 px)",
-    # the issue's target, stated in no committed file
-    "within the issue's 0.35 of their spread",
-    # the committed front-ends' config.json predate the field and their weights are not committed
-    "the results of 2026-12-21 below were trained at 16 on the fixed look",
-    # the wall clock of a run log that is not committed
-    "in about 16 minutes on one thread beside another job (seeds 1 and 2: started 15:44 and"
-    " finished 16:00 UTC, two at a time;",
-)
-"""Phrases whose numbers have no committed source and no command (left to the maintainers)."""
-
-
 @cache
 def rendered() -> dict[str, list[str]]:
     """Each checked section's phrases, rendered once."""
@@ -1044,7 +1056,7 @@ def check(text: str) -> tuple[list[str], list[str]]:
     missing, loose = [], []
     for heading, phrases in rendered().items():
         body = found.get(heading, "")
-        facts = [f for f in (*FACTS, *UNSOURCED) if prose(f) in prose(body)]
+        facts = [f for f in FACTS if prose(f) in prose(body)]
         lacking, unheld = unchecked(body, [*phrases, *facts])
         missing += [f"{heading}: {p}" for p in lacking]
         loose += [f"{heading}: {n}" for n in unheld]
@@ -1053,8 +1065,8 @@ def check(text: str) -> tuple[list[str], list[str]]:
 
 def test_every_number_of_learning_md_is_rendered_from_its_file():
     text = prose(DOC.read_text())
-    absent = [f for f in (*FACTS, *UNSOURCED) if prose(f) not in text]
-    assert not absent, f"FACTS or UNSOURCED phrases docs/learning.md no longer states: {absent}"
+    absent = [f for f in FACTS if prose(f) not in text]
+    assert not absent, f"FACTS phrases docs/learning.md no longer states: {absent}"
     missing, loose = check(DOC.read_text())
     assert not missing, f"docs/learning.md does not state these as their files give them: {missing}"
     assert not loose, f"docs/learning.md states numbers no test renders: {loose}"
@@ -1075,6 +1087,10 @@ MUTATIONS = [
     ("seeds 1 and 2, 1125 and 1110 s", "seeds 1 and 2, 1125 and 1100 s"),  # a recorded time
     ("`--dilated-layers` (default 4)", "`--dilated-layers` (default 5)"),  # a front-end setting
     ("**Simulator supervision.**", "**Simulator supervision 3.**"),  # a loose number
+    ("within the issue's 0.35", "within the issue's 0.25"),  # issue 27's target, checked
+    ("trained at 16 on the fixed", "trained at 32 on the fixed"),  # the code that trained them
+    ("issue 27 put 64 px", "issue 27 put 128 px"),  # the store's resolution
+    ("an exploratory wall clock", "a wall clock"),  # the front-ends' times, unmarked: loose
 ]
 
 

@@ -4,9 +4,11 @@ a changed digit anywhere in its prose fails (tests/_doc_numbers.py's rules).
 The engines' agreement comes from docs/results/executors/agreement*.json, the gripper's and the
 contact model's constants from ``planning.grasp.GripperConstants``, ``planning.contact`` and
 ``planning.mujoco_grasp``, the presets' ranges from ``doors.PRESETS`` and
-``doors.SLIDER_PRESETS``, the cross-check's setup from ``bench.physics``' defaults. The
+``doors.SLIDER_PRESETS``, the cross-check's setup from ``bench.physics``' defaults, the analytic
+side of PyBullet's one slider miss from the slider record's tries (``bench.executors``). The
 cross-check's own figures (``python -m bench.physics``, whose JSON is not committed) are
-exploratory sentences that name their command; where the text quotes one of them again, it is
+exploratory sentences that name their command (so is the miss's PyBullet trace,
+``python -m bench.slider_miss``); where the text quotes one of them again, it is
 rendered from the results table, so the two stay the same.
 """
 
@@ -16,7 +18,7 @@ import inspect
 import json
 import re
 from fractions import Fraction
-from math import acos, degrees
+from math import acos, degrees, pi
 from statistics import median
 
 import numpy as np
@@ -24,11 +26,13 @@ import pytest
 from _doc_numbers import RESULTS, ROOT, assert_change_fails, assert_rendered, span
 
 import doors
+import planning
 from bench import executors, physics
 from planning.contact import GRASP_TOLERANCE, ContactModel
 from planning.grasp import GripperConstants
 from planning.mujoco_grasp import TIME_STEP
 from planning.planner import GripperLimits
+from planning.rollout import rollout
 
 DOC = ROOT / "docs" / "physics.md"
 FACTS = (
@@ -61,25 +65,12 @@ FACTS = (
 )
 """Phrases whose numbers are the text's own, an engine's default, or a behaviour another test
 holds."""
-UNSOURCED = (
-    # door loads at BusyBox scale: an estimate, no command
-    "the door's loads (~0.1 N)",
-    # the preset change proposed: damping for I/c = 0.1 s, no command computes it
-    "roughly 1–5 N·m·s/rad for cabinet doors and 100–200 N·m·s/rad",
-    # the diagnosis of PyBullet's one slider miss: measured by hand, no command named
-    "is slider 26 (0-based, in the order sampled)",
-    "runs 6.1 deg off the track and 94.9 mm long, past the slider's reach of 89.3 mm",
-    "with the knob 9.5 mm beside the gripper",
-    "with the full reach, 89.3 mm",
-    "the hand's stiffness (269 N/m) puts about 2.5 N on the 9 mm across the track, far above the"
-    " grasp's force limit of 0.32 N",
-    "At 1.11 s, before the analytic carriage reaches its end at 1.14 s, the planned gripper point"
-    " is 9.2 mm across and 9.1 mm ahead of the knob",
-    "with the carriage at 77.6 mm",
-    "PyBullet gives the optimum 88.8 mm, so its reward of the analytic best is 87 % of its own"
-    " best",
-)
-"""Phrases whose numbers no committed file or named command gives (reported, not checked)."""
+LOAD = 0.1
+"""The load [N] on the handle the text takes as its example (its own number, as a FACT)."""
+MISS = 26
+"""The slider (0-based, of ``bench.executors.door_tries``' for the slider record) that
+``python -m bench.slider_miss`` names as PyBullet's one miss; the text's analysis of its analytic
+try is rendered here (``slider_quotes``), its PyBullet trace is exploratory."""
 
 
 def results_table() -> dict[str, str]:
@@ -145,7 +136,7 @@ def constants_quotes() -> list[str]:
         k.hand_stiffness(doors.DoorParams.sample(rng, "busybox")) for _ in range(300)
     )
     strength = k.grasp_strength(stiffness, tolerance)
-    load = 0.1  # the door's loads, as the text estimates them (UNSOURCED)
+    load = LOAD
     lag = GripperLimits().max_acceleration / (2 * np.pi * k.hand_frequency) ** 2
     step = Fraction(k.time_step).limit_denominator(10_000)
     friction = ContactModel.for_preset("busybox").friction
@@ -163,12 +154,13 @@ def constants_quotes() -> list[str]:
         f"| `hand_mass_ratio` | {k.hand_mass_ratio:g} | – |",
         f"| `hand_frequency` | {k.hand_frequency:g} | Hz |",
         f"(~{stiffness / 1000:.0f} kN/m at BusyBox scale)",
-        f"deflect the hand by ~{1e6 * load / stiffness:.0f} µm, a"
+        f"a {load:g} N load on the handle deflects the hand by ~{1e6 * load / stiffness:.0f} µm, a"
         f" {GripperLimits().max_acceleration:g} m/s² path acceleration lags by"
         f" ~{1000 * lag:.1f} mm",
         f"| `hand_damping_ratio` | {k.hand_damping_ratio:g} | – |",
         f"| `slide_fraction` | {k.slide_fraction:g} | – |",
-        f"(~{strength:.0f} N at BusyBox scale, ~{round(strength / load, -1):.0f}× the loads",
+        f"(~{strength:.0f} N at BusyBox scale, ~{round(strength / load, -1):.0f}× a {load:g} N"
+        " load,",
         f"| grasp tolerance | {mm} | mm |",
         f"| `settle_time` | {k.settle_time:g} | s |",
         f"(coefficient {friction:g}) stops a door whose pull is more than"
@@ -182,6 +174,39 @@ def constants_quotes() -> list[str]:
         f"read as 1e-3 m/s, at most {k.settle_time:g} s",
         f"released past the same tolerance; {1000 * TIME_STEP:g} ms steps)",
         f"inside the {mm} mm grasp tolerance",
+    ]
+
+
+def slider_quotes() -> list[str]:
+    """The analytic side of PyBullet's one miss (slider :data:`MISS` of the slider record's
+    tries): its analytic best line, where the analytic carriage stops, the hand's stiffness and
+    the grasp's strength on that slider."""
+    record = agreement("agreement_slider.json")["command"]
+    options = {
+        k: int(re.search(rf"--{k} (\d+)", record).group(1)) for k in ("doors", "actions", "seed")
+    }
+    params, actions = executors.door_tries(
+        options["doors"], options["actions"], options["seed"], "slider"
+    )[MISS]
+    values = planning.rewards(params, actions, preset="busybox")
+    best = actions[int(np.argmax(values))]
+    off = degrees(abs((best[0] - params.axis_angle + pi) % (2 * pi) - pi))
+    analytic = rollout(params, best, preset="busybox")
+    assert analytic.outcome == "limit" and analytic.event_point is not None
+    knob = analytic.handle[np.searchsorted(analytic.times, analytic.event_time)]
+    gap = float(np.linalg.norm(analytic.event_point - knob))
+    k = GripperConstants()
+    stiffness = k.hand_stiffness(params)
+    tolerance = ContactModel.for_preset("busybox").grasp_tolerance
+    return [
+        f"is slider {MISS} (0-based",
+        f"runs {off:.1f} deg off the track and\n{1000 * best[2]:.1f} mm long, past the slider's"
+        f" reach of {1000 * params.reach:.1f} mm",
+        f"knob {1000 * gap:.1f} mm beside the gripper",
+        f"with the full reach, {1000 * values.max():.1f} mm",
+        f"hand's stiffness ({stiffness:.0f} N/m) puts about {stiffness * gap:.1f} N on the"
+        f" {1000 * gap:.0f} mm across the track, far above the grasp's\nforce limit of"
+        f" {k.grasp_strength(stiffness, tolerance):.2f} N",
     ]
 
 
@@ -233,7 +258,13 @@ def engine_quotes() -> list[str]:
 
 
 def phrases() -> list[str]:
-    return [*setup_quotes(), *constants_quotes(), *engine_quotes(), *FACTS, *UNSOURCED]
+    return [
+        *setup_quotes(),
+        *constants_quotes(),
+        *slider_quotes(),
+        *engine_quotes(),
+        *FACTS,
+    ]
 
 
 def test_every_number_of_physics_md_is_rendered_from_its_file():
@@ -246,6 +277,8 @@ MUTATIONS = [
     ("| `hand_frequency` | 10 | Hz |", "| `hand_frequency` | 12 | Hz |"),  # a setting
     ("| grasp tolerance | 12 | mm |", "| grasp tolerance | 9.1 | mm |"),
     ("correlation is 0.987, and", "correlation is 0.978, and"),  # a quoted repeat
+    ("stiffness (269 N/m)", "stiffness (296 N/m)"),  # the miss's analytic side
+    ("force limit of 0.32 N", "force limit of 0.23 N"),
     ("## Limitations of the reference", "## Limitations of the reference, 2"),  # no phrase
 ]
 

@@ -4,7 +4,10 @@ from: a changed digit anywhere in its prose fails (tests/_doc_numbers.py's rules
 The bounds come from ``planning.ActionSpace`` and ``planning.presets``, the gripper's limits
 from ``planning.GripperLimits.for_preset`` and ``planning.planner.plan_profiles``, the contact
 constants from ``planning.contact``, the sampling constants from ``ActionSpace``'s defaults, the
-CLI's defaults from ``planning.rollout.__main__``. The measured landscapes and outcome shares
+CLI's defaults from ``planning.rollout.__main__``; the uniform sampler's share of good actions
+and the trajectories' sample counts are computed here, on the CLI's default sample (its doors,
+actions and seed), as ``planning.landscape.reward_ratios`` and ``planning.planner.sample_times``
+count them. The measured landscapes and outcome shares
 (``python -m planning.rollout ...``, no committed record) are exploratory sentences that name
 their command; where the text quotes one of their figures again, it is rendered from the
 document's own table, so the two stay the same.
@@ -16,16 +19,19 @@ import importlib
 import inspect
 import math
 import re
+from functools import cache
 
 import numpy as np
 import pytest
 from _doc_numbers import ROOT, assert_change_fails, assert_rendered
 
+import doors
 import planning
 from planning import actions, presets
+from planning.actions import optimal_action
 from planning.contact import GRASP_TOLERANCE, ContactModel
 from planning.planner import GripperLimits, plan_profiles
-from planning.rollout import CHUNK
+from planning.rollout import CHUNK, Setup, rewards
 
 DOC = ROOT / "docs" / "planning.md"
 PRESETS = ("busybox", "cabinet", "room")
@@ -60,14 +66,6 @@ FACTS = (
     "4. **Limit",
 )
 """Phrases whose numbers are the text's own, a definition, or a behaviour another test holds."""
-UNSOURCED = (
-    # no command or file measures the uniform sampler's share
-    "only about 0.4 % of\nrandom actions",
-    # no command prints the trajectories' sample counts
-    "a\ntypical trajectory has about 200 samples (median 235 on busybox, 206 on cabinet, 180 on"
-    " room)",
-)
-"""Phrases whose numbers no committed file or named command gives (reported, not checked)."""
 
 
 def decimals(x: float) -> str:
@@ -178,8 +176,69 @@ def contact_quotes() -> list[str]:
     ]
 
 
+def rollout_sample() -> tuple[int, int, int]:
+    """Doors per preset, actions per door and seed of ``python -m planning.rollout``'s
+    defaults, the sample the computed figures below are drawn from."""
+    options = importlib.import_module("planning.rollout.__main__").RolloutOptions()
+    return options.doors, options.actions, options.seed
+
+
+def uniform_share(preset: str = "busybox") -> float:
+    """The share of actions uniform over the arc bounds (``ActionSpace.low``, ``high``) that
+    earn more than half of their door's optimal reward, as ``reward_ratios`` counts it."""
+    n_doors, n_actions, seed = rollout_sample()
+    rng = np.random.default_rng(seed)
+    space = planning.ActionSpace(preset)
+    ratios = []
+    for _ in range(n_doors):
+        params = doors.DoorParams.sample(rng, preset)
+        uniform = rng.uniform(space.low, space.high, (n_actions, space.width))
+        values = rewards(
+            params,
+            np.concatenate([optimal_action(params)[None], uniform]),
+            preset=preset,
+            kinematics=doors.kinematics_for(params),
+        )
+        ratios.append(values[1:] / values[0])
+    return float(np.mean(np.concatenate(ratios) > 0.5))
+
+
+def trajectory_samples(preset: str) -> np.ndarray:
+    """Samples of each planned trajectory of the default sampler's actions (the count of
+    ``sample_times``' row before its padding: ``ceil(duration x rate) + 1``)."""
+    n_doors, n_actions, seed = rollout_sample()
+    rng = np.random.default_rng(seed)
+    counts = []
+    for _ in range(n_doors):
+        setup = Setup.build(doors.DoorParams.sample(rng, preset), preset)
+        _, profiles = setup.plan(setup.space.sample(rng, n_actions))
+        counts.append(np.ceil(profiles.total * setup.limits.control_rate - 1e-9) + 1)
+    return np.concatenate(counts)
+
+
+@cache
+def sampling_quotes() -> tuple[str, ...]:
+    n_doors, n_actions, seed = rollout_sample()
+    samples = {preset: trajectory_samples(preset) for preset in PRESETS}
+    typical = np.median(np.concatenate(list(samples.values())))
+    medians = ", ".join(f"{np.median(samples[p]):.0f} on {p}" for p in PRESETS[:-1])
+    return (
+        f"only about {100 * uniform_share():.1f} % of\nrandom actions earn more than half the"
+        f" optimum on BusyBox-scale doors ({n_doors} doors x {n_actions} actions, seed {seed})",
+        f"a\ntypical trajectory has about {round(typical, -2):.0f} samples (median {medians}, "
+        f"{np.median(samples[PRESETS[-1]]):.0f} on {PRESETS[-1]}; {n_doors} doors x {n_actions}"
+        f" actions per preset, seed {seed})",
+    )
+
+
 def phrases() -> list[str]:
-    return [*action_quotes(), *planner_quotes(), *contact_quotes(), *FACTS, *UNSOURCED]
+    return [
+        *action_quotes(),
+        *planner_quotes(),
+        *contact_quotes(),
+        *sampling_quotes(),
+        *FACTS,
+    ]
 
 
 def test_every_number_of_planning_md_is_rendered_from_its_file():
@@ -194,6 +253,8 @@ MUTATIONS = [
     ),
     ("takes 1.7, 1.5 and 1.6 s", "takes 1.7, 1.5 and 1.9 s"),  # a planned duration
     ("(66.7 and 62.0 %, above)", "(66.7 and 62.5 %, above)"),  # a quoted repeat
+    ("only about 0.8 % of", "only about 0.4 % of"),  # a computed share
+    ("(median 232 on busybox", "(median 235 on busybox"),  # a computed count
     ("## Interfaces", "## Interfaces (2)"),  # a number no phrase holds
 ]
 

@@ -22,11 +22,6 @@ FACTS = (
     "(2026-12-18 14:30 UTC)",  # c3a9bff's commit time (git log), part of its date
 )
 """Phrases whose numbers are the text's own."""
-UNSOURCED = (
-    # No file of the set records the machine (its summary.json predate "environment").
-    "Made on the shared 2-core CPU with:",
-)
-"""Phrases whose numbers no committed file or code gives and no command measured."""
 ROWS = (
     ("ssnp seed 0", "ssnp_k0.1_s0_m10"),
     ("ssnp seed 1", "ssnp_k0.1_s1_m10"),
@@ -153,7 +148,6 @@ def phrases() -> list[str]:
         f" {span((d['seconds'] for d in larger), 0)} s per seed with {n_larger} candidates",
         f"no same-conditions timing at {candidates} was taken",
         *FACTS,
-        *UNSOURCED,
     ]
 
 

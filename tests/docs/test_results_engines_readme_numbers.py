@@ -37,11 +37,9 @@ FACTS = (
     "(on 3 doors, the optima swept by 2 processes equal the in-process ones to the bit",
 )
 """Phrases whose numbers are the text's own or a behaviour another test holds."""
-UNSOURCED = (
-    # No file of the set records the machine (adapt.json writes no environment).
-    "on the 2-core CPU with one torch thread",
-)
-"""Phrases whose literal numbers no committed file or code gives."""
+MACHINE = "ssnp-geo_randomised_k0.1_s0_m10/run/summary.json"
+"""The one file of the set that records the machine (adapt.json writes no environment): the
+randomised run's, trained in the same session as the deployments."""
 OLD = "c962afa"
 """The record whose analytic deployments of the paper's SSNP and the NP the set is set against
 (docs/results/adapt/ holds a later reproduction's)."""
@@ -200,7 +198,8 @@ def phrases() -> list[str]:
             f"{first_doors(old_ssnp, n50)['interactions_median']:g}",
             **fields,
         ),
-        *UNSOURCED,
+        f"on the {load(f'engines/{MACHINE}')['environment']['usable_cpus']}-core CPU (the"
+        f" machine `{MACHINE}` records) with one torch thread",
     ]
 
 
@@ -235,6 +234,7 @@ MUTATIONS = [
     ("2000 random actions", "3000 random actions"),  # a setting of the code
     ("100 fresh candidates", "200 fresh candidates"),
     ("**The remedy, measured.**", "**The remedy, measured (2).**"),  # a number no phrase holds
+    ("on the 2-core CPU (the", "on the 4-core CPU (the"),  # the run's record of the machine
 ]
 
 

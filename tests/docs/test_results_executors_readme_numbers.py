@@ -2,25 +2,25 @@
 it comes from: a changed digit anywhere in its prose fails (tests/_doc_numbers.py's rules).
 
 The slider table is what ``bench.executors.table`` writes of ``agreement_slider.json``; the door
-table is the same rows less the column ``agreement.json`` predates.
+table is the same rows less the column ``agreement.json`` predates. Neither record names the
+machine (bench.executors writes no environment): the door record's is the one that day's
+session recorded (docs/results/engines/'s randomised run, :data:`DOOR_MACHINE`), the slider
+record's the one docs/benchmarks.json records the same night (its date is the section's).
 """
 
 from __future__ import annotations
 
+import json
 import re
 
 import pytest
-from _doc_numbers import RESULTS, assert_change_fails, assert_rendered, load
+from _doc_numbers import RESULTS, ROOT, assert_change_fails, assert_rendered, load
 
 from bench.executors import NEAR_BEST, table
 
 README = RESULTS / "executors" / "README.md"
-UNSOURCED = (
-    # Neither record names the machine (bench.executors writes no environment).
-    "On the project's 2-core CPU while",
-    "on the same 2-core CPU, idle",
-)
-"""Phrases whose numbers no committed file or code gives and no command measured."""
+DOOR_MACHINE = "engines/ssnp-geo_randomised_k0.1_s0_m10/run/summary.json"
+"""The record of the machine of 2026-12-21 (the session that wrote agreement.json)."""
 
 
 def flags(record: dict) -> dict[str, int]:
@@ -60,7 +60,23 @@ def phrases() -> list[str]:
         f"best try is at least {near} of the engine's own best",
         f"The same run's door record ({n_doors} doors, the command above)",
         f'at least {near} of its own best (the issue\'s "within {100 * (1 - NEAR_BEST):.0f} %")',
-        *UNSOURCED,
+        *machine_phrases(),
+    ]
+
+
+def machine_phrases() -> list[str]:
+    """The two records' machines: the door record's day's and the slider record's night's."""
+    doors = load(DOOR_MACHINE)["environment"]
+    text = README.read_text()
+    assert f"`docs/results/{DOOR_MACHINE}`" in " ".join(text.split())
+    sliders = json.loads((ROOT / "docs" / "benchmarks.json").read_text())["machine"]
+    date = re.search(r"^## Sliders \((\d{4}-\d\d-\d\d)\)$", text, re.M)
+    assert date is not None and sliders["date"].startswith(date.group(1))
+    assert "avx512f" in sliders["cpu_flags"] and "avx512f" not in doors["cpu_flags"]
+    return [
+        f"On the project's {doors['usable_cpus']}-core CPU (the machine",
+        f"on this session's {sliders['usable_cpus']}-core CPU (the machine `docs/benchmarks.json`"
+        " records the same night: another machine than the door record's, with AVX-512)",
     ]
 
 
@@ -74,6 +90,8 @@ MUTATIONS = [
     ("at least 90 % of the", "at least 80 % of the"),  # a setting of the code
     ("sliders sampled from seed 0", "sliders sampled from seed 1"),
     ("## Sliders", "## Sliders 2"),  # a number no phrase holds
+    ("project's 2-core CPU", "project's 4-core CPU"),  # the machine's record
+    ("session's\n2-core CPU", "session's\n4-core CPU"),
 ]
 
 

@@ -31,13 +31,23 @@ FACTS = (
     "since issue 41,",  # the issue that changed the front-end's default look
 )
 """Phrases whose numbers are the text's own (the issues it cites)."""
-UNSOURCED = (
-    # No file of the set records the machine: its runs predate summary.json's "environment"
-    # (the main record's runs/*/summary.json, written later, say 2 CPUs, Python 3.11.7 and
-    # torch 2.13.0+cpu).
-    "on this project's 2-core CPU (no GPU, Python 3.11, torch 2.13.0 CPU build)",
-)
-"""Phrases whose numbers no committed file or code gives and no command measured."""
+MACHINE = "engines/ssnp-geo_randomised_k0.1_s0_m10/run/summary.json"
+"""The machine's record: the set's runs predate summary.json's "environment"; the session that
+trained them (2026-12-21, one session) recorded its machine in docs/results/engines/'s
+randomised run, trained on the machine that held these runs (engines/ deployed them from
+``runs/geo/``)."""
+
+
+def machine() -> str:
+    """``2-core CPU (no GPU, Python 3.11, torch 2.13.0 CPU build)``, from :data:`MACHINE`."""
+    run = load(MACHINE)
+    env = run["environment"]
+    assert run["device"] == "cpu"
+    torch, build = env["torch"].split("+")
+    assert build == "cpu"
+    python = ".".join(env["python"].split(".")[:2])
+    return f"{env['usable_cpus']}-core CPU (no GPU, Python {python}, torch {torch} CPU build)"
+
 
 GEO_MODELS = ("ssnp-geo", "ns-geo", "probe-geo")
 COMMITS = {"b895258": "runs/geo/", "fcef232": "reports/geo/", "2ff4267": "reports/geo_ssnp/"}
@@ -147,8 +157,8 @@ def phrases() -> list[str]:
         f" {', '.join(map(str, quarter_missing))} and at {pct(half)}.",
         f"the seed-0 front-end and runs trained with {threads} threads",
         f"({pct(quarter)} and {pct(half)}: {min(late):.0f}-{max(late):.0f} s)",
+        f"on this project's {machine()}",
         *FACTS,
-        *UNSOURCED,
     ]
 
 
@@ -163,6 +173,7 @@ MUTATIONS = [
     ("`ssnp-geo` at 25 % seed 2", "`ssnp-geo` at 25 % seed 1"),  # the listing
     ("with 2 threads while", "with 3 threads while"),
     ("Threads and load:", "Threads and load (7):"),  # a number no phrase holds
+    ("torch 2.13.0 CPU", "torch 2.12.0 CPU"),  # the machine's record
 ]
 
 

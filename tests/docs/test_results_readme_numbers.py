@@ -43,17 +43,10 @@ FRACTIONS = (0.1, 0.25, 0.5)
 
 FACTS = (
     "issue 41)",  # the issue the varied look answers
+    "issue 31's filer",  # the issue that reported the other machine's runs
     "x = 0 regrets",  # the curves' first point: no context yet
 )
-"""Phrases whose numbers are the text's own (an issue's number, the curves' first point)."""
-
-UNSOURCED = (
-    # another person's machine, reported in issue 31; no committed file holds it
-    "issue 31's filer saw the same on their machine (0.016310 on",
-    # the same configuration retrained on another machine; not committed
-    "and 0.312 (another machine, the same code)",
-)
-"""Phrases whose numbers no committed file holds and no command gives."""
+"""Phrases whose numbers are the text's own (the issues' numbers, the curves' first point)."""
 
 
 def old(path: str) -> str:
@@ -302,7 +295,6 @@ def phrases() -> list[str]:
         *reproduces_phrases(),
         *sets_phrases(),
         *FACTS,
-        *UNSOURCED,
     ]
 
 

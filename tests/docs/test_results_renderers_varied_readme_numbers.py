@@ -8,7 +8,9 @@ docs/results/renderers_randomised/), their training the front-ends' ``config.jso
 ``metrics.jsonl`` and ``report.json``; the deployments their ``adapt.json``, the evaluations the
 runs' ``metrics_{pyrender,mujoco}.json``; the corruptions' parameters bench.corruptions', the
 varied sensor's ranges doors.data.looks'. A front-end's ``config.json`` without ``channels``
-predates 8622d62, which added the field: its width is that code's ``CHANNELS``.
+predates 8622d62, which added the field: its width is that code's ``CHANNELS``. How far the
+varied store as generated now is from data/doors_varied is an exploratory sentence that names its
+command (``python -m bench.store_diff``).
 """
 
 from __future__ import annotations
@@ -53,13 +55,6 @@ FACTS = (
 )
 """Phrases whose numbers are the text's own (the issue it answers, a column's definition); its
 targets, the text's own too, are the constants above, each checked against its figure."""
-UNSOURCED = (
-    # No committed file or command: a by-hand comparison of a regenerated varied store with
-    # data/doors_varied (320 doors), of which nothing here is committed.
-    "the store differs from it in about one pixel in 3000 images (measured on 320 doors: 1 pixel"
-    " of 1 image)",
-)
-"""Phrases whose numbers no committed file or code gives and no command measured."""
 TRIES = (
     ("tries/frontend_varied16_s0", "renderers_partial.json"),
     ("tries/frontend_varied32_s0", "renderers.json"),
@@ -405,7 +400,6 @@ def phrases() -> list[str]:
         *ssnp_quotes(),
         f"the front-end's seed spread on the fixed look was {span(geo, 2)} for the handle offset",
         *FACTS,
-        *UNSOURCED,
     ]
 
 
@@ -426,6 +420,7 @@ MUTATIONS = [
     ("16 channels wide", "32 channels wide"),
     ("8 keypoint epochs", "6 keypoint epochs"),
     ("## The front-end", "## The front-end (3)"),  # a number no phrase holds
+    ("(an exploratory measurement", "(a measurement"),  # bench.store_diff's figures, unmarked
 ]
 
 

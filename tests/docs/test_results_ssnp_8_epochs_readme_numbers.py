@@ -5,7 +5,10 @@ The 8- and 10-epoch figures are the set's runs as ``learning.report.results`` gr
 and 95 % half-widths over seeds); the record's regret is docs/results/geo/c962afa_curves.json's
 (the curves of c962afa:docs/results/summary.json); its RMSE and training seconds are that file's,
 read with ``at_commit``. Steps per epoch are ``learning.training.budget``'s arithmetic on
-each run's ``config.json``; the projection is docs/results/speed/projection_step_budget.json.
+each run's ``config.json``; the projection is docs/results/speed/projection_step_budget.json, and
+claim 6's seconds are docs/results/speed/projection.json's: the NS's projected runs and the
+8-epoch SSNP priced at each of its two calls' step times (``bench.grid_projection``'s cost of an
+epoch: its steps and its validation doors).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from _doc_numbers import (
     load,
     paths,
     pct,
+    span,
 )
 
 from doors.data.store import GenerateConfig
@@ -42,13 +46,6 @@ FACTS = (
 """Phrases whose numbers are the text's own (the issues and the claim it cites)."""
 ROWS = (("runs", 0.1), ("runs", 0.25), ("runs", 0.5), ("runs_10_epochs", 0.25))
 """The table's rows: the folder of runs and the fraction."""
-UNSOURCED = (
-    # 439 s: no file holds it (docs/results/speed/projection.json: the SSNP at 8 epochs 431 s,
-    # the NS 409 and 434 s; projection_step_budget.json: the SSNP 459 s, the NS 449 s).
-    "({ssnp}–439 s against the NS's {ns} s at {k} %)",
-)
-"""Phrases whose literal numbers no committed file or code gives (the fields in braces are
-rendered from the files)."""
 
 
 def config(folder: str, labeled: float) -> TrainConfig:
@@ -127,7 +124,12 @@ def phrases() -> list[str]:
     projection = load("speed/projection_step_budget.json")
     before, after = projection["makespan_minutes_defaults"], projection["makespan_minutes"]
     fast = load("speed/projection.json")
-    ns = [fast[schedule]["runs"]["ns_k0.1_s0_m10"] for schedule in ("defaults", "ssnp_8_epochs")]
+    ns = [fast[schedule]["runs"]["ns_k0.1_s0_m10"] for schedule in fast]
+    n_val = load(f"ssnp_8_epochs/runs/ssnp_k{low:g}_s0_m10/summary.json")["n_val_doors"]
+    ssnp = [
+        e8 * (step["step_seconds"] * per_epoch[low] + step["validate_seconds_per_door"] * n_val)
+        for step in (fast[schedule]["phases"]["ssnp_m10"]["train"] for schedule in fast)
+    ]
     # the record's RMSE at x = 0 and training seconds: c962afa:docs/results/summary.json
     old = json.loads(at_commit("c962afa", "docs/results/summary.json"))
     table = []
@@ -143,14 +145,6 @@ def phrases() -> list[str]:
         table.append(
             f"{row['cells']} / {rmse:.4f} | {row['seconds']} / {sec:.0f} | {row['inside']} |"
         )
-    unsourced = [
-        UNSOURCED[-1].format(
-            ssnp=f"{fast['ssnp_8_epochs']['runs']['ssnp_k0.1_s0_m10']:.0f}",
-            ns=f"{min(ns):.0f}–{max(ns):.0f}",
-            k=f"{100 * low:g}",
-        ),
-        *table,
-    ]
     return [
         f"# The SSNP trained for {e8} (and, at {pct(k10)}, {e10}) epochs instead of"
         f" {record_epochs} (",
@@ -193,8 +187,10 @@ def phrases() -> list[str]:
         f"It would cut the {projection['cores']}-worker grid's projected training by"
         f" {100 * (1 - after / before):.0f} %, from {before:.0f} to {after:.0f} minutes in one"
         " call",
+        f"a tie ({span(ssnp, 0)} s against the NS's {span(ns, 0)} s at {pct(low)}, the {e8}-epoch"
+        " SSNP priced at the step times of each of docs/results/speed/projection.json's two calls)",
+        *table,
         *FACTS,
-        *unsourced,
     ]
 
 
@@ -208,6 +204,7 @@ MUTATIONS = [
     ("yes / **no**", "yes / yes"),
     ("(238 steps of 32 doors", "(238 steps of 64 doors"),  # a setting
     ("by 12 %, from 108", "by 11 %, from 108"),
+    ("(431–439 s against", "(431–438 s against"),  # a projection's step times
     ("**What it says.**", "**What it says (3).**"),  # a number no phrase holds
 ]
 
