@@ -9,7 +9,12 @@ damping and friction the tables quote are the extremes of :data:`SAMPLES` draws 
 MuJoCo's constants from ``planning.grasp`` and ``planning.mujoco_grasp``. The cross-engine
 checks' settings, and the agreement their docstrings record as measured, come from
 tests/doors/test_cross_engine.py and tests/planning/test_executors.py; the library versions
-from docs/benchmarks.json's machine record.
+from docs/benchmarks.json's machine record. What the engines' notes measure is measured here:
+PyBullet's recomputed inertias and the error of MuJoCo's default digits over :data:`DRAWS`
+mechanisms from ``default_rng(SEED)`` (the text's protocol), and the slider cross-check's worst
+errors with test_cross_engine.py's own readers, sliders and seed (2 s of CPU). MuJoCo's
+versions, which no record holds, and the PyBullet slide's times (``python -m
+bench.slider_release``) sit in exploratory sentences that name their commands.
 """
 
 from __future__ import annotations
@@ -20,11 +25,16 @@ import inspect
 import json
 import math
 import re
+import tempfile
+import xml.etree.ElementTree as ET
 from functools import cache
+from pathlib import Path
 
+import mujoco
 import numpy as np
+import pybullet
 import pytest
-from _doc_numbers import ROOT, assert_change_fails, assert_rendered
+from _doc_numbers import ROOT, assert_change_fails, assert_rendered, sibling
 
 import doors
 from doors import mjcf, slider, urdf
@@ -67,32 +77,27 @@ FACTS = (
 )
 """Phrases whose numbers are the text's own, an engine's or CPP's, or a behaviour another test
 holds."""
-UNSOURCED = (
-    # no committed record names the MuJoCo that ran the door's checks and the slider's examples
-    # (docs/benchmarks.json's libraries lack it; this venv has another)
-    "and MuJoCo 4.1.0:",
-    "and MuJoCo 4.2.0.",
-    # PyBullet's recomputed inertias: measured by hand, no command, the doors' seed not named
-    "0.86–3.9× the URDF's over 60 sampled doors",
-    "(1.1–1.9× the URDF's over 20 `cabinet` sliders from `default_rng(0)`",
-    # MuJoCo's default 6 digits in metres at room scale: no command computes it
-    "2 µm of handle position at room scale",
-    # the slider examples' PyBullet runs: measured by hand, no command
-    "up to 5.7e-8 m off at room scale",
-    "slides to its lower limit within 0.25 s",
-    "(q = 0 after 1 s)",
-    # the slider cross-check's worst errors: test_cross_engine.py computes them but only holds
-    # them to 1e-6 m; no file or command records the values
-    "(measured: ≤ 3e-17 m for yourdfpy and both MuJoCo models, ≤ 5.7e-8 m for PyBullet,"
-    " ≤ 4.7e-12 m for the closed form",
-)
-"""Phrases whose numbers no committed file or named command gives (reported, not checked)."""
+DRAWS, SEED = 20, 0
+"""Doors of each preset, or ``cabinet`` sliders, from ``default_rng(SEED)`` whose loads the
+engines' notes measure (the text's own protocol): PyBullet's recomputed inertias, MuJoCo's 6
+digits."""
+ROUNDING_ULPS = 4
+"""How far "float64 rounding" reaches: a few ulps of the largest coordinate (one was measured)."""
 
 
 def sci(x: float) -> str:
     """``1e-9``, ``1.2e-7``: as the text writes a small number."""
     mantissa, exponent = f"{x:.1e}".split("e")
     return f"{mantissa.removesuffix('.0')}e{int(exponent)}"
+
+
+def sci_bound(x: float) -> str:
+    """:func:`sci` rounded up: what ``≤`` may say of a measured worst case."""
+    exponent = math.floor(math.log10(x))
+    tenths = math.ceil(round(x / 10.0**exponent * 10, 9))
+    if tenths >= 100:
+        tenths, exponent = 10, exponent + 1
+    return f"{tenths / 10:.1f}".removesuffix(".0") + f"e{exponent}"
 
 
 def sig2(x: float) -> str:
@@ -358,8 +363,117 @@ def engine_quotes() -> list[str]:
     ]
 
 
+def pybullet_ratios(client: int, folder: Path, kind: str, preset: str) -> list[dict]:
+    """Per mechanism, link -> PyBullet's moments of inertia loaded without
+    ``URDF_USE_INERTIA_FROM_FILE`` over the URDF's, for :data:`DRAWS` of ``preset``."""
+    cross = sibling("doors", "test_cross_engine")
+    record = doors.DoorParams if kind == "door" else doors.SliderParams
+    rng, found = np.random.default_rng(SEED), []
+    for index in range(DRAWS):
+        text = doors.mechanism_urdf(record.sample(rng, preset))
+        path = folder / f"{kind}_{preset}_{index}.urdf"  # a path of its own: PyBullet caches
+        path.write_text(text)
+        loaded = pybullet.loadURDF(str(path), useFixedBase=True, physicsClientId=client)
+        stated = cross.urdf_bodies(ET.fromstring(text))
+        ratios = {}
+        for joint in range(pybullet.getNumJoints(loaded, physicsClientId=client)):
+            link = pybullet.getJointInfo(loaded, joint, physicsClientId=client)[12].decode()
+            moments = pybullet.getDynamicsInfo(loaded, joint, physicsClientId=client)[2]
+            ratios[link] = np.array(moments) / np.diag(stated[link].inertia)
+        pybullet.removeBody(loaded, physicsClientId=client)
+        found.append(ratios)
+    return found
+
+
+def default_digits_error() -> float:
+    """The largest distance [m] between the grasp points of the MJCF MuJoCo writes at its default
+    digits and of ``door_mjcf``'s, at the cross-check's hinge angles, over :data:`DRAWS` room
+    doors."""
+    cross = sibling("doors", "test_cross_engine")
+    rng, worst = np.random.default_rng(SEED), 0.0
+    for _ in range(DRAWS):
+        params = doors.DoorParams.sample(rng, "room")
+        spec = mujoco.MjSpec.from_string(doors.door_urdf(params))
+        spec.compiler.fusestatic = False  # as door_mjcf, but its digits left as MuJoCo has them
+        spec.compile()
+        default, full = spec.to_xml(), doors.door_mjcf(params)
+        assert default != full
+        low, high = (cross.mujoco_mjcf_view(t, params).handle for t in (default, full))
+        worst = max(worst, float(np.max(np.abs(low - high))))
+    return worst
+
+
+def slider_errors(client: int, folder: Path) -> dict[tuple[str, str], float]:
+    """(preset, engine) -> the largest distance [m] from Pinocchio's grasp point, as
+    test_cross_engine.py's slider travel test computes them (its sliders, seed and points)."""
+    cross = sibling("doors", "test_cross_engine")
+    test = "test_sliders_handle_agrees_in_every_engine_over_the_whole_travel"
+    (seed,) = re.findall(r"default_rng\((\d+)\)", body(CROSS_ENGINE.read_text(), test))
+    worst: dict[tuple[str, str], float] = {}
+    for preset in sorted(doors.SLIDER_PRESETS):
+        rng = np.random.default_rng(int(seed))
+        for index in range(cross.SLIDERS_PER_PRESET):
+            params = doors.SliderParams.sample(rng, preset)
+            path = folder / f"travel_{preset}_{index}.urdf"
+            positions = cross.slider_handle_positions(params, client, path)
+            reference = positions.pop("pinocchio")
+            positions["closed form"] = (
+                params.rest_point + cross.slider_travel(params)[:, None] * params.axis
+            )
+            ulp = np.spacing(np.max(np.abs(reference)))
+            for engine, rows in positions.items():
+                error = float(np.max(np.abs(rows - reference)))
+                if engine in ("yourdfpy", "mujoco urdf", "mujoco mjcf"):  # "float64's rounding"
+                    assert error <= ROUNDING_ULPS * ulp, (preset, index, engine, error)
+                worst[preset, engine] = max(worst.get((preset, engine), 0.0), error)
+    return worst
+
+
+@cache
+def measured() -> tuple[list[dict], list[dict], float, dict[tuple[str, str], float]]:
+    """What the engines' notes measure, loading the mechanisms here (2 s of CPU)."""
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        with tempfile.TemporaryDirectory() as folder:
+            door = [
+                r for name in sorted(doors.PRESETS)
+                for r in pybullet_ratios(client, Path(folder), "door", name)
+            ]  # fmt: skip
+            cabinet = pybullet_ratios(client, Path(folder), "slider", "cabinet")
+            travel = slider_errors(client, Path(folder))
+    finally:
+        pybullet.disconnect(client)
+    return door, cabinet, default_digits_error(), travel
+
+
+def measured_quotes() -> list[str]:
+    door, cabinet, digits_error, travel = measured()
+    # "the leaf, one box, agrees" (to the URDF's 12 digits)
+    assert all(np.allclose(r["door"], 1.0, rtol=0, atol=1e-9) for r in door)
+    handle = np.array([r["handle"] for r in door])
+    slider = np.array([r["handle"] for r in cabinet])
+    default = re.search(r"at MuJoCo's default \((\d+) digits\)", inspect.getsource(mjcf))
+    assert default is not None
+    engines = {engine for _, engine in travel}
+    assert engines == {"yourdfpy", "pybullet", "mujoco urdf", "mujoco mjcf", "closed form"}
+    bullet = max(v for (_, e), v in travel.items() if e == "pybullet")
+    closed = max(v for (_, e), v in travel.items() if e == "closed form")
+    drawn = f"from `default_rng({SEED})`"
+    return [
+        f"{sig2(handle.min())}–{sig2(handle.max())}× the URDF's over {DRAWS} doors of each preset"
+        f" {drawn}",
+        f"({sig2(slider.min())}–{sig2(slider.max())}× the URDF's over {DRAWS} `cabinet` sliders"
+        f" {drawn}",
+        f"(1e-{default.group(1)} relative, up to {sig2(1e6 * digits_error)} µm of handle position"
+        f" over {DRAWS} room doors {drawn})",
+        f"up to {sci(travel['room', 'pybullet'])} m off at room scale",
+        "(measured: to float64's rounding for yourdfpy and both MuJoCo models,"
+        f" ≤ {sci_bound(bullet)} m for PyBullet, ≤ {sci_bound(closed)} m for the closed form",
+    ]
+
+
 def phrases() -> list[str]:
-    return [*door_quotes(), *slider_quotes(), *engine_quotes(), *FACTS, *UNSOURCED]
+    return [*door_quotes(), *slider_quotes(), *engine_quotes(), *measured_quotes(), *FACTS]
 
 
 def test_every_number_of_urdf_md_is_rendered_from_its_file():
@@ -376,6 +490,12 @@ MUTATIONS = [
     ("loads 100 sampled doors", "loads 300 sampled doors"),  # the cross-check's setting
     ("kept to ≤ 3e-16", "kept to ≤ 2e-16"),  # as its docstring records it
     ("on a track 43° from", "on a track 45° from"),  # the example slider
+    ("0.85–4.1× the URDF's", "0.86–3.9× the URDF's"),  # PyBullet's recomputed inertias
+    ("(1.1–1.9× the URDF's", "(1.1–2.0× the URDF's"),
+    ("up to 5.2 µm of handle", "up to 2 µm of handle"),  # MuJoCo's default digits
+    ("≤ 5.8e-8 m for PyBullet", "≤ 5.7e-8 m for PyBullet"),  # the slider cross-check's errors
+    ("up to 5.7e-8 m off", "up to 6e-8 m off"),
+    ("≤ 4.8e-12 m for the", "≤ 4.8e-11 m for the"),
     ("### Slider presets", "### Slider presets 2"),  # a number no phrase holds
 ]
 
