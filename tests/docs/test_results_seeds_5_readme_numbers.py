@@ -31,8 +31,6 @@ from learning.report.paper_claims import COMPARABLE_TOLERANCE, PLATEAU_X
 README = RESULTS / "seeds_5" / "README.md"
 FACTS = ("issue 31)",)  # the issue the set answers
 """Phrases whose numbers are the text's own."""
-UNSOURCED = ()
-"""Phrases whose numbers no committed file or code gives and no command measured."""
 HEADER = (
     "| model | labeled | seeds | x = 0 | x = 1 | x = 2 | x = 4 | x = 10 | {level} half-width x = 0"
     " | RMSE x = 0 [m] | RMSE x = 10 [m] | training [s] |"
@@ -235,7 +233,6 @@ def phrases() -> list[str]:
         + f": seeds {and_list(new_seeds)} of the NP score lower regrets",
         f"{['One', 'Two', 'Three', 'Four', 'Five'][n3 - 1]} seeds' bands are narrow for that.",
         *FACTS,
-        *UNSOURCED,
     ]
 
 
