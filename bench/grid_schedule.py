@@ -4,8 +4,9 @@
 replays the grid's schedule (``learning.experiments``: runs started in the grid's order as a
 core frees up, one one-thread run per core, as ``--jobs`` and ``--engine ray`` do) over each
 committed run's training and evaluation seconds (``summary.json``'s ``train_seconds``,
-``metrics.json``'s ``eval_seconds``), then adds the adaptive deployments (``adapt.json``'s
-``seconds``, beside ``--runs-dir`` in ``adapt/``), run after the grid, in turn.
+``metrics.json``'s ``eval_seconds``) plus, for an adapting run, its adaptive deployment's
+(``adapt.json``'s ``seconds``, beside ``--runs-dir`` in ``adapt/``), which the grid runs in the
+run's task right after it.
 
 An estimate, not a measurement: it assumes cores as fast as those the runs were timed on, and
 that a run's time does not depend on what runs beside it.
@@ -29,14 +30,25 @@ with needs_extra(__name__, "learning"):  # the grid's order is learning.experime
 
 
 def grid_seconds(runs_dir: Path) -> dict[str, float]:
-    """Each evaluated run's training plus evaluation time [s], by run name."""
+    """Each evaluated run's training plus evaluation time [s], by run name, with its adaptive
+    deployment's (``RUNS/../adapt/{run}/adapt.json``) where it has one."""
     runs = sorted(path.parent for path in runs_dir.glob("*/metrics.json"))
-    return {run.name: run_seconds(run) for run in runs}
+    deployed = deployment_seconds(runs_dir)
+    return {run.name: run_seconds(run) + deployed.get(run.name, 0.0) for run in runs}
+
+
+def deployment_seconds(runs_dir: Path) -> dict[str, float]:
+    """Each adaptive deployment's time [s] beside ``runs_dir`` (``adapt/{run}/adapt.json``'s
+    ``seconds``), by run name."""
+    return {
+        path.parent.name: json.loads(path.read_text()).get("seconds", 0.0)
+        for path in sorted((runs_dir.parent / "adapt").glob("*/adapt.json"))
+    }
 
 
 def grid_order(names: Sequence[str]) -> list[str]:
-    """The runs in the order ``learning.experiments.plan_grid`` starts them (the main grid,
-    then the ablation), planned from the runs' own models, fractions, seeds and images."""
+    """The runs in the order ``learning.experiments.plan_grid`` starts them, planned from the
+    runs' own models, fractions, seeds and images."""
     specs = [RunSpec.from_name(name) for name in names]
     main_images = max(spec.images_per_door for spec in specs)
     planned = plan_grid(
@@ -90,17 +102,13 @@ def main(argv: list[str] | None = None) -> int:
     if not seconds:
         parser.error(f"no evaluated runs (metrics.json beside summary.json) under {runs_dir}")
     durations = [seconds[name] for name in grid_order(list(seconds))]
-    adapt = sum(
-        json.loads(p.read_text()).get("seconds", 0.0)
-        for p in (runs_dir.parent / "adapt").glob("*/adapt.json")
-    )
-    print(f"{len(durations)} runs, {sum(durations) / 3600:.2f} h of one-thread run time;")
-    print(f"adaptive deployments {adapt:.0f} s, in turn after the grid\n")
-    print("| cores | grid | grid + deployments |")
-    print("|---|---|---|")
+    deployed = deployment_seconds(runs_dir)
+    print(f"{len(durations)} runs, {sum(durations) / 3600:.2f} h of one-thread run time, with")
+    print(f"{len(deployed)} adaptive deployments of {sum(deployed.values()):.0f} s in their runs\n")
+    print("| cores | grid |")
+    print("|---|---|")
     for cores in args.cores:
-        grid = makespan(durations, cores)
-        print(f"| {cores} | {grid / 60:.0f} min | {(grid + adapt) / 60:.0f} min |")
+        print(f"| {cores} | {makespan(durations, cores) / 60:.0f} min |")
     return 0
 
 

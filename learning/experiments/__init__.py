@@ -65,7 +65,7 @@ if TYPE_CHECKING:
         GridConfig,
         RunSpec,
     )
-    from learning.experiments.deploy import Deployment, adapt_one, adapt_runs
+    from learning.experiments.deploy import Deployment, adapt_file, adapt_one, deploy_planned
     from learning.experiments.grid import Experiment, grid_engine, run_experiment, run_grid
     from learning.experiments.plan import (
         check_runs_dir,
@@ -103,10 +103,11 @@ __all__ = [
     "RunSpec",
     "RunSteps",
     "SHARED_FIELDS",
+    "adapt_file",
     "adapt_one",
-    "adapt_runs",
     "build_parser",
     "check_runs_dir",
+    "deploy_planned",
     "frontend_dir",
     "frontend_store",
     "grid_engine",
@@ -158,8 +159,9 @@ _LAZY = {
     "run_seconds": "learning.experiments.timing",
     "time_left": "learning.experiments.timing",
     "Deployment": "learning.experiments.deploy",
+    "adapt_file": "learning.experiments.deploy",
     "adapt_one": "learning.experiments.deploy",
-    "adapt_runs": "learning.experiments.deploy",
+    "deploy_planned": "learning.experiments.deploy",
     "Experiment": "learning.experiments.grid",
     "grid_engine": "learning.experiments.grid",
     "run_experiment": "learning.experiments.grid",

@@ -233,7 +233,7 @@ def main(
     plan = plan_experiment(parser, args, grid, f"{PROG} {shlex.join(argv)}")
     engine = grid_engine(grid.jobs, args.engine, args.ray_address, args.device)
     try:
-        results = run_experiment(plan, engine, steps, write_report, args.engine == "ray")
+        results = run_experiment(plan, engine, steps, write_report)
     except KeyboardInterrupt:  # finished runs are kept; an interrupted one resumes
         print(f"interrupted; run the same command again to resume {plan.runs_dir}", file=sys.stderr)
         return 130

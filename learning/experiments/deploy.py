@@ -1,13 +1,10 @@
-"""The grid's adaptive deployments: ``learning.adapt`` on each adapting run, after training."""
+"""The grid's adaptive deployments: ``learning.adapt`` on each adapting run once evaluated."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 
-from doors import engine as engines
 from learning import adapt
 from learning.experiments.config import RunSpec
 
@@ -22,29 +19,25 @@ class Deployment:
     """Deploy on the first N test doors; None: all (``--adapt-doors``)."""
 
 
-def adapt_runs(
-    specs: Sequence[RunSpec],
+def adapt_file(out: Path, spec: RunSpec) -> Path:
+    """Where the deployment of ``spec`` writes its record (``OUT/adapt/{run}/adapt.json``)."""
+    return out / "adapt" / spec.name / "adapt.json"
+
+
+def deploy_planned(
+    spec: RunSpec,
+    planned: frozenset[RunSpec],
     data: Path,
     runs_dir: Path,
     out: Path,
     deployment: Deployment,
-    engine: engines.Engine | None = None,
+    progress: bool,
 ) -> None:
-    """Run the adaptive deployment loop on each run of ``specs`` unless its outputs exist: one
-    after the other in this process, or on ``engine``."""
-    engine = engine or engines.LocalEngine()
-    todo = [spec for spec in specs if not (out / "adapt" / spec.name / "adapt.json").exists()]
-    work = partial(
-        adapt_one,
-        data=data,
-        runs_dir=runs_dir,
-        out=out,
-        deployment=deployment,
-        progress=engine.in_process,
-    )
-    with engine:
-        for _ in engine.map_unordered(work, todo, lambda spec: f"adapting {spec.name}"):
-            pass
+    """Deploy a completed run of the grid if it is ``planned`` and not deployed yet: what the
+    grid's worker does right after the run (:func:`learning.experiments.grid.run_grid`), so the
+    deployments fill the time a worker would otherwise wait for the others at the end."""
+    if spec in planned and not adapt_file(out, spec).exists():
+        adapt_one(spec, data, runs_dir, out, deployment, progress)
 
 
 def adapt_one(

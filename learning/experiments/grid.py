@@ -1,5 +1,6 @@
-"""The grid worked through: its runs on an engine (local processes or Ray), a bar that says how
-long is left, then the deployments and the report (:func:`run_experiment`)."""
+"""The grid worked through: its runs on an engine (local processes or Ray), each adapting run
+deployed by its worker once evaluated, a bar that says how long is left, then the report
+(:func:`run_experiment`)."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from tqdm import tqdm
 from doors import engine as engines
 from learning import evaluate, report
 from learning.experiments.config import RunSpec
-from learning.experiments.deploy import Deployment, adapt_runs
+from learning.experiments.deploy import Deployment, deploy_planned
 from learning.experiments.plan import check_runs_dir, run_status
 from learning.experiments.run import RunSteps, run_one
 from learning.experiments.timing import minutes_left, run_seconds, time_left
@@ -46,6 +47,19 @@ def grid_engine(
     )
 
 
+def run_then_deploy(
+    spec: RunSpec,
+    run: Callable[[RunSpec], dict[str, Any] | None],
+    deploy: Callable[[RunSpec], None],
+) -> dict[str, Any] | None:
+    """``run(spec)`` (:func:`run_one`), then ``deploy(spec)`` if it brought the run to complete
+    (it returned metrics, not None for a run left for later)."""
+    metrics = run(spec)
+    if metrics is not None:
+        deploy(spec)
+    return metrics
+
+
 def run_grid(
     specs: Sequence[RunSpec],
     data: Path,
@@ -56,13 +70,16 @@ def run_grid(
     jobs: int = 1,
     engine: engines.Engine | None = None,
     steps: RunSteps | None = None,
+    deploy: Callable[[RunSpec], None] | None = None,
 ) -> list[report.RunResult]:
     """Complete every run of ``specs`` (skipping complete ones); their results, in order.
 
     ``options`` are each model's configuration fields (:func:`train_options`); ``jobs`` runs
     are worked on at once, in as many processes, or on ``engine`` if given. Runs another
-    process holds are left to the end, then waited for. ``steps``: :func:`run_one`'s. The bar
-    says about how long is left (:func:`time_left`, from the runs finished so far).
+    process holds are left to the end, then waited for. ``steps``: :func:`run_one`'s.
+    ``deploy(spec)``, if given, runs where each run was completed, right after it (a picklable
+    function, as ``steps``': :func:`learning.experiments.deploy.deploy_planned`). The bar says
+    about how long is left (:func:`time_left`, from the runs finished so far).
     """
     runs_dir.mkdir(parents=True, exist_ok=True)
     engine = engine or grid_engine(jobs)
@@ -95,6 +112,8 @@ def run_grid(
                 quiet=not engine.in_process,
                 steps=steps,
             )
+            if deploy is not None:
+                work = partial(run_then_deploy, run=work, deploy=deploy)
             deferred = []
             if engine.in_process:
                 results = serial(work, pending)
@@ -135,11 +154,10 @@ def run_experiment(
     engine: engines.Engine,
     steps: RunSteps | None = None,
     write_report: Callable[..., Any] = report.write_report,
-    adapt_on_engine: bool = False,
 ) -> list[report.RunResult]:
-    """Complete the grid's runs on ``engine`` (``steps``: :func:`run_one`'s), run the adaptive
-    deployments (on ``engine`` too if ``adapt_on_engine``, else here), and write the report
-    (``write_report``: :func:`learning.report.write_report`'s signature); the grid's results.
+    """Complete the grid's runs on ``engine`` (``steps``: :func:`run_one`'s), each adapting run
+    deployed by the worker that completed it, and write the report (``write_report``:
+    :func:`learning.report.write_report`'s signature); the grid's results.
 
     Raises ExperimentError for a runs directory of another dataset or other options, RunFailed
     when a run fails.
@@ -147,7 +165,16 @@ def run_experiment(
     check_runs_dir(plan.runs_dir, {"data": str(plan.data), "train_options": plan.options})
     if any(info(spec.model).frontend for spec in plan.specs):
         (steps or RunSteps()).prepare_frontend_store(plan.data, True)
-    with engine:  # one pool or Ray session for the runs and the adaptive deployments
+    deploy = partial(
+        deploy_planned,
+        planned=frozenset(plan.adapt_specs),
+        data=plan.data,
+        runs_dir=plan.runs_dir,
+        out=plan.out,
+        deployment=plan.deployment,
+        progress=engine.in_process,
+    )
+    with engine:  # one pool or Ray session for the runs and their deployments
         results = run_grid(
             plan.specs,
             plan.data,
@@ -156,14 +183,7 @@ def run_experiment(
             plan.eval_config,
             engine=engine,
             steps=steps,
-        )
-        adapt_runs(
-            plan.adapt_specs,
-            plan.data,
-            plan.runs_dir,
-            plan.out,
-            plan.deployment,
-            engine=engine if adapt_on_engine else None,
+            deploy=deploy,
         )
     section, numbers = load_adapt_section(plan.out / "adapt", plan.out)
     write_report(

@@ -23,9 +23,14 @@ def plan_grid(
     stored_images: int,
     ablation_seeds: Sequence[int] | None = None,
 ) -> list[RunSpec]:
-    """The main grid at ``stored_images``, then the SSNP ablation at the smaller values, with
-    ``ablation_seeds`` (default: all of ``seeds``).
+    """The main grid at ``stored_images`` and the SSNP ablation at the smaller values, with
+    ``ablation_seeds`` (default: all of ``seeds``), in the order the grid starts them.
 
+    The main grid's first fraction comes first (its runs train the label-free phases each seed
+    shares, learning.phase_cache), then the ablation's runs, all of them the SSNP's, then the
+    main grid's other fractions: the grid ends on the main grid's short runs (the other models'
+    at the last fraction), not on an ablation SSNP run beside an idle worker (the paper's grid
+    replayed on 2 workers: 59.9 against 61.4 minutes, docs/benchmarks.md).
     An ablation value equal to ``stored_images`` is the main SSNP run itself.
     """
     main = [
@@ -40,7 +45,8 @@ def plan_grid(
         for f in fractions
         for seed in (seeds if ablation_seeds is None else ablation_seeds)
     ]
-    return main + ablation
+    first = sum(spec.labeled == fractions[0] for spec in main) if fractions else 0
+    return main[:first] + ablation + main[first:]
 
 
 def run_status(run_dir: Path) -> str:

@@ -10,11 +10,13 @@ from learning.experiments.config import RunSpec
 
 
 def run_seconds(run_dir: Path) -> float:
-    """An evaluated run's training plus evaluation time [s] (``summary.json``'s
-    ``train_seconds``, ``metrics.json``'s ``eval_seconds``)."""
+    """The time an evaluated run took [s]: ``summary.json``'s ``train_seconds`` less its
+    ``reused_phases``' seconds (the phase cache's: another run trained them), plus
+    ``metrics.json``'s ``eval_seconds``."""
     summary = json.loads((run_dir / "summary.json").read_text())
     metrics = json.loads((run_dir / "metrics.json").read_text())
-    return summary["train_seconds"] + metrics["eval_seconds"]
+    reused = sum(summary[f"{phase}_seconds"] for phase in summary.get("reused_phases", []))
+    return summary["train_seconds"] - reused + metrics["eval_seconds"]
 
 
 def time_left(

@@ -24,18 +24,29 @@ def test_grid_order_is_plan_grids():
 
 
 def test_main_prints_the_estimate_from_the_runs_files(tmp_path, capsys):
-    for name, train in (("ssnp_k0.1_s0_m10", 100.0), ("np_k0.1_s0_m10", 20.0)):
+    summaries = {
+        "ssnp_k0.1_s0_m10": {"train_seconds": 100.0},
+        "np_k0.1_s0_m10": {"train_seconds": 20.0},
+        # its pretraining's 200 s were another run's (learning.phase_cache): 50 s its own
+        "ns_k0.1_s0_m10": {
+            "train_seconds": 250.0,
+            "pretrain_seconds": 200.0,
+            "reused_phases": ["pretrain"],
+        },
+    }
+    for name, summary in summaries.items():
         run = tmp_path / "runs" / name
         run.mkdir(parents=True)
-        (run / "summary.json").write_text(json.dumps({"train_seconds": train}))
+        (run / "summary.json").write_text(json.dumps(summary))
         (run / "metrics.json").write_text(json.dumps({"eval_seconds": 5.0}))
-    adapt = tmp_path / "adapt" / "ssnp_k0.1_s0_m10"
+    adapt = tmp_path / "adapt" / "np_k0.1_s0_m10"
     adapt.mkdir(parents=True)
     (adapt / "adapt.json").write_text(json.dumps({"seconds": 60.0}))
     assert main(["--runs-dir", str(tmp_path / "runs"), "--cores", "1", "2"]) == 0
     out = capsys.readouterr().out
-    assert "| 1 | 2 min | 3 min |" in out  # 130 s, then 60 s of deployment
-    assert "| 2 | 2 min | 3 min |" in out  # 105 s on the longer core
+    assert "| 1 | 4 min |" in out  # 105 + (25 + 60) + 55 s
+    # the deployment in its run's task, beside the SSNP: max(105, 85 + 55) s
+    assert "| 2 | 2 min |" in out
 
 
 def test_an_empty_runs_dir_is_a_one_line_error(tmp_path, capsys):

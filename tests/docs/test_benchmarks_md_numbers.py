@@ -137,6 +137,7 @@ FACTS = (
     '"At 200 steps" normalises the rate by the mean trajectory length (rate x mean steps / 200)',
     "(issue 29, 2026-12-21)",  # the issues the sections answer
     "(issues 29 and 31, 2026-12-24)",
+    "its deployments (issue 42)",
     "the SSNP of issue 11 (",
     "`--engine ray`, issue 12)",
     "the target of ≤ 75 minutes for",  # the targets of issues 29 and 31

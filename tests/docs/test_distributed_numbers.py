@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import re
+from dataclasses import replace
 from math import ceil
 
 import pytest
@@ -25,6 +26,7 @@ from learning.experiments import RunSpec, plan_grid
 from learning.experiments.config import DEMO, DEMO_GENERATE, PAPER
 
 DOC = ROOT / "docs" / "distributed.md"
+DOC_TEXT = DOC.read_text()
 FACTS = (
     "`--engine ray` is a one-line error (exit status 2)",  # doors.cli's errors (test_cli.py)
     "refused at the start in one line (exit status 2)",
@@ -64,7 +66,12 @@ def store_quotes() -> list[str]:
 
 
 def grid_quotes() -> list[str]:
-    demo = grid_runs(DEMO)
+    # the demo as measured: its command's fractions (the demo's default then)
+    measured = re.search(
+        r"--demo --fractions ([\d. ]+) --data \S+ --out runs/demo_ray", DOC.read_text()
+    )
+    assert measured is not None
+    demo = grid_runs(replace(DEMO, fractions=tuple(map(float, measured.group(1).split()))))
     paper = grid_runs(PAPER)
     main = max(PAPER.images_per_door)
     ablation = sorted(set(PAPER.images_per_door) - {main})
@@ -74,11 +81,7 @@ def grid_quotes() -> list[str]:
     assert sorted(seconds) == sorted(spec.name for spec in paper)
     durations = [seconds[name] for name in grid_order(list(seconds))]
     adapts = sorted((RESULTS / "adapt").glob("*/adapt.json"))
-    adapt = sum(json.loads(p.read_text()).get("seconds", 0.0) for p in adapts)
-    rows = []
-    for cores in Options().cores:
-        grid = makespan(durations, cores)
-        rows.append(f"| {cores} | {grid / 60:.0f} min | {(grid + adapt) / 60:.0f} min |")
+    rows = [f"| {cores} | {makespan(durations, cores) / 60:.0f} min |" for cores in Options().cores]
     longest = max(seconds, key=seconds.get)
     spec = RunSpec.from_name(longest)
     floor = round(seconds[longest] / 60)
@@ -102,8 +105,8 @@ def grid_quotes() -> list[str]:
         f"long and few: {len(paper)} for `make reproduce` ({len(PAPER.main_models())} models ×"
         f" {len(PAPER.fractions)} fractions × {len(PAPER.seeds)} seeds at {main} images, the SSNP"
         f" also at {and_list(ablation)} images with seed {ablation_seed})",
-        f"on this {cpus.group(1)}-core CPU), add up to {sum(durations) / 3600:.2f} h",
-        f"the {len(adapts)} adaptive deployments after the grid",
+        f"this {cpus.group(1)}-core CPU), add up to {sum(durations) / 3600:.2f} h",
+        f"each of the {len(adapts)} adaptive deployments in its run's task",
         *rows,
         f"The {Options().cores[0]}-core row is to be held against the measured"
         f" {int(step.group(1)) / 60:.0f} min",
@@ -125,8 +128,8 @@ def test_every_number_of_distributed_md_is_rendered_from_its_file():
 
 
 MUTATIONS = [
-    ("| 8 | 21 min | 23 min |", "| 8 | 22 min | 23 min |"),  # a replayed result
-    ("add up to 2.41 h", "add up to 2.45 h"),
+    ("| 8 | 18 min |", "| 8 | 19 min |"),  # a replayed result
+    ("add up to 1.99 h", "add up to 2.41 h"),
     ("3.1 MB at 32 px", "3.1 MB at 48 px"),  # a setting
     ("(82 of 100 doors", "(80 of 100 doors"),
     ("## Starting a cluster", "## Starting a cluster of 3"),  # a number no phrase holds

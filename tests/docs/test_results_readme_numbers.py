@@ -159,9 +159,9 @@ def grid_phrases() -> list[str]:
         f" {percent(FRACTIONS[1])} % and {percent(FRACTIONS[2])} % runs (the oracle"
         f" {and_list(oracle[1:])} epochs instead of {oracle[0]}, the probe's finetuning"
         f" {and_list(probe[1:])} instead of {probe[0]};",
-        f"gives {replay / 60:.0f} min for the grid on 2 cores, against the"
-        f" {(int(experiments) - deployments) / 60:.0f} min it took (the experiments step less its"
-        f" {deployments:.0f} s of deployments)",
+        f"gives {replay / 60:.0f} min for the grid on 2 cores as it now runs",
+        f"against the {int(experiments) / 60:.0f} min the experiments step took",
+        f"the\n{deployments:.0f} s of deployments after the grid",
     ]
 
 
@@ -304,7 +304,7 @@ def test_every_number_of_the_results_readme_is_rendered_from_its_file():
 
 MUTATIONS = [
     ("| 63 min 59 s |", "| 63 min 58 s |"),  # the log
-    ("gives 74 min for the grid", "gives 75 min for the grid"),  # the replay
+    ("gives 60 min for the grid", "gives 61 min for the grid"),  # the replay
     ("0.016418459564497567", "0.016418459564497568"),  # c962afa's run
     ("(0.336, 0.314, 0.319)", "(0.336, 0.315, 0.319)"),  # c962afa's seeds
     ("100 candidates, 10 reported steps", "200 candidates, 10 reported steps"),  # a setting

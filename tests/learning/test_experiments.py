@@ -20,6 +20,7 @@ from doors.errors import DatasetError
 from learning import experiments as ex
 from learning.config import DEFAULT_FINETUNE_EPOCHS, DEVICES, TrainConfig
 from learning.errors import TrainingError
+from learning.experiments import deploy as deploy_module
 from learning.registry import grid_models, info
 
 MODELS = grid_models()
@@ -114,13 +115,16 @@ def test_the_grids_training_flags_are_trainconfig_fields():
     assert parser._option_string_actions["--device"].choices == DEVICES
 
 
-def test_plan_grid_main_runs_then_the_ssnp_ablation():
+def test_plan_grid_the_first_fraction_then_the_ssnp_ablation_then_the_other_fractions():
     specs = ex.plan_grid(["ssnp", "np", "ns"], [0.1, 0.5], [0, 1], [1, 2, 10], stored_images=10)
     assert len(specs) == 3 * 2 * 2 + 2 * 2 * 2
     assert specs[0].name == "ssnp_k0.1_s0_m10"
-    ablation = specs[12:]
+    first, ablation, rest = specs[:6], specs[6:14], specs[14:]
+    assert {(s.labeled, s.images_per_door) for s in first} == {(0.1, 10)}
     assert {s.model for s in ablation} == {"ssnp"}
     assert {s.images_per_door for s in ablation} == {1, 2}
+    assert {(s.labeled, s.images_per_door) for s in rest} == {(0.5, 10)}
+    assert [s.model for s in rest[-3:]] == ["ssnp", "np", "ns"]  # the grid ends on the mix
     assert len({s.name for s in specs}) == len(specs)
 
 
@@ -131,7 +135,7 @@ def test_a_run_name_parses_back_into_its_spec():
 
 def test_plan_grid_ablation_seeds_are_their_own():
     specs = ex.plan_grid(["ssnp", "np"], [0.1, 0.5], [0, 1, 2], [1, 10], 10, ablation_seeds=[2])
-    ablation = specs[2 * 2 * 3 :]
+    ablation = [s for s in specs if s.images_per_door == 1]
     assert [(s.labeled, s.seed, s.images_per_door) for s in ablation] == [(0.1, 2, 1), (0.5, 2, 1)]
 
 
@@ -164,7 +168,7 @@ def test_grid_skips_complete_runs_and_resumes_interrupted_ones(store, tmp_path):
     assert fake.main(grid_argv(store, out)) == 0
     last, resumed = fake.trained[-1]
     assert len(fake.trained) == n_runs + 1 and resumed and last.out.endswith("np_k0.5_s1_m3")
-    assert fake.evaluated[n_runs:] == ["np_k0.5_s1_m3", "ssnp_k0.1_s0_m1"]
+    assert fake.evaluated[n_runs:] == ["ssnp_k0.1_s0_m1", "np_k0.5_s1_m3"]
     assert fake.reported == [n_runs] * 3
 
 
@@ -301,6 +305,51 @@ def test_a_run_whose_front_end_another_process_trains_waits_while_the_next_seed_
     seed_1 = [("ssnp-geo", 1), ("probe-geo", 1)]
     assert trained == [*seed_1, ("ssnp-geo", 0), ("probe-geo", 0)]
     assert [r.name for r in results] == [s.name for s in specs]
+
+
+def test_each_run_is_deployed_where_and_right_after_it_is_evaluated(store, tmp_path):
+    fake = FakeTraining()
+    events: list[tuple[str, str]] = []
+
+    def evaluate(run_dir, data, config):
+        events.append(("evaluated", Path(run_dir).name))
+        return fake.evaluate(run_dir, data, config)
+
+    specs = ex.plan_grid(["np", "oracle"], [0.5], [0], [3], stored_images=3)
+    steps = dataclasses.replace(fake.steps, evaluate_run=evaluate)
+    deploy = lambda spec: events.append(("deployed", spec.name))  # noqa: E731
+    ex.run_grid(specs, store, tmp_path / "runs", progress=False, steps=steps, deploy=deploy)
+    first, second = (spec.name for spec in specs)
+    assert events == [
+        ("evaluated", first),
+        ("deployed", first),
+        ("evaluated", second),
+        ("deployed", second),
+    ]
+
+
+def test_a_planned_deployment_runs_once_and_no_other(tmp_path, monkeypatch):
+    adapted: list[str] = []
+
+    def adapt_one(spec, data, runs_dir, out, deployment, progress):
+        adapted.append(spec.name)
+        ex.adapt_file(out, spec).parent.mkdir(parents=True)
+        ex.adapt_file(out, spec).write_text("{}")
+
+    monkeypatch.setattr(deploy_module, "adapt_one", adapt_one)
+    planned, other = ex.RunSpec("ssnp", 0.1, 0, 10), ex.RunSpec("ssnp", 0.5, 0, 10)
+    deploy = partial(
+        ex.deploy_planned,
+        planned=frozenset([planned]),
+        data=tmp_path / "data",
+        runs_dir=tmp_path / "runs",
+        out=tmp_path,
+        deployment=ex.Deployment(),
+        progress=False,
+    )
+    for spec in (planned, other, planned):
+        deploy(spec)
+    assert adapted == [planned.name]
 
 
 def test_jobs_train_in_parallel_processes_as_a_serial_grid_does(tmp_path):
