@@ -32,8 +32,8 @@ lint: setup
 test: setup lint
 	$(PY) -m pytest -q
 
-# The whole pipeline on 1000 doors, every model at its fixed default epochs: about 3.5 minutes
-# on a 2-core CPU once .venv is built (docs/benchmarks.md).
+# The whole pipeline on 1000 doors at 10 % labeled, every model at its fixed default epochs:
+# about 3 minutes on a 2-core CPU once .venv is built (docs/benchmarks.md).
 demo: setup
 	$(PY) -m doors.generate --n 1000 --n-test 50 --resolution 32 --out data/demo --resume
 	$(PY) -m learning.experiments --demo --jobs $(JOBS)

@@ -136,15 +136,16 @@ PAPER = GridConfig()
 DEMO = GridConfig(
     data="data/demo",
     out="reports/demo",
-    fractions=(0.1, 0.5),
+    fractions=(0.1,),
     seeds=(0,),
     images_per_door=(1, 10),
     epoch_scale=1.0,
     adapt_doors=20,
 )
 """``--demo``: the whole pipeline, every model at its default epochs on 1000 doors
-(:data:`DEMO_GENERATE`), in minutes on a 2-core CPU (docs/benchmarks.md); flags given with it
-override its values."""
+(:data:`DEMO_GENERATE`) at the paper's headline fraction, 10 % labeled, in minutes on a 2-core
+CPU (docs/benchmarks.md); flags given with it override its values (``--fractions 0.1 0.5``
+adds a fraction)."""
 
 
 @dataclass(frozen=True)

@@ -200,7 +200,7 @@ def running_quotes() -> list[str]:
     fewer = and_list(f"{k}" for k in paper.images_per_door[:-1])
     return [
         f"{flags['n']} training and {flags['n-test']} test doors at {flags['resolution']} px",
-        f"{len(models)} models × {len(demo.fractions)} fractions"
+        f"{len(models)} models × {len(demo.fractions)} fraction{'s' * (len(demo.fractions) > 1)}"
         f" ({', '.join(percent(k) for k in demo.fractions)}) × {len(demo.seeds)} seed",
         f"the SSNP also at {demo.images_per_door[0]} image per door ({planned(demo)} runs)",
         f"oracle and probe on {demo.adapt_doors} test doors",
