@@ -29,8 +29,11 @@ lint: setup
 	$(PY) -m ruff check .
 	$(PY) -m mypy  # the packages and settings: pyproject.toml's [tool.mypy]
 
+# Most tests run on one core: TEST_JOBS pytest-xdist workers share the files out, each file's tests
+# on one worker (they share its fixtures; the Ray tests, all in one file, never start two clusters).
+TEST_JOBS ?= 2
 test: setup lint
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile
 
 # The whole pipeline on 1000 doors at 10 % labeled, every model at its fixed default epochs:
 # about 3 minutes on a 2-core CPU once .venv is built (docs/benchmarks.md).

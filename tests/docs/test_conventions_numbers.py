@@ -88,13 +88,15 @@ def suite_quotes() -> list[str]:
     batch = re.search(r"batch_size=(\d+),", helper)
     px = re.search(r"def rendered_config_64\(\).*?resolution=(\d+)", rendered, re.S)
     changes = re.findall(r'"(lr|kl_anneal_fraction) ([\d.]+) %"', helper)
-    assert epochs and batch and px and changes
+    test_jobs = re.search(r"^TEST_JOBS \?= (\d+)$", (ROOT / "Makefile").read_text(), re.M)
+    assert epochs and batch and px and changes and test_jobs
     lr, kl = dict(changes)["lr"], dict(changes)["kl_anneal_fraction"]
     return [
         f"a rendered store, a {px.group(1)} px one",
         f"{epochs.group(1)} epochs (batch {batch.group(1)}, one thread)",
         f"its {px.group(1)} px\nstore",
         f"(a {lr} % change of the learning\nrate, a {kl} % change of `kl_anneal_fraction`",
+        f"pytest-xdist workers ({test_jobs.group(1)} by default;",  # the Makefile's TEST_JOBS
     ]
 
 
