@@ -13,7 +13,10 @@ core per door of ten 64 px images.
 
 from __future__ import annotations
 
-from doors.cli import ArgumentParser, needs_extra, reports_errors, run_cli
+from dataclasses import dataclass
+
+from doors.cli import needs_extra, options_parser, reports_errors, run_cli
+from doors.config_flags import check_positive, from_flags
 from doors.errors import DatasetError
 
 with needs_extra(__name__, "data"):
@@ -22,6 +25,19 @@ with needs_extra(__name__, "data"):
     from doors.data.store import open_store, read_config, store_array, store_group
 
 PROG = "python -m bench.store_diff"
+
+
+@dataclass(frozen=True)
+class Options:
+    """The flags of ``python -m bench.store_diff`` (beside the store's directory)."""
+
+    doors: int = 100
+    """doors to compare"""
+    split: str = "train"
+    """the store's split"""
+
+    def __post_init__(self) -> None:
+        check_positive(self, "doors")
 
 
 def differences(path: str, split: str, doors: int) -> tuple[int, int, int, int]:
@@ -42,20 +58,19 @@ def differences(path: str, split: str, doors: int) -> tuple[int, int, int, int]:
 
 @reports_errors(PROG, DatasetError)
 def main(argv: list[str] | None = None) -> int:
-    parser = ArgumentParser(
+    parser = options_parser(
+        Options(),
         prog=PROG,
         description="Re-render a store's first doors and count the images and pixels that"
         " differ from the stored ones.",
+        choices={"split": ("train", "test")},
     )
     parser.add_argument("store", help="the store's directory (doors.generate's --out)")
-    parser.add_argument("--doors", type=int, default=100, help="doors to compare (default 100)")
-    parser.add_argument("--split", choices=("train", "test"), default="train")
     args = parser.parse_args(argv)
-    if args.doors < 1:
-        parser.fail(f"--doors must be at least 1, got {args.doors}")
-    n, compared, images, pixels = differences(args.store, args.split, args.doors)
+    options = from_flags(parser, args, Options)
+    n, compared, images, pixels = differences(args.store, options.split, options.doors)
     print(
-        f"{args.store} ({args.split}, first {n} doors, {compared} images): {images} images"
+        f"{args.store} ({options.split}, first {n} doors, {compared} images): {images} images"
         f" differ, {pixels} pixels in all"
     )
     return 0
