@@ -11,7 +11,7 @@ from learning.experiments.config import RunSpec
 
 @dataclass(frozen=True)
 class Deployment:
-    """How the grid deploys its adapting runs (``--adapt-models``) after training them."""
+    """How the grid deploys its adapting runs (``--adapt-models``) once each is evaluated."""
 
     config: adapt.AdaptConfig = adapt.DEFAULTS
     """``learning.adapt``'s configuration (``--adapt-steps``, ``--adapt-cap``)."""

@@ -134,7 +134,7 @@ def run_grid(
 @dataclass(frozen=True)
 class Experiment:
     """What one invocation does, checked (:func:`plan_experiment`): the grid's runs, where they
-    live, how each is trained and evaluated, and the adaptive deployments after them."""
+    live, how each is trained and evaluated, and which of them are deployed."""
 
     data: Path
     out: Path

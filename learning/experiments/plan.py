@@ -29,8 +29,8 @@ def plan_grid(
     The main grid's first fraction comes first (its runs train the label-free phases each seed
     shares, learning.phase_cache), then the ablation's runs, all of them the SSNP's, then the
     main grid's other fractions: the grid ends on the main grid's short runs (the other models'
-    at the last fraction), not on an ablation SSNP run beside an idle worker (the paper's grid
-    replayed on 2 workers: 59.9 against 61.4 minutes, docs/benchmarks.md).
+    at the last fraction), not on an ablation SSNP run beside an idle worker
+    (``bench.grid_schedule`` replays this order; docs/benchmarks.md).
     An ablation value equal to ``stored_images`` is the main SSNP run itself.
     """
     main = [

@@ -7,6 +7,8 @@ import json
 import os
 import shutil
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
 
@@ -78,6 +80,28 @@ def train_in_a_worker(parent: int, cfg: TrainConfig, resume: bool, progress: boo
     """The real training step, refusing to run in the process ``parent``."""
     assert os.getpid() != parent, "trained in the parent"
     ex.train_run(cfg, resume, progress)
+
+
+@contextmanager
+def held_elsewhere(runs: Path, name: str) -> Iterator[threading.Event]:
+    """``RUNS/.{name}.lock`` held by a thread standing in for another process (flock conflicts
+    between open files, even within one process) until the event it yields is set; it is set,
+    and the holder joined, on leaving."""
+    held, release = threading.Event(), threading.Event()
+
+    def hold():
+        with ex.run_lock(runs, name, wait=True):
+            held.set()
+            release.wait(30)
+
+    holder = threading.Thread(target=hold)
+    holder.start()
+    held.wait(30)
+    try:
+        yield release
+    finally:
+        release.set()
+        holder.join()
 
 
 @pytest.fixture()
@@ -254,23 +278,14 @@ def test_a_run_another_process_holds_is_waited_for_at_the_end(store, tmp_path):
     runs = tmp_path / "runs"
     runs.mkdir()
     specs = ex.plan_grid(["np", "ns"], [0.5], [0], [3], stored_images=3)
-    held, release = threading.Event(), threading.Event()
+    with held_elsewhere(runs, specs[0].name) as release:
 
-    def other_process():  # flock conflicts between open files, even within one process
-        with ex.run_lock(runs, specs[0].name, wait=True):
-            held.set()
-            release.wait(30)
+        def train(cfg, resume, progress):  # the holder lets go once the grid has done the rest
+            fake.train(cfg, resume, progress)
+            release.set()
 
-    def train(cfg, resume, progress):  # the holder lets go once the grid has done the rest
-        fake.train(cfg, resume, progress)
-        release.set()
-
-    holder = threading.Thread(target=other_process)
-    holder.start()
-    held.wait(30)
-    steps = dataclasses.replace(fake.steps, train_run=train)
-    results = ex.run_grid(specs, store, runs, progress=False, steps=steps)
-    holder.join()
+        steps = dataclasses.replace(fake.steps, train_run=train)
+        results = ex.run_grid(specs, store, runs, progress=False, steps=steps)
     trained = [Path(cfg.out).name for cfg, _ in fake.trained]
     assert trained == [specs[1].name, specs[0].name]
     assert [r.name for r in results] == [s.name for s in specs]
@@ -283,24 +298,15 @@ def test_a_run_whose_front_end_another_process_trains_waits_while_the_next_seed_
     runs = tmp_path / "runs"
     runs.mkdir()
     specs = ex.plan_grid(["ssnp-geo", "probe-geo"], [0.1], [0, 1], [3], stored_images=3)
-    held, release = threading.Event(), threading.Event()
+    with held_elsewhere(runs, "frontend_s0") as release:  # another worker training seed 0's
 
-    def other_process():  # another worker training seed 0's front-end
-        with ex.run_lock(runs, "frontend_s0", wait=True):
-            held.set()
-            release.wait(30)
+        def train(cfg, resume, progress):  # it finishes once the grid has done seed 1's runs
+            fake.train(cfg, resume, progress)
+            if cfg.seed == 1 and cfg.model == "probe-geo":
+                release.set()
 
-    def train(cfg, resume, progress):  # it finishes once the grid has done seed 1's runs
-        fake.train(cfg, resume, progress)
-        if cfg.seed == 1 and cfg.model == "probe-geo":
-            release.set()
-
-    holder = threading.Thread(target=other_process)
-    holder.start()
-    held.wait(30)
-    steps = dataclasses.replace(fake.steps, train_run=train)
-    results = ex.run_grid(specs, store, runs, progress=False, steps=steps)
-    holder.join()
+        steps = dataclasses.replace(fake.steps, train_run=train)
+        results = ex.run_grid(specs, store, runs, progress=False, steps=steps)
     trained = [(cfg.model, cfg.seed) for cfg, _ in fake.trained]
     seed_1 = [("ssnp-geo", 1), ("probe-geo", 1)]
     assert trained == [*seed_1, ("ssnp-geo", 0), ("probe-geo", 0)]
